@@ -52,11 +52,15 @@ from .common import (
     trivial_count_bound,
     warm_start_routes,
 )
+from .time_network import TimeNetwork, build_network, lagrangian_prune
 
 RESOLUTION = 0.01  # s per tick
 AREA_UNIT = 0.01  # m^2 per area unit
 SCALE = 1 << 20  # tangent coefficient scale K
 LINEARIZATION: int | None = None  # CP-SAT linearization_level (None: the solver's default)
+NETWORK_RESOLUTION = 0.1  # s per tick of the time-expanded network (exact.time_network)
+NETWORK_MAX_ARCS = 150_000  # beyond, the network is not used
+NETWORK_GUESS = 0.002  # first guessed cutoff: the Lagrangian bound plus this relative margin
 
 
 def _tangent_row(c: float, beta: float) -> tuple[int, int]:
@@ -111,10 +115,15 @@ class _Model:
         d = self.prep.area_slope(k, t)
         return (a - d * t) / AREA_UNIT, d * self.h / AREA_UNIT
 
-    def build(self, phase: int, k_min: int, cutoff: float | None = None) -> tuple[Any, dict[str, Any]]:
+    def build(self, phase: int, k_min: int, cutoff: float | None = None,
+              net: TimeNetwork | None = None) -> tuple[Any, dict[str, Any]]:
         from ortools.sat.python import cp_model
 
         prep, h = self.prep, self.h
+        net_arcs: set[tuple[int, int, int]] | None = None
+        if net is not None:  # circuit arcs restricted to those with a surviving network arc
+            net_arcs = set(zip(net.arc_uav.tolist(), net.arc_from_fire().tolist(),
+                               net.arc_fire().tolist(), strict=True))
         md = cp_model.CpModel()
         S: dict[Any, Any] = {}
         Q: dict[Any, Any] = {}
@@ -135,13 +144,15 @@ class _Model:
                 continue
             arcs: list[tuple[int, int, Any]] = [(0, 0, md.new_bool_var(f"e{i}"))]
             for k in ks:
-                lit_in = md.new_bool_var(f"o{i},{k}")
                 lit_out = md.new_bool_var(f"x{i},{k}")
-                arc_lit[(i, -1, k)] = lit_in
                 arc_lit[(i, k, -2)] = lit_out
-                arcs += [(0, k + 1, lit_in), (k + 1, 0, lit_out), (k + 1, k + 1, visit[(i, k)].Not())]
+                arcs += [(k + 1, 0, lit_out), (k + 1, k + 1, visit[(i, k)].Not())]
+                if net_arcs is None or (i, -1, k) in net_arcs:
+                    lit_in = md.new_bool_var(f"o{i},{k}")
+                    arc_lit[(i, -1, k)] = lit_in
+                    arcs.append((0, k + 1, lit_in))
             for (ii, a, b) in self.fire_arcs:
-                if ii != i:
+                if ii != i or (net_arcs is not None and (i, a, b) not in net_arcs):
                     continue
                 lit = md.new_bool_var(f"x{i},{a},{b}")
                 arc_lit[(i, a, b)] = lit
@@ -177,6 +188,9 @@ class _Model:
                                     for a, b in zip(path[:-1], path[1:], strict=True)]
             if all(x is not None for x in path_lits):
                 md.add_bool_or([x.Not() for x in path_lits])
+        net_cost: dict[tuple[int, int], Any] = {}
+        if net is not None:
+            net_cost = self._link_network(md, net, arc_lit, S)
         nvis = sum(visit.values())
         if phase == 1:
             md.maximize(nvis)
@@ -197,6 +211,8 @@ class _Model:
                         ac, ab = self._a_tangent(k, t)
                         kb, rhs = _tangent_row(ac, ab)
                         md.add(SCALE * Av - kb * ss - rhs * visit[p] >= 0)
+                    if p in net_cost:  # the network's arc costs bound the area too
+                        md.add(Av >= net_cost[p])
                     A[p] = Av
                     terms.append(Av)
                 if cutoff is not None:  # the incumbent's true area, in units (the image is below)
@@ -207,7 +223,11 @@ class _Model:
                     sv = md.new_int_var(0, self.hi[p], f"SS{p}")
                     md.add(sv == S[p]).only_enforce_if(visit[p])
                     md.add(sv == 0).only_enforce_if(visit[p].Not())
+                    if p in net_cost:
+                        md.add(sv >= net_cost[p])
                     terms.append(sv)
+                if cutoff is not None:  # the incumbent's true sum of starts, in ticks
+                    md.add(sum(terms) <= int(math.floor(cutoff / h)))
                 md.minimize(sum(terms))
             else:
                 cap = max([self.hi[p] + qcaps[p] for p in self.pairs] + [0])
@@ -219,12 +239,56 @@ class _Model:
                 md.minimize(z)
         return md, {"S": S, "arc": arc_lit}
 
+    def _link_network(self, md: Any, net: TimeNetwork, arc_lit: dict[Any, Any],
+                      S: dict[Any, Any]) -> dict[tuple[int, int], Any]:
+        """Network arc literals tied to the circuit arcs; per pair the cost expression.
+
+        Each circuit arc is the sum of its network arcs, a node is left at most
+        as often as it is entered, and the start and the figure of a fire are at
+        least those of the network arc entering it (module docstring of
+        :mod:`exact.time_network`: the plan's relaxed walk satisfies all of it).
+        """
+        h = self.h
+        fire_to, fire_from = net.arc_fire(), net.arc_from_fire()
+        z: list[Any] = []
+        groups: dict[tuple[int, int, int], list[Any]] = {}
+        for e in range(net.n_arcs):
+            key = (int(net.arc_uav[e]), int(fire_from[e]), int(fire_to[e]))
+            if key[1] < 0:
+                lit = arc_lit[key]  # one network arc per origin arc: the same literal
+            else:
+                lit = md.new_bool_var(f"z{e}")
+                groups.setdefault(key, []).append(lit)
+            z.append(lit)
+        for key, lits in groups.items():
+            md.add(sum(lits) == arc_lit[key])
+        for key, lit in arc_lit.items():
+            if key[1] >= 0 and key[2] >= 0 and key not in groups:
+                md.add(lit == 0)
+        ins: dict[int, list[int]] = {}
+        outs: dict[int, list[int]] = {}
+        for e in range(net.n_arcs):
+            ins.setdefault(int(net.arc_head[e]), []).append(e)
+            if net.arc_tail[e] >= 0:
+                outs.setdefault(int(net.arc_tail[e]), []).append(e)
+        for v, es in outs.items():
+            md.add(sum(z[e] for e in es) <= sum(z[e] for e in ins.get(v, [])))
+        per_pair: dict[tuple[int, int], list[int]] = {}
+        for e in range(net.n_arcs):
+            per_pair.setdefault((int(net.arc_uav[e]), int(fire_to[e])), []).append(e)
+        unit = AREA_UNIT if self.prep.objective == "area" else h
+        cost: dict[tuple[int, int], Any] = {}
+        for p, es in per_pair.items():
+            md.add(S[p] >= sum(int(math.floor(net.arc_start[e] / h - 1e-9)) * z[e] for e in es))
+            cost[p] = sum(int(math.floor(net.arc_cost[e] / unit - 1e-9)) * z[e] for e in es)
+        return cost
+
     def solve(self, phase: int, k_min: int, time_limit: float, seed: int, workers: int,
               hint: list[list[int]] | None, cutoff: float | None = None,
-              linearization: int | None = None) -> dict[str, Any]:
+              linearization: int | None = None, net: TimeNetwork | None = None) -> dict[str, Any]:
         from ortools.sat.python import cp_model
 
-        md, v = self.build(phase, k_min, cutoff)
+        md, v = self.build(phase, k_min, cutoff, net)
         if hint:
             for i, r in enumerate(hint):
                 path = [-1] + list(r) + [-2]
@@ -332,7 +396,9 @@ def solve(
     """
     started = time.perf_counter()
     check_common_args(seed, options, ("resolution", "tolerance", "workers", "max_rounds",
-                                            "warm_start", "linearization_level"), "cpsat")
+                                            "warm_start", "linearization_level", "network",
+                                            "network_resolution", "network_max_arcs",
+                                            "network_guess"), "cpsat")
     budget = Budget(time_limit, started)
     prep = prepare(instance, objective, state, observed)
     h = float(options.get("resolution", RESOLUTION))
@@ -340,8 +406,14 @@ def solve(
     workers = int(options.get("workers", 2))
     max_rounds = int(options.get("max_rounds", 30))
     lin = options.get("linearization_level", LINEARIZATION)
+    net_res = float(options.get("network_resolution", NETWORK_RESOLUTION))
+    net_max = int(options.get("network_max_arcs", NETWORK_MAX_ARCS))
     if not (h > 0 and math.isfinite(h)):
         raise ValueError(f"resolution must be positive, got {h!r}")
+    if not (net_res > 0 and math.isfinite(net_res)):
+        raise ValueError(f"network_resolution must be positive, got {net_res!r}")
+    if not (float(options.get("network_guess", NETWORK_GUESS)) > 0):
+        raise ValueError("network_guess must be positive")
     info: dict[str, Any] = {"resolution_s": h, "area_unit_m2": AREA_UNIT, "rounds": [0, 0]}
     if prep.nf == 0 or not prep.allowed.any():
         res = finish(prep, prep.empty_plan(), "cpsat", started=started, count_ub=prep.base_count,
@@ -386,20 +458,67 @@ def solve(
     scale = {"area": AREA_UNIT, "sum_start": h, "makespan": h}[objective]
     base = {"area": prep.base_area, "sum_start": prep.base_sum_start, "makespan": 0.0}[objective]
     model.refine(best, None)
+    use_net = bool(options.get("network", True)) and objective in ("area", "sum_start")
+    raw_net: TimeNetwork | None = None
+    net: TimeNetwork | None = None
+    net_cut: float | None = None
+    guess = float(options.get("network_guess", NETWORK_GUESS))  # margin of the guessed cutoff
+    L: float | None = None
+
+    def raise_lb(value: float) -> None:
+        nonlocal fig_lb
+        fig_lb = max(fig_lb if fig_lb is not None else -math.inf, value)
+
     for _ in range(max_rounds):
         if budget.expired(0.2):
             timed_out = True
             break
         info["rounds"][1] += 1
-        cut = best_key[1] - base if objective == "area" else None
-        r = model.solve(2, k_goal, budget.remaining() - 0.2, seed, workers, best, cut, lin)
-        if r["status"] == "INFEASIBLE" and cut is not None:
-            # nothing in the relaxation beats the incumbent's image: the incumbent is optimal
-            fig_lb = best_key[1]
+        incumbent = best_key[1] - base  # figure of the free fires
+        cut = incumbent if objective in ("area", "sum_start") else None
+        if use_net and cut is not None and raw_net is None:
+            raw_net = build_network(prep, net_res, incumbent, k_goal, net_max,
+                                    time_limit=budget.remaining() * 0.3)
+            if raw_net is None:
+                use_net = False
+                info["network"] = {"used": False, "resolution_s": net_res,
+                                   "reason": "too large, too slow or not acyclic"}
+            else:
+                full = lagrangian_prune(raw_net, prep, incumbent, k_goal,
+                                        time_limit=budget.remaining() * 0.3)
+                L = full.lagrangian_bound
+                info["network"] = {"used": True, "resolution_s": net_res,
+                                   "arcs_built": raw_net.n_arcs, "arcs_kept": full.n_arcs,
+                                   "lagrangian_bound": None if L is None else base + L}
+                if L is None:
+                    net, net_cut = full, incumbent
+                else:  # a bound on every plan within the incumbent (the others are worse)
+                    raise_lb(base + min(L, incumbent))
+                    raw_net = full
+        if fig_lb is not None and best_key[1] - fig_lb <= tol * abs(best_key[1]) + 1e-9:
             fig_proven = True
             break
+        if use_net and cut is not None and raw_net is not None and L is not None:
+            # a guessed cutoff: if no plan lies within it, it is a proven bound, else the
+            # optimum lies within it (every plan below the cutoff stays in the network)
+            cut = min(incumbent, L + guess * max(abs(L), 1.0))
+            if cut != net_cut:
+                net, net_cut = lagrangian_prune(raw_net, prep, cut, k_goal), cut
+                info["network"]["arcs_kept"] = net.n_arcs
+                info["network"]["cutoff"] = base + cut
+        r = model.solve(2, k_goal, budget.remaining() - 0.2, seed, workers, best, cut, lin, net)
+        if r["status"] == "INFEASIBLE" and cut is not None:
+            # no plan's image lies within the cutoff: every plan's figure exceeds it
+            raise_lb(base + cut)
+            if cut >= incumbent:
+                fig_lb = best_key[1]
+                fig_proven = True
+                break
+            guess *= 4.0
+            continue
         if math.isfinite(r["bound"]):
-            fig_lb = max(fig_lb if fig_lb is not None else -math.inf, base + scale * r["bound"])
+            # CP-SAT bounds the plans within the cutoff; the others exceed the cutoff
+            raise_lb(base + min(scale * r["bound"], cut if cut is not None else math.inf))
         if r["routes"] is not None:
             key = plan_key(prep, r["routes"])
             if key < best_key:

@@ -1,0 +1,365 @@
+"""Time-expanded network relaxation with Lagrangian reduced-cost pruning (used by ``cpsat``).
+
+Per UAV ``i`` a node ``(i, b, t)`` means "fire ``b`` is started at a time
+``>= t * D``" (``D`` the network resolution, seconds per tick). From the origin
+an arc enters ``(i, b, floor(e_ib / D))``; from a node ``(i, a, t_a)`` an arc
+enters ``(i, b, t_b)`` with
+
+``s_a = max(t_a D, t0_a)``, ``st_b = max(s_a + g_ia(s_a) + tau_iab, t0_b)``,
+``t_b = floor(st_b / D)``,
+
+kept only when ``st_b < deadline_ib``. Its cost is the figure of ``b`` at
+``st_b`` (area or start). A walk in this network is a *relaxed route*: fires
+may repeat and every start is rounded down before the next transition.
+
+**Validity.** Map a real route to the walk that follows the same fires from
+the origin. By induction its ticks satisfy ``t_b D <= st_b <=`` the true start
+of ``b`` (the transition is monotone in the start because the quench time
+grows with it, and ``floor`` only lowers), so every arc it uses exists (a
+truly startable fire is also startable in the relaxation) and every arc cost
+is at most the fire's true figure. Hence the walk costs at most the plan's
+figure, and a plan with figure ``<= cutoff`` maps to walks whose arcs all
+survive the two prunings below.
+
+**Pruning while building.** With ``base`` the sum of the ``k`` smallest
+per-fire minimum costs (a plan mitigating at least ``k`` fires pays at least
+``base``) and ``excess = cost - (the fire's minimum cost) >= 0``, a walk
+prefix whose excess exceeds ``cutoff - base`` cannot be part of a plan within
+the cutoff; the builder keeps, per node, the least excess of a prefix reaching
+it (nodes are expanded in tick order) and drops such arcs.
+
+**Lagrangian pruning.** Dualise "each fire at most once" (``lambda_b >= 0``)
+and "at least ``k`` fires" (``mu >= 0``). For *any* such multipliers every
+plan of count ``>= k`` satisfies
+
+``figure >= mu k - sum_b lambda_b + sum_i rc(walk_i)``,
+``rc(arc into b) = cost - (mu - lambda_b)``,
+
+and ``rc(walk_i) >= sp_i``, the least reduced cost of a walk of UAV ``i``
+(the empty walk included). The multipliers are taken from the duals of the
+network's LP relaxation (HiGHS through scipy), but the bound itself is
+recomputed here by dynamic programming over the acyclic network, so its
+validity does not depend on the LP's numerics. With ``f`` and ``g`` the
+least reduced costs of a walk up to and from a node, an arc ``u -> v`` of UAV
+``i`` whose ``L - sp_i + f(u) + rc + g(v)`` exceeds the cutoff lies on no walk
+of a plan within the cutoff and is removed (reduced-cost fixing).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from .common import Prepared
+
+IntArray = npt.NDArray[np.int64]
+FloatArray = npt.NDArray[np.float64]
+
+#: Relative and absolute margins of the pruning tests (float safety; the tests
+#: only ever keep more arcs than exact arithmetic would).
+REL_MARGIN = 1e-7
+ABS_MARGIN = 1e-6
+
+
+@dataclass(frozen=True)
+class TimeNetwork:
+    """A (pruned) time-expanded network; arc arrays are aligned.
+
+    Attributes
+    ----------
+    resolution
+        Seconds per tick ``D``.
+    arc_uav, arc_tail, arc_head
+        UAV, tail node (``-1``: the UAV's origin) and head node of each arc.
+    arc_start
+        Relaxed start ``st`` (s) of the head fire on that arc (``<=`` its true start).
+    arc_cost
+        Figure of the head fire at ``arc_start`` (``<=`` its true figure).
+    node_uav, node_fire, node_tick
+        Per node: UAV, local fire index and tick.
+    built_arcs
+        Arcs before the Lagrangian pruning.
+    lagrangian_bound
+        The bound ``L`` on the figure of every plan of count ``>= k`` (without
+        the locked fires' contribution), or ``None`` if the LP was not solved.
+    multipliers
+        ``(lambda, mu)`` behind ``lagrangian_bound`` (reused by later prunings).
+    """
+
+    resolution: float
+    arc_uav: IntArray
+    arc_tail: IntArray
+    arc_head: IntArray
+    arc_start: FloatArray
+    arc_cost: FloatArray
+    node_uav: IntArray
+    node_fire: IntArray
+    node_tick: IntArray
+    built_arcs: int
+    lagrangian_bound: float | None
+    multipliers: tuple[FloatArray, float] | None = None
+
+    @property
+    def n_arcs(self) -> int:
+        """Number of arcs."""
+        return int(self.arc_uav.size)
+
+    def arc_fire(self) -> IntArray:
+        """Local fire index entered by each arc."""
+        return self.node_fire[self.arc_head]
+
+    def arc_from_fire(self) -> IntArray:
+        """Local fire index left by each arc (``-1`` from the origin)."""
+        out = np.full(self.n_arcs, -1, dtype=np.int64)
+        real = self.arc_tail >= 0
+        out[real] = self.node_fire[self.arc_tail[real]]
+        return out
+
+
+def _costs(prep: Prepared, fires: IntArray, starts: FloatArray) -> FloatArray:
+    if prep.objective == "area":
+        return np.asarray(prep.area(fires, starts), dtype=float)
+    return np.asarray(starts, dtype=float)  # sum_start
+
+
+def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
+                  max_arcs: int, time_limit: float | None = None) -> TimeNetwork | None:
+    """Build the network pruned by the cutoff (see the module docstring).
+
+    Parameters
+    ----------
+    prep
+        The prepared problem (objective ``area`` or ``sum_start``).
+    resolution
+        Seconds per tick.
+    cutoff
+        Figure of an incumbent (free fires only, locked contribution excluded).
+    k_goal
+        Free fires every plan of interest mitigates.
+    max_arcs
+        Give up (return ``None``) beyond this many arcs.
+    time_limit
+        Give up (return ``None``) after this many seconds.
+
+    Returns
+    -------
+    TimeNetwork or None
+        ``None`` when too large or too slow, or when a transition does not
+        advance the tick (the network would not be acyclic).
+    """
+    stop = math.inf if time_limit is None else time.perf_counter() + max(0.0, time_limit)
+    if prep.objective not in ("area", "sum_start"):
+        raise ValueError("the time network models the area and sum_start objectives")
+    D = float(resolution)
+    m, nf = prep.m, prep.nf
+    fires = np.arange(nf)
+    first_tick = np.floor(prep.earliest / D - 1e-9).astype(np.int64)
+    first_cost = np.where(prep.allowed, _costs(prep, np.broadcast_to(fires, (m, nf)),
+                                               np.maximum(prep.earliest, prep.t0[None, :])), np.inf)
+    cmin = first_cost.min(axis=0)  # least cost of each fire over every UAV and route
+    finite = np.sort(cmin[np.isfinite(cmin)])
+    if k_goal > finite.size:
+        k_goal = finite.size
+    slack = cutoff - float(finite[:k_goal].sum()) + ABS_MARGIN + REL_MARGIN * abs(cutoff)
+    n_uav: list[IntArray] = []
+    n_fire: list[IntArray] = []
+    n_tick: list[IntArray] = []
+    a_uav: list[IntArray] = []
+    a_tail: list[IntArray] = []
+    a_head: list[IntArray] = []
+    a_start: list[FloatArray] = []
+    a_cost: list[FloatArray] = []
+    n_nodes = n_arcs = 0
+    for i in range(m):
+        ok_i = prep.allowed[i]
+        if not ok_i.any():
+            continue
+        # every transition advances at least `w` ticks (quench time at the earliest start)
+        s_min = np.maximum(prep.earliest[i, ok_i] - D, prep.t0[ok_i])
+        q_min = float(np.min(prep.quench(i, fires[ok_i], s_min)))
+        w = int(math.floor(q_min / D - 1e-9))
+        if w < 1:
+            return None  # a transition within one tick: not acyclic at this resolution
+        index: dict[tuple[int, int], int] = {}  # (fire, tick) -> node id (global)
+        fire_l: list[int] = []
+        tick_l: list[int] = []
+        best_l: list[float] = []
+        bs = fires[ok_i]
+        ex0 = first_cost[i, bs] - cmin[bs]
+        sel = ex0 <= slack
+        bs, ex0 = bs[sel], ex0[sel]
+        for b, ex in zip(bs.tolist(), ex0.tolist(), strict=True):
+            index[(b, int(first_tick[i, b]))] = n_nodes + len(fire_l)
+            fire_l.append(b)
+            tick_l.append(int(first_tick[i, b]))
+            best_l.append(ex)
+        a_uav.append(np.full(bs.size, i, dtype=np.int64))
+        a_tail.append(np.full(bs.size, -1, dtype=np.int64))
+        a_head.append(np.arange(n_nodes, n_nodes + bs.size, dtype=np.int64))
+        a_start.append(np.maximum(prep.earliest[i, bs], prep.t0[bs]))
+        a_cost.append(first_cost[i, bs].astype(float))
+        n_arcs += bs.size
+        pending = list(range(len(fire_l)))
+        while pending:
+            ticks = np.asarray([tick_l[v] for v in pending])
+            # nodes below min tick + w cannot be improved by any unexpanded node: a final batch
+            now = ticks < ticks.min() + w
+            batch = np.asarray(pending)[now]
+            pending = [v for v, keep in zip(pending, now.tolist(), strict=True) if not keep]
+            ta = ticks[now]
+            a = np.asarray([fire_l[v] for v in batch])
+            fu = np.asarray([best_l[v] for v in batch])
+            s0 = np.maximum(ta * D, prep.t0[a])
+            fin = s0 + np.asarray(prep.quench(i, a, s0), dtype=float)
+            st = np.maximum(fin[:, None] + prep.travel[i, a], prep.t0[None, :])
+            ok = ok_i[None, :] & (st < prep.deadline[i][None, :]) & (fires[None, :] != a[:, None])
+            rows, bcol = np.nonzero(ok)
+            if not rows.size:
+                continue
+            stb = st[rows, bcol]
+            cb = _costs(prep, bcol, stb)
+            eb = fu[rows] + np.maximum(0.0, cb - cmin[bcol])  # a relaxed cost may undercut cmin
+            keep = eb <= slack
+            rows, bcol, stb, cb, eb = rows[keep], bcol[keep], stb[keep], cb[keep], eb[keep]
+            tb = np.floor(stb / D - 1e-9).astype(np.int64)
+            heads = np.empty(rows.size, dtype=np.int64)
+            for e, (b, t, x) in enumerate(zip(bcol.tolist(), tb.tolist(), eb.tolist(), strict=True)):
+                v = index.get((b, t))
+                if v is None:
+                    v = index[(b, t)] = n_nodes + len(fire_l)
+                    fire_l.append(b)
+                    tick_l.append(t)
+                    best_l.append(x)
+                    pending.append(v - n_nodes)
+                elif x < best_l[v - n_nodes]:
+                    best_l[v - n_nodes] = x
+                heads[e] = v
+            a_uav.append(np.full(rows.size, i, dtype=np.int64))
+            a_tail.append(n_nodes + batch[rows])
+            a_head.append(heads)
+            a_start.append(stb)
+            a_cost.append(cb)
+            n_arcs += rows.size
+            if n_arcs > max_arcs or time.perf_counter() > stop:
+                return None
+        n_uav.append(np.full(len(fire_l), i, dtype=np.int64))
+        n_fire.append(np.asarray(fire_l, dtype=np.int64))
+        n_tick.append(np.asarray(tick_l, dtype=np.int64))
+        n_nodes += len(fire_l)
+
+    cat_i = (lambda parts: np.concatenate(parts).astype(np.int64) if parts  # noqa: E731
+             else np.zeros(0, dtype=np.int64))
+    cat_f = (lambda parts: np.concatenate(parts).astype(float) if parts  # noqa: E731
+             else np.zeros(0))
+    return TimeNetwork(
+        resolution=D, arc_uav=cat_i(a_uav), arc_tail=cat_i(a_tail), arc_head=cat_i(a_head),
+        arc_start=cat_f(a_start), arc_cost=cat_f(a_cost), node_uav=cat_i(n_uav),
+        node_fire=cat_i(n_fire), node_tick=cat_i(n_tick), built_arcs=n_arcs,
+        lagrangian_bound=None,
+    )
+
+
+def _multipliers(net: TimeNetwork, prep: Prepared, k_goal: int,
+                 time_limit: float | None) -> tuple[FloatArray, float] | None:
+    """``(lambda, mu)`` from the duals of the network's LP relaxation (``None`` if it fails)."""
+    import scipy.sparse as sp
+    from scipy.optimize import linprog
+
+    E, N, nf, m = net.n_arcs, int(net.node_uav.size), prep.nf, prep.m
+    idx = np.arange(E)
+    fire = net.arc_fire()
+    real = net.arc_tail >= 0
+    a_cover = sp.csr_matrix((np.ones(E), (fire, idx)), shape=(nf, E))
+    a_count = sp.csr_matrix(-np.ones((1, E)))
+    flow = (sp.csr_matrix((-np.ones(E), (net.arc_head, idx)), shape=(N, E))
+            + sp.csr_matrix((np.ones(int(real.sum())), (net.arc_tail[real], idx[real])), shape=(N, E)))
+    source = sp.csr_matrix((np.ones(int((~real).sum())), (net.arc_uav[~real], idx[~real])),
+                           shape=(m, E))
+    A = sp.vstack([a_cover, a_count, flow, source]).tocsr()
+    b = np.r_[np.ones(nf), -float(k_goal), np.zeros(N), np.ones(m)]
+    opts = {} if time_limit is None else {"time_limit": max(0.05, float(time_limit))}
+    res = linprog(net.arc_cost, A_ub=A, b_ub=b, bounds=(0, 1), method="highs", options=opts)
+    if res.status != 0 or res.ineqlin is None:
+        return None
+    y = np.asarray(res.ineqlin.marginals, dtype=float)
+    lam = np.maximum(0.0, -y[:nf])
+    mu = max(0.0, -float(y[nf]))
+    return lam, mu
+
+
+def lagrangian_prune(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
+                     time_limit: float | None = None) -> TimeNetwork:
+    """Remove the arcs that no plan within ``cutoff`` uses (module docstring).
+
+    Returns the network unchanged (without a bound) when the LP fails or
+    exceeds ``time_limit`` seconds. The multipliers of an already pruned
+    network are reused (any non-negative multipliers give a valid bound).
+    """
+    mult = net.multipliers
+    if mult is None:
+        mult = _multipliers(net, prep, k_goal, time_limit) if net.n_arcs else (np.zeros(prep.nf), 0.0)
+    if mult is None:
+        return net
+    lam, mu = mult
+    N = int(net.node_uav.size)
+    fire = net.arc_fire()
+    rc = net.arc_cost - (mu - lam[fire])
+    real = net.arc_tail >= 0
+    tail = np.maximum(net.arc_tail, 0)
+    head_tick = net.node_tick[net.arc_head]
+    tail_tick = np.where(real, net.node_tick[tail], -1)
+    # ticks advance by >= w along every arc, so within a window of w ticks the heads
+    # (forward) or the tails (backward) depend only on nodes of earlier windows
+    w = int((head_tick[real] - tail_tick[real]).min()) if real.any() else 1
+    if w < 1:
+        raise ValueError("time network is not acyclic")
+    win_head = head_tick // w
+    win_tail = np.where(real, tail_tick // w, -1)
+    f = np.full(N, np.inf)
+    order = np.argsort(win_head, kind="stable")
+    bounds = np.searchsorted(win_head[order], np.unique(win_head), side="right")
+    lo = 0
+    for hi in bounds:
+        es = order[lo:hi]
+        lo = hi
+        fu = np.where(real[es], f[tail[es]], 0.0)
+        np.minimum.at(f, net.arc_head[es], fu + rc[es])
+    g = np.zeros(N)
+    order = np.argsort(-win_tail, kind="stable")
+    keyed = -win_tail[order]
+    bounds = np.searchsorted(keyed, np.unique(keyed), side="right")
+    lo = 0
+    for hi in bounds:
+        es = order[lo:hi]
+        lo = hi
+        es = es[real[es]]
+        if es.size:
+            np.minimum.at(g, tail[es], rc[es] + g[net.arc_head[es]])
+    m = prep.m
+    sp_i = np.zeros(m)  # least reduced cost of a walk per UAV, the empty one (0) included
+    src = ~real
+    np.minimum.at(sp_i, net.arc_uav[src], rc[src] + g[net.arc_head[src]])
+    L = mu * k_goal - float(lam.sum()) + float(sp_i.sum())
+    through = np.where(real, f[np.maximum(net.arc_tail, 0)], 0.0) + rc + g[net.arc_head]
+    keep = L - sp_i[net.arc_uav] + through <= cutoff + ABS_MARGIN + REL_MARGIN * abs(cutoff)
+    # renumber the nodes still entered by a kept arc
+    used = np.zeros(N, dtype=bool)
+    used[net.arc_head[keep]] = True
+    new_id = np.cumsum(used) - 1
+    tail = net.arc_tail[keep]
+    keep_idx = np.flatnonzero(keep)
+    ok_tail = (tail < 0) | used[np.maximum(tail, 0)]
+    keep_idx = keep_idx[ok_tail]
+    tail = net.arc_tail[keep_idx]
+    return TimeNetwork(
+        resolution=net.resolution, arc_uav=net.arc_uav[keep_idx],
+        arc_tail=np.where(tail >= 0, new_id[np.maximum(tail, 0)], -1),
+        arc_head=new_id[net.arc_head[keep_idx]], arc_start=net.arc_start[keep_idx],
+        arc_cost=net.arc_cost[keep_idx], node_uav=net.node_uav[used],
+        node_fire=net.node_fire[used], node_tick=net.node_tick[used],
+        built_arcs=net.built_arcs, lagrangian_bound=L, multipliers=(lam, mu),
+    )
