@@ -555,3 +555,114 @@ def warm_start_routes(prep: Prepared, time_limit: float | None, seed: int,
         out.append([local[g] for g in rest])
     return out if len(out) == prep.m else None
 
+
+
+def improve_routes(prep: Prepared, routes: Sequence[Sequence[int]],
+                   time_limit: float | None = None) -> list[list[int]]:
+    """Local search on an incumbent: insert unrouted fires, relocate and swap fires.
+
+    First-improvement descent on the lexicographic key (count, then the figure
+    of the free fires), moves kept only if every fire of the changed routes is
+    still mitigated. Only a heuristic: the caller re-scores the result with
+    :func:`plan_key` and never takes a bound from it. The ``makespan``
+    objective is returned unchanged (its figure is not a sum over routes).
+
+    Parameters
+    ----------
+    prep
+        The prepared problem.
+    routes
+        Local routes (every fire mitigated; a route with a missed fire is
+        kept as is).
+    time_limit
+        Seconds (``None``: until no move improves).
+    """
+    out = [list(r) for r in routes]
+    if prep.objective == "makespan" or prep.nf == 0:
+        return out
+    stop = math.inf if time_limit is None else time.perf_counter() + max(0.0, time_limit)
+
+    def cost(i: int, r: Sequence[int]) -> float | None:
+        starts, ok = prep.route_schedule(i, r)
+        if not ok:
+            return None
+        if prep.objective == "sum_start":
+            return float(sum(starts))
+        return float(np.sum(prep.area(np.asarray(r, dtype=int), np.asarray(starts)))) if r else 0.0
+
+    costs = [cost(i, r) for i, r in enumerate(out)]
+    if any(c is None for c in costs):
+        return out
+    cur: list[float] = [float(c) for c in costs if c is not None]
+    improved = True
+    while improved and time.perf_counter() < stop:
+        improved = False
+        routed = {k for r in out for k in r}
+        # 1. insert an unrouted fire where it adds the least figure (the count rises)
+        for k in range(prep.nf):
+            if k in routed or time.perf_counter() > stop:
+                continue
+            best: tuple[float, int, int] | None = None
+            for i in range(prep.m):
+                if not prep.allowed[i, k]:
+                    continue
+                for p in range(len(out[i]) + 1):
+                    c = cost(i, out[i][:p] + [k] + out[i][p:])
+                    if c is not None and (best is None or c - cur[i] < best[0]):
+                        best = (c - cur[i], i, p)
+            if best is not None:
+                _, i, p = best
+                out[i].insert(p, k)
+                cur[i] += best[0]
+                routed.add(k)
+                improved = True
+        # 2. relocate a fire (within or across routes), first improvement
+        for i in range(prep.m):
+            for p in range(len(out[i])):
+                if time.perf_counter() > stop or p >= len(out[i]):
+                    break
+                k = out[i][p]
+                rest = out[i][:p] + out[i][p + 1:]
+                c_rest = cost(i, rest)
+                if c_rest is None:
+                    continue
+                done = False
+                for i2 in range(prep.m):
+                    if not prep.allowed[i2, k]:
+                        continue
+                    base2 = rest if i2 == i else out[i2]
+                    for p2 in range(len(base2) + 1):
+                        if i2 == i and p2 == p:
+                            continue
+                        cand = base2[:p2] + [k] + base2[p2:]
+                        c2 = cost(i2, cand)
+                        if c2 is None:
+                            continue
+                        old = cur[i] if i2 == i else cur[i] + cur[i2]
+                        new = c2 if i2 == i else c_rest + c2
+                        if new < old - 1e-9:
+                            if i2 == i:
+                                out[i], cur[i] = cand, c2
+                            else:
+                                out[i], cur[i], out[i2], cur[i2] = rest, c_rest, cand, c2
+                            improved = done = True
+                            break
+                    if done:
+                        break
+        # 3. swap two fires of different routes in place
+        for i in range(prep.m):
+            for i2 in range(i + 1, prep.m):
+                for p in range(len(out[i])):
+                    for p2 in range(len(out[i2])):
+                        if time.perf_counter() > stop:
+                            break
+                        a, b = out[i][p], out[i2][p2]
+                        if not (prep.allowed[i, b] and prep.allowed[i2, a]):
+                            continue
+                        r1 = out[i][:p] + [b] + out[i][p + 1:]
+                        r2 = out[i2][:p2] + [a] + out[i2][p2 + 1:]
+                        c1, c2 = cost(i, r1), cost(i2, r2)
+                        if c1 is not None and c2 is not None and c1 + c2 < cur[i] + cur[i2] - 1e-9:
+                            out[i], out[i2], cur[i], cur[i2] = r1, r2, c1, c2
+                            improved = True
+    return out

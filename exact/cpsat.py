@@ -47,12 +47,13 @@ from .common import (
     check_common_args,
     finish,
     greedy_routes,
+    improve_routes,
     plan_key,
     prepare,
     trivial_count_bound,
     warm_start_routes,
 )
-from .time_network import TimeNetwork, build_network, lagrangian_prune
+from .time_network import TimeNetwork, lagrangian_prune, pruned_network
 
 RESOLUTION = 0.01  # s per tick
 AREA_UNIT = 0.01  # m^2 per area unit
@@ -383,16 +384,26 @@ def solve(
         gap under which the plan is called optimal, default 1e-3),
         ``workers`` (CP-SAT threads, default 2; with a time limit the plan found can
         then depend on timing, use 1 for run-to-run determinism),
-        ``max_rounds`` (default 30), ``warm_start`` (bool, default True: the
+        ``max_rounds`` (default 30), ``warm_start`` (bool, default False: the
         ``routes`` plan, given a quarter of the time limit, as incumbent, hint
         and cutoff; its bound is not used), ``linearization_level`` (CP-SAT's,
-        default the solver's own).
+        default the solver's own), ``network`` (bool, default True: the
+        time-expanded network of :mod:`exact.time_network` in the figure
+        phase, for ``area`` and ``sum_start``), ``network_resolution`` (s per
+        tick, default :data:`NETWORK_RESOLUTION`), ``network_max_arcs``
+        (default :data:`NETWORK_MAX_ARCS`; beyond, the network is dropped and
+        ``info["network"]`` says why), ``network_guess`` (first guessed
+        cutoff above the Lagrangian bound, relative, default
+        :data:`NETWORK_GUESS`; multiplied by 4 after every infeasible guess).
 
     Returns
     -------
     Result
         ``info["tolerance"]``: the certified absolute gap between the
-        re-scored figure and the proven bound.
+        re-scored figure and the proven bound. ``info["network"]``: arcs
+        built and kept, the Lagrangian bound, the last cutoff.
+        ``info["time_s"]``: seconds spent on the incumbent, the count phase,
+        the network and the CP-SAT figure phase.
     """
     started = time.perf_counter()
     check_common_args(seed, options, ("resolution", "tolerance", "workers", "max_rounds",
@@ -421,14 +432,18 @@ def solve(
         res.info["tolerance"] = 0.0
         return res
     model = _Model(prep, h)
-    best = greedy_routes(prep)
+    t_start = time.perf_counter()
+    best = improve_routes(prep, greedy_routes(prep), budget.fraction(0.05))
     best_key = plan_key(prep, best)
-    if options.get("warm_start", True):
+    times = info["time_s"] = {"incumbent": 0.0, "count": 0.0, "network": 0.0, "figure": 0.0}
+    if options.get("warm_start", False):
         # the routes backend's plan (not its bound): hint and area cutoff of the figure phase
         ws = warm_start_routes(prep, budget.fraction(0.25), seed, observed)
         if ws is not None and plan_key(prep, ws) < best_key:
             best, best_key = ws, plan_key(prep, ws)
             info["warm_start"] = "routes"
+    times["incumbent"] = time.perf_counter() - t_start
+    t_start = time.perf_counter()
     count_ub = trivial_count_bound(prep)
     fig_proven = timed_out = stalled = False
     count_proven = -best_key[0] >= count_ub  # the incumbent mitigates every startable fire
@@ -453,6 +468,8 @@ def solve(
         if not model.refine(r["routes"], r.get("S")):
             stalled = True
             break
+    times["count"] = time.perf_counter() - t_start
+    t_start = time.perf_counter()
     fig_lb: float | None = None
     k_goal = -best_key[0] - prep.base_count
     scale = {"area": AREA_UNIT, "sum_start": h, "makespan": h}[objective]
@@ -477,24 +494,21 @@ def solve(
         incumbent = best_key[1] - base  # figure of the free fires
         cut = incumbent if objective in ("area", "sum_start") else None
         if use_net and cut is not None and raw_net is None:
-            raw_net = build_network(prep, net_res, incumbent, k_goal, net_max,
-                                    time_limit=budget.remaining() * 0.3)
-            if raw_net is None:
-                use_net = False
+            t_net = time.perf_counter()
+            raw_net = pruned_network(prep, net_res, incumbent, k_goal, net_max,
+                                     time_limit=budget.remaining() * 0.5)
+            if raw_net is None or raw_net.lagrangian_bound is None:
+                use_net, raw_net = False, None
                 info["network"] = {"used": False, "resolution_s": net_res,
                                    "reason": "too large, too slow or not acyclic"}
             else:
-                full = lagrangian_prune(raw_net, prep, incumbent, k_goal,
-                                        time_limit=budget.remaining() * 0.3)
-                L = full.lagrangian_bound
+                L = raw_net.lagrangian_bound
                 info["network"] = {"used": True, "resolution_s": net_res,
-                                   "arcs_built": raw_net.n_arcs, "arcs_kept": full.n_arcs,
-                                   "lagrangian_bound": None if L is None else base + L}
-                if L is None:
-                    net, net_cut = full, incumbent
-                else:  # a bound on every plan within the incumbent (the others are worse)
-                    raise_lb(base + min(L, incumbent))
-                    raw_net = full
+                                   "arcs_built": raw_net.built_arcs, "arcs_kept": raw_net.n_arcs,
+                                   "lagrangian_bound": base + L}
+                # a bound on every plan within the incumbent (the others are worse)
+                raise_lb(base + min(L, incumbent))
+            times["network"] += time.perf_counter() - t_net
         if fig_lb is not None and best_key[1] - fig_lb <= tol * abs(best_key[1]) + 1e-9:
             fig_proven = True
             break
@@ -503,7 +517,9 @@ def solve(
             # optimum lies within it (every plan below the cutoff stays in the network)
             cut = min(incumbent, L + guess * max(abs(L), 1.0))
             if cut != net_cut:
+                t_net = time.perf_counter()
                 net, net_cut = lagrangian_prune(raw_net, prep, cut, k_goal), cut
+                times["network"] += time.perf_counter() - t_net
                 info["network"]["arcs_kept"] = net.n_arcs
                 info["network"]["cutoff"] = base + cut
         r = model.solve(2, k_goal, budget.remaining() - 0.2, seed, workers, best, cut, lin, net)
@@ -533,6 +549,7 @@ def solve(
             stalled = True
             break
     info["stalled"] = stalled
+    times["figure"] = time.perf_counter() - t_start - times["network"]
     res = finish(prep, prep.to_plan(best), "cpsat", started=started, count_ub=count_ub,
                  fig_lb=fig_lb, optimal_claim=count_proven and fig_proven, timed_out=timed_out,
                  info=info, rel_tol=tol)

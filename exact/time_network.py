@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -292,14 +292,16 @@ def _multipliers(net: TimeNetwork, prep: Prepared, k_goal: int,
 
 
 def lagrangian_prune(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
-                     time_limit: float | None = None) -> TimeNetwork:
+                     time_limit: float | None = None,
+                     multipliers: tuple[FloatArray, float] | None = None) -> TimeNetwork:
     """Remove the arcs that no plan within ``cutoff`` uses (module docstring).
 
     Returns the network unchanged (without a bound) when the LP fails or
     exceeds ``time_limit`` seconds. The multipliers of an already pruned
-    network are reused (any non-negative multipliers give a valid bound).
+    network, or ``multipliers`` when given, are used instead of the LP's
+    (any non-negative multipliers give a valid bound).
     """
-    mult = net.multipliers
+    mult = multipliers if multipliers is not None else net.multipliers
     if mult is None:
         mult = _multipliers(net, prep, k_goal, time_limit) if net.n_arcs else (np.zeros(prep.nf), 0.0)
     if mult is None:
@@ -363,3 +365,49 @@ def lagrangian_prune(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: in
         node_fire=net.node_fire[used], node_tick=net.node_tick[used],
         built_arcs=net.built_arcs, lagrangian_bound=L, multipliers=(lam, mu),
     )
+
+
+#: Above this many arcs the LP multipliers come from a network ten times coarser.
+DIRECT_LP_ARCS = 20_000
+
+
+def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
+                   max_arcs: int, time_limit: float | None = None) -> TimeNetwork | None:
+    """Build, bound and prune the network for every plan within ``cutoff``.
+
+    The LP of a large network is slow (HiGHS needs ~13 s on 9e4 arcs), so its
+    multipliers are then taken from the LP of the same network at ten times the
+    resolution (any multipliers are valid, coarse ones are nearly as good);
+    after the pruning, the LP of the few surviving arcs gives the final
+    multipliers and bound (every plan within the cutoff still lies in the
+    pruned network, so its LP bounds those plans, and the others exceed the
+    cutoff). ``None`` when the network cannot be built (see
+    :func:`build_network`) or no LP could be solved in time.
+    """
+    stop = math.inf if time_limit is None else time.perf_counter() + max(0.0, time_limit)
+
+    def left() -> float | None:
+        return None if time_limit is None else max(0.05, stop - time.perf_counter())
+
+    raw = build_network(prep, resolution, cutoff, k_goal, max_arcs, time_limit=left())
+    if raw is None:
+        return None
+    mult = None
+    if raw.n_arcs > DIRECT_LP_ARCS:
+        coarse = build_network(prep, 10.0 * resolution, cutoff, k_goal, max_arcs, time_limit=left())
+        if coarse is not None and coarse.n_arcs:
+            mult = _multipliers(coarse, prep, k_goal, left())
+    net = lagrangian_prune(raw, prep, cutoff, k_goal, left(), multipliers=mult)
+    if net.lagrangian_bound is None:
+        return None
+    for _ in range(3):  # re-solve the LP on the surviving arcs while it is small and helps
+        if net.n_arcs > DIRECT_LP_ARCS or time.perf_counter() > stop:
+            break
+        sub = _multipliers(net, prep, k_goal, left()) if net.n_arcs else None
+        if sub is None:
+            break
+        better = lagrangian_prune(net, prep, cutoff, k_goal, multipliers=sub)
+        if better.lagrangian_bound is None or better.lagrangian_bound <= net.lagrangian_bound + 1e-9:
+            break
+        net = replace(better, built_arcs=raw.n_arcs)
+    return replace(net, built_arcs=raw.n_arcs)

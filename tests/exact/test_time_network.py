@@ -117,3 +117,19 @@ def test_cpsat_without_or_with_odd_networks_still_reaches_the_optimum(opts):
         assert res.figures["mitigated"] == ref.figures["mitigated"]
         assert abs(res.figures["area"] - ref.figures["area"]) <= res.info["tolerance"] + 1e-9
         assert res.bound["area"] <= ref.figures["area"] + 1e-6 * max(1.0, ref.figures["area"])
+
+
+def test_pruned_network_with_coarse_multipliers_keeps_every_plan(monkeypatch):
+    # force the large-network path: multipliers from the 10x coarser network's LP
+    from exact import time_network
+
+    monkeypatch.setattr(time_network, "DIRECT_LP_ARCS", 10)
+    rng = np.random.default_rng(5)
+    for inst in list(_instances())[:6]:
+        prep = prepare(inst, "area")
+        for plan in [enumeration.solve(inst).plan, *_random_plans(inst, rng, 4)]:
+            ev = evaluate(inst, plan)
+            net = time_network.pruned_network(prep, 0.1, ev.area, int(ev.mitigated), 10**6)
+            assert net is not None and net.lagrangian_bound is not None
+            assert net.lagrangian_bound <= ev.area + 1e-6 * max(1.0, ev.area)
+            assert _walk_survives(net, prep, plan, ev)
