@@ -35,7 +35,7 @@ from instances import generators
 
 #: backend -> largest number of fires it is run on by default (beyond, it is hopeless
 #: within the limit and would only burn shared CPU)
-DEFAULT_MAX_FIRES = {"routes": 25, "cpsat": 10, "milp": 8, "enumerate": 8}
+DEFAULT_MAX_FIRES = {"routes": 25, "cpsat": 16, "milp": 8, "enumerate": 8}
 SIZES = ["2x6", "2x7", "2x8", "3x10", "3x12", "4x16", "5x25"]
 
 

@@ -391,8 +391,9 @@ def solve(
         time-expanded network of :mod:`exact.time_network` in the figure
         phase, for ``area`` and ``sum_start``), ``network_resolution`` (s per
         tick, default :data:`NETWORK_RESOLUTION`), ``network_max_arcs``
-        (default :data:`NETWORK_MAX_ARCS`; beyond, the network is dropped and
-        ``info["network"]`` says why), ``network_guess`` (first guessed
+        (default :data:`NETWORK_MAX_ARCS`; beyond, it is rebuilt at 5, then
+        10 times the resolution, and dropped if still too large, which
+        ``info["network"]`` says), ``network_guess`` (first guessed
         cutoff above the Lagrangian bound, relative, default
         :data:`NETWORK_GUESS`; multiplied by 4 after every infeasible guess).
 
@@ -495,15 +496,18 @@ def solve(
         cut = incumbent if objective in ("area", "sum_start") else None
         if use_net and cut is not None and raw_net is None:
             t_net = time.perf_counter()
-            raw_net = pruned_network(prep, net_res, incumbent, k_goal, net_max,
-                                     time_limit=budget.remaining() * 0.5)
+            for res_try in (net_res, 5.0 * net_res, 10.0 * net_res):  # coarser when too large
+                raw_net = pruned_network(prep, res_try, incumbent, k_goal, net_max,
+                                         time_limit=budget.remaining() * 0.5)
+                if raw_net is not None or budget.expired(0.2):
+                    break
             if raw_net is None or raw_net.lagrangian_bound is None:
                 use_net, raw_net = False, None
                 info["network"] = {"used": False, "resolution_s": net_res,
                                    "reason": "too large, too slow or not acyclic"}
             else:
                 L = raw_net.lagrangian_bound
-                info["network"] = {"used": True, "resolution_s": net_res,
+                info["network"] = {"used": True, "resolution_s": raw_net.resolution,
                                    "arcs_built": raw_net.built_arcs, "arcs_kept": raw_net.n_arcs,
                                    "lagrangian_bound": base + L}
                 # a bound on every plan within the incumbent (the others are worse)
