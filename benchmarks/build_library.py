@@ -5,6 +5,7 @@ Usage (from the repository root)::
     .venv/bin/python benchmarks/build_library.py                 # every set
     .venv/bin/python benchmarks/build_library.py --sets tiny     # one set
     .venv/bin/python benchmarks/build_library.py --jobs 2 --exact-time-limit 20
+    .venv/bin/python benchmarks/build_library.py --sets paper --exact-time-limit 30 --db /tmp/paper.db
 
 Sets (each a folder with the instance files, ``index.csv`` in the format of
 :func:`instances.generators.generate_set`, ``best.csv`` and ``README.md``):
@@ -18,7 +19,8 @@ Sets (each a folder with the instance files, ``index.csv`` in the format of
     The CREDS paper's settings: homogeneous and heterogeneous teams of 5 UAVs,
     15/20/25 fires at the paper's fixed centres (set 0), runs 0-9 of each case
     (60 instances), spread rate ``PAPER_SPREAD_RATE``; best known values from
-    the heuristics and from CP-SAT and the MILP with ``--exact-time-limit``.
+    the heuristics and from ``routes`` and ``cpsat`` with ``--exact-time-limit``
+    (the shipped set: 30 s; the MILP is hopeless at 15 fires and not run).
 ``scale``
     Large instances for runtime studies: 5x50, 10x100, 20x200 and 50x500
     (UAVs x fires), 3 seeds each, the area growing with the team so that the
@@ -87,7 +89,7 @@ def scale() -> list[Instance]:
 
 SETS: dict[str, tuple[Callable[[], list[Instance]], tuple[str, ...], tuple[str, ...], str]] = {
     "tiny": (tiny, HEURISTICS, EXACT, "Tiny instances, 2-3 UAVs x 4-6 fires, every optimum certified by enumeration"),
-    "paper": (paper, HEURISTICS, ("cpsat", "milp"), f"The CREDS paper's Monte-Carlo settings, spread rate {generators.PAPER_SPREAD_RATE:g} m/s (PAPER_SPREAD_RATE at build time)"),
+    "paper": (paper, HEURISTICS, ("routes", "cpsat"), f"The CREDS paper's Monte-Carlo settings, spread rate {generators.PAPER_SPREAD_RATE:g} m/s (PAPER_SPREAD_RATE at build time)"),
     "scale": (scale, ("edf", "greedy", "creds"), (), "Scale set, 5x50 up to 50x500 (UAVs x fires), best known values from heuristics only"),
 }
 
@@ -167,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--exact-time-limit", type=float, default=10.0)
     ap.add_argument("--exact", default=None,
                     help="exact methods for the paper set (comma list, or 'none'); "
-                         "default cpsat,milp (those available)")
+                         "default routes,cpsat (those available)")
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
     for name in args.sets.split(","):
