@@ -58,6 +58,7 @@ from .common import (
     check_common_args,
     finish,
     greedy_routes,
+    improve_routes,
     plan_key,
     prepare,
     quiet,
@@ -235,10 +236,12 @@ def _bits(masks: npt.NDArray[np.int64], nf: int) -> tuple[npt.NDArray[np.int64],
 
 def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: npt.NDArray[np.float64],
                    cost: npt.NDArray[np.float64], integer: bool, time_limit: float,
-                   seed: int, keep: npt.NDArray[np.bool_] | None = None) -> dict[str, Any]:
+                   seed: int, keep: npt.NDArray[np.bool_] | None = None,
+                   start: npt.NDArray[np.bool_] | None = None) -> dict[str, Any]:
     """One HiGHS solve of ``min cost x, row_lo <= A x <= row_hi, 0 <= x <= 1`` (highspy).
 
-    ``keep`` restricts the columns (others fixed to 0). Returns the solution
+    ``keep`` restricts the columns (others fixed to 0); ``start`` is a feasible
+    0/1 solution handed to the MILP as its first incumbent. Returns the solution
     (``x`` or ``None`` when HiGHS has no primal solution), objective, proven
     lower bound, optimality flag and, for LPs, the reduced costs.
     """
@@ -275,6 +278,11 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
     if integer:
         lp.integrality_ = [highspy.HighsVarType.kInteger] * N
     h.passModel(lp)
+    if integer and start is not None:
+        sol0 = highspy.HighsSolution()
+        sol0.col_value = np.asarray(start, dtype=float)
+        sol0.value_valid = True
+        h.setSolution(sol0)
     t = time.perf_counter()
     h.run()
     info = h.getInfo()
@@ -359,7 +367,13 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
                 res["kept"] = int(keep.sum())
         else:
             keep = None
-        full = _highs_packing(A, lo, hi, cost, True, budget.remaining() - reserve, seed, keep=keep)
+        if best_x is not None and lp["rc"] is not None and \
+                best_v <= lp["value"] + 1e-9 * max(1.0, abs(best_v)):
+            # the incumbent attains the LP bound: it is optimal, no MILP needed
+            res.update(x=best_x, value=best_v, bound=best_v, proven=True)
+            return res
+        full = _highs_packing(A, lo, hi, cost, True, budget.remaining() - reserve, seed, keep=keep,
+                              start=best_x)
         if full["x"] is not None and full["value"] <= best_v:
             best_x, best_v = full["x"] > 0.5, full["value"]
         res["x"] = best_x
@@ -385,6 +399,11 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
     if not out["count_proven"]:
         out["timed_out"] = True
     inc_x[:] = x1
+    if incumbent and prep.objective != "makespan":  # keep the given plan if it is better
+        given = np.zeros(N, dtype=bool)
+        given[incumbent] = True
+        if cnt[given].sum() >= k1 - 1e-9 and col_cost[given].sum() < col_cost[x1].sum():
+            inc_x[:] = given
     if prep.objective == "makespan":
         fig_cost = col_cost  # handled below by a dedicated model
         res2 = _makespan_packing(prep, rows, cols, cnt, col_uav, col_cost, k1, x1, budget, seed)
@@ -890,7 +909,16 @@ def solve(
     col_uav, col_mask, col_cost = np.concatenate(cu), np.concatenate(cm), np.concatenate(cc)
     col_layer, col_idx = np.concatenate(cl), np.concatenate(ci)
     info["columns"] = int(len(col_mask))
-    res = set_packing(prep, col_uav, col_mask, col_cost, budget, seed)
+    # a local-search plan as the packing's incumbent: each of its routes is (dominated by)
+    # the column of its UAV and fire set, so the reduced-cost fixing starts from it
+    ls = improve_routes(prep, greedy_routes(prep), budget.fraction(0.05))
+    inc_cols: list[int] | None = []
+    for i, r in enumerate(ls):
+        if r and inc_cols is not None:
+            mask = sum(1 << k for k in r)
+            hit = np.flatnonzero((col_uav == i) & (col_mask == mask))
+            inc_cols = inc_cols + [int(hit[0])] if hit.size else None
+    res = set_packing(prep, col_uav, col_mask, col_cost, budget, seed, incumbent=inc_cols or None)
     info["milp_s"] = res["milp_s"]
     routes: list[list[int]] = [[] for _ in range(prep.m)]
     for c in res["chosen"]:
