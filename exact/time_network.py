@@ -26,7 +26,9 @@ per-fire minimum costs (a plan mitigating at least ``k`` fires pays at least
 ``base``) and ``excess = cost - (the fire's minimum cost) >= 0``, a walk
 prefix whose excess exceeds ``cutoff - base`` cannot be part of a plan within
 the cutoff; the builder keeps, per node, the least excess of a prefix reaching
-it (nodes are expanded in tick order) and drops such arcs.
+it and drops such arcs. Nodes are expanded in tick order, in batches of ``w``
+ticks, ``w`` the least quench time in ticks: every arc advances at least ``w``
+ticks (checked), so no node of a batch can still be reached from another.
 
 **Lagrangian pruning.** Dualise "each fire at most once" (``lambda_b >= 0``)
 and "at least ``k`` fires" (``mu >= 0``). For *any* such multipliers every
@@ -226,6 +228,8 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
             keep = eb <= slack
             rows, bcol, stb, cb, eb = rows[keep], bcol[keep], stb[keep], cb[keep], eb[keep]
             tb = np.floor(stb / D - 1e-9).astype(np.int64)
+            if (tb - ta[rows] < w).any():
+                return None  # float rounding broke the batch argument: do not trust the pruning
             heads = np.empty(rows.size, dtype=np.int64)
             for e, (b, t, x) in enumerate(zip(bcol.tolist(), tb.tolist(), eb.tolist(), strict=True)):
                 v = index.get((b, t))
