@@ -65,6 +65,11 @@ from .common import (
     trivial_count_bound,
 )
 
+#: Seconds of HiGHS MIP set-up per column: on the 387k-column model of a 5x25 paper
+#: instance, MILPs given 5.0 s and 2.9 s took 6.0 s and 7.3 s. A MILP whose limit is
+#: below its estimated set-up is not started (it would overrun and prove nothing).
+MIP_SETUP_S_PER_COLUMN = 1e-5
+
 #: Default cap on the number of labels kept over all UAVs before switching to
 #: column generation.
 MAX_LABELS = 1_500_000
@@ -249,7 +254,20 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
 
     from .common import quiet
 
+    if keep is not None and integer:
+        # solve over the kept columns only: HiGHS's MIP set-up grows with the columns
+        # passed, even fixed ones
+        idx = np.flatnonzero(keep)
+        sub = _highs_packing(A[:, idx], row_lo, row_hi, np.asarray(cost)[idx], True, time_limit,
+                             seed, start=None if start is None else np.asarray(start)[idx])
+        if sub["x"] is not None:
+            x = np.zeros(A.shape[1])
+            x[idx] = sub["x"]
+            sub["x"] = x
+        return sub
     N = A.shape[1]
+    if integer and N * MIP_SETUP_S_PER_COLUMN > time_limit:
+        time_limit = 0.0  # HiGHS would overrun the limit before it first checks it
     if time_limit <= 0.0:  # no time left: passing a large model alone can take a second
         skipped: dict[str, Any] = {"x": None, "value": math.inf, "optimal": False, "runtime": 0.0,
                                    "bound": -math.inf}
