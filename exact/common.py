@@ -413,6 +413,20 @@ def plan_key(prep: Prepared, local_routes: Sequence[Sequence[int]]) -> tuple[int
     return (-int(ev.mitigated), prep.figure_of(ev))
 
 
+def keep_better(prep: Prepared, best: list[list[int]], best_key: tuple[int, float],
+                routes: list[list[int]] | None) -> tuple[list[list[int]], tuple[int, float], bool]:
+    """The better of an incumbent and candidate routes, by the evaluator's key.
+
+    Returns ``(routes, key, improved)``; ``routes=None`` keeps the incumbent.
+    """
+    if routes is None:
+        return best, best_key, False
+    key = plan_key(prep, routes)
+    if key < best_key:
+        return routes, key, True
+    return best, best_key, False
+
+
 def check_common_args(seed: int, options: dict[str, Any], known: Sequence[str], method: str) -> None:
     """Reject unknown options with a ``ValueError`` naming them."""
     bad = [k for k in options if k not in known]

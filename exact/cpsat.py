@@ -48,6 +48,7 @@ from .common import (
     finish,
     greedy_routes,
     improve_routes,
+    keep_better,
     plan_key,
     prepare,
     trivial_count_bound,
@@ -263,9 +264,6 @@ class _Model:
             z.append(lit)
         for key, lits in groups.items():
             md.add(sum(lits) == arc_lit[key])
-        for key, lit in arc_lit.items():
-            if key[1] >= 0 and key[2] >= 0 and key not in groups:
-                md.add(lit == 0)
         ins: dict[int, list[int]] = {}
         outs: dict[int, list[int]] = {}
         for e in range(net.n_arcs):
@@ -440,8 +438,8 @@ def solve(
     if options.get("warm_start", False):
         # the routes backend's plan (not its bound): hint and area cutoff of the figure phase
         ws = warm_start_routes(prep, budget.fraction(0.25), seed, observed)
-        if ws is not None and plan_key(prep, ws) < best_key:
-            best, best_key = ws, plan_key(prep, ws)
+        best, best_key, took = keep_better(prep, best, best_key, ws)
+        if took:
             info["warm_start"] = "routes"
     times["incumbent"] = time.perf_counter() - t_start
     t_start = time.perf_counter()
@@ -456,10 +454,7 @@ def solve(
         r = model.solve(1, 0, budget.remaining() - 0.2, seed, workers, best, None, lin)
         if math.isfinite(r["bound"]):
             count_ub = min(count_ub, prep.base_count + int(math.floor(r["bound"] + 1e-9)))
-        if r["routes"] is not None:
-            key = plan_key(prep, r["routes"])
-            if key < best_key:
-                best, best_key = r["routes"], key
+        best, best_key, _ = keep_better(prep, best, best_key, r["routes"])
         if -best_key[0] >= count_ub:
             count_proven = True
             break
@@ -477,11 +472,11 @@ def solve(
     base = {"area": prep.base_area, "sum_start": prep.base_sum_start, "makespan": 0.0}[objective]
     model.refine(best, None)
     use_net = bool(options.get("network", True)) and objective in ("area", "sum_start")
-    raw_net: TimeNetwork | None = None
+    # every plan within the incumbent, with its Lagrangian bound; then pruned to the guess
+    net_all: TimeNetwork | None = None
     net: TimeNetwork | None = None
     net_cut: float | None = None
     guess = float(options.get("network_guess", NETWORK_GUESS))  # margin of the guessed cutoff
-    L: float | None = None
 
     def raise_lb(value: float) -> None:
         nonlocal fig_lb
@@ -494,21 +489,21 @@ def solve(
         info["rounds"][1] += 1
         incumbent = best_key[1] - base  # figure of the free fires
         cut = incumbent if objective in ("area", "sum_start") else None
-        if use_net and cut is not None and raw_net is None:
+        if use_net and cut is not None and net_all is None:
             t_net = time.perf_counter()
             for res_try in (net_res, 5.0 * net_res, 10.0 * net_res):  # coarser when too large
-                raw_net = pruned_network(prep, res_try, incumbent, k_goal, net_max,
+                net_all = pruned_network(prep, res_try, incumbent, k_goal, net_max,
                                          time_limit=budget.remaining() * 0.5)
-                if raw_net is not None or budget.expired(0.2):
+                if net_all is not None or budget.expired(0.2):
                     break
-            if raw_net is None or raw_net.lagrangian_bound is None:
-                use_net, raw_net = False, None
+            if net_all is None or net_all.lagrangian_bound is None:
+                use_net, net_all = False, None
                 info["network"] = {"used": False, "resolution_s": net_res,
                                    "reason": "too large, too slow or not acyclic"}
             else:
-                L = raw_net.lagrangian_bound
-                info["network"] = {"used": True, "resolution_s": raw_net.resolution,
-                                   "arcs_built": raw_net.built_arcs, "arcs_kept": raw_net.n_arcs,
+                L = net_all.lagrangian_bound
+                info["network"] = {"used": True, "resolution_s": net_all.resolution,
+                                   "arcs_built": net_all.built_arcs, "arcs_kept": net_all.n_arcs,
                                    "lagrangian_bound": base + L}
                 # a bound on every plan within the incumbent (the others are worse)
                 raise_lb(base + min(L, incumbent))
@@ -516,13 +511,14 @@ def solve(
         if fig_lb is not None and best_key[1] - fig_lb <= tol * abs(best_key[1]) + 1e-9:
             fig_proven = True
             break
-        if use_net and cut is not None and raw_net is not None and L is not None:
+        if cut is not None and net_all is not None and net_all.lagrangian_bound is not None:
             # a guessed cutoff: if no plan lies within it, it is a proven bound, else the
             # optimum lies within it (every plan below the cutoff stays in the network)
+            L = net_all.lagrangian_bound
             cut = min(incumbent, L + guess * max(abs(L), 1.0))
             if cut != net_cut:
                 t_net = time.perf_counter()
-                net, net_cut = lagrangian_prune(raw_net, prep, cut, k_goal), cut
+                net, net_cut = lagrangian_prune(net_all, prep, cut, k_goal), cut
                 times["network"] += time.perf_counter() - t_net
                 info["network"]["arcs_kept"] = net.n_arcs
                 info["network"]["cutoff"] = base + cut
@@ -539,10 +535,7 @@ def solve(
         if math.isfinite(r["bound"]):
             # CP-SAT bounds the plans within the cutoff; the others exceed the cutoff
             raise_lb(base + min(scale * r["bound"], cut if cut is not None else math.inf))
-        if r["routes"] is not None:
-            key = plan_key(prep, r["routes"])
-            if key < best_key:
-                best, best_key = r["routes"], key
+        best, best_key, _ = keep_better(prep, best, best_key, r["routes"])
         if r["routes"] is None or not r["proven"]:
             timed_out = True
             break

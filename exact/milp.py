@@ -53,6 +53,7 @@ from .common import (
     check_common_args,
     finish,
     greedy_routes,
+    keep_better,
     plan_key,
     prepare,
     solve_highs,
@@ -373,8 +374,8 @@ def solve(
     if options.get("warm_start", True):
         # the routes backend's plan (not its bound) as incumbent: a cutoff for the figure phase
         ws = warm_start_routes(prep, budget.fraction(0.25), seed, observed)
-        if ws is not None and plan_key(prep, ws) < best_key:
-            best, best_key = ws, plan_key(prep, ws)
+        best, best_key, took = keep_better(prep, best, best_key, ws)
+        if took:
             info["warm_start"] = "routes"
     count_ub = trivial_count_bound(prep)
     # every free fire the incumbent could mitigate is mitigated: the count is proven
@@ -394,9 +395,7 @@ def solve(
         if res["routes"] is None:
             timed_out = True
             break
-        key = plan_key(prep, res["routes"])
-        if key < best_key:
-            best, best_key = res["routes"], key
+        best, best_key, _ = keep_better(prep, best, best_key, res["routes"])
         if -best_key[0] >= count_ub:
             count_proven = True
             break
@@ -431,9 +430,7 @@ def solve(
             if res["routes"] is None:
                 timed_out = True
                 break
-            key = plan_key(prep, res["routes"])
-            if key < best_key:
-                best, best_key = res["routes"], key
+            best, best_key, _ = keep_better(prep, best, best_key, res["routes"])
             if not out.proven:
                 timed_out = True
                 break

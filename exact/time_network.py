@@ -413,5 +413,5 @@ def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int
         better = lagrangian_prune(net, prep, cutoff, k_goal, multipliers=sub)
         if better.lagrangian_bound is None or better.lagrangian_bound <= net.lagrangian_bound + 1e-9:
             break
-        net = replace(better, built_arcs=raw.n_arcs)
+        net = better
     return replace(net, built_arcs=raw.n_arcs)
