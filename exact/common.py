@@ -427,6 +427,79 @@ def keep_better(prep: Prepared, best: list[list[int]], best_key: tuple[int, floa
     return best, best_key, False
 
 
+def local_routes(prep: Prepared, plan: Plan) -> list[list[int]] | None:
+    """The free part of ``plan`` in local indices, missed fires dropped, or ``None``.
+
+    A missed fire is skipped by the evaluator at no cost (no travel, no time),
+    so dropping it leaves the schedule and every figure unchanged; the models
+    only route fires they mitigate. Returns ``None`` when the plan does not fit
+    the prepared problem: wrong number of routes, a route that does not open
+    with the UAV's locked fire, a done fire, or a fire the UAV may not serve
+    (unobserved). Such a plan is simply not used as an incumbent.
+    """
+    from instances import evaluate
+
+    if plan.n_uavs != prep.m:
+        return None
+    try:
+        ev = evaluate(prep.instance, plan, prep.state)
+    except Exception:  # noqa: BLE001 - an invalid plan is just not a usable start
+        return None
+    local = {g: k for k, g in enumerate(prep.free)}
+    out: list[list[int]] = []
+    for i, r in enumerate(plan.routes):
+        pre = tuple(prep.prefix[i])
+        if tuple(r[: len(pre)]) != pre:
+            return None
+        route: list[int] = []
+        for g in r[len(pre):]:
+            if g not in local:
+                return None
+            if bool(ev.fire_missed[g]):
+                continue
+            if not prep.allowed[i, local[g]]:
+                return None
+            route.append(local[g])
+        out.append(route)
+    return out
+
+
+def best_start(prep: Prepared, start_plans: Sequence[Plan] | None,
+               *candidates: Sequence[Sequence[int]] | None) -> tuple[list[list[int]], tuple[int, float]]:
+    """The lexicographically best of the given start plans and candidate local routes.
+
+    ``start_plans`` are global :class:`Plan` objects (typically the registered
+    heuristics' plans, passed by the registry as ``start_plans=...``);
+    ``candidates`` are local routes the backend made itself (its greedy or
+    local-search plan). Unusable plans (see :func:`local_routes`) are ignored;
+    the empty plan is the fallback. Every candidate is scored by the evaluator
+    (:func:`plan_key`), so an exact backend that starts from the returned
+    routes and only ever replaces them by a better plan returns a plan that is
+    never lexicographically worse than any start plan.
+    """
+    best: list[list[int]] = [[] for _ in range(prep.m)]
+    key = plan_key(prep, best)
+    pool: list[Sequence[Sequence[int]] | None] = list(candidates)
+    for p in start_plans or ():
+        pool.append(local_routes(prep, p))
+    for routes in pool:
+        if routes is None:
+            continue
+        best, key, _ = keep_better(prep, best, key, [list(r) for r in routes])
+    return best, key
+
+
+def check_start_plans(start_plans: Any) -> list[Plan]:
+    """Validate the ``start_plans`` keyword: ``None`` or a sequence of :class:`Plan`."""
+    if start_plans is None:
+        return []
+    plans = list(start_plans)
+    for p in plans:
+        if not isinstance(p, Plan):
+            raise ValueError(f"start_plans must hold instances.Plan objects, got {type(p).__name__}")
+    return plans
+
+
 def check_common_args(seed: int, options: dict[str, Any], known: Sequence[str], method: str) -> None:
     """Reject unknown options with a ``ValueError`` naming them."""
     bad = [k for k in options if k not in known]
