@@ -373,7 +373,10 @@ def finish(
     if clamped:  # a model bound above a real plan: only possible through the MILP's eps margin
         inf["bound_clamped"] = True
     inf.setdefault("gap_abs", gap_abs)
-    inf.setdefault("gap_rel", gap_abs / abs(fig) if fig else 0.0)
+    from instances.objectives import rel_gap  # the toolkit's one gap definition
+
+    g_rel = rel_gap(fig, lb)  # (figure - bound) / bound; None when the bound is 0 < figure
+    inf.setdefault("gap_rel", g_rel if math.isfinite(g_rel) else None)
     return Result(
         method=res.method, status=status, plan=res.plan, evaluation=ev, objective=prep.objective,
         bound=bound_dict(prep, count_ub, lb, k), runtime_s=time.perf_counter() - started,

@@ -49,19 +49,41 @@ def compare(a: Any, b: Any, objective: str = CANONICAL, rtol: float = 1e-9) -> i
     return -1 if ka[1] < kb[1] else 1
 
 
+def rel_gap(figure: float, reference: float) -> float:
+    """The relative gap of a figure to a reference: ``(figure - reference) / |reference|``.
+
+    The one definition of a relative gap in the toolkit (reports, ``creds
+    compare``, plots and the exact solvers' ``info["gap_rel"]``): relative to
+    the **reference** (a proven optimum, a best-known value or a proven lower
+    bound), not to the figure. A zero reference gives ``0`` for a zero figure
+    and ``inf`` otherwise. Against a lower bound the result is an upper
+    estimate of the gap to the optimum.
+
+    Parameters
+    ----------
+    figure : float
+        The plan's figure (smaller is better).
+    reference : float
+        The reference value.
+
+    Returns
+    -------
+    float
+    """
+    fv, fr = float(figure), float(reference)
+    if fr == 0:
+        return 0.0 if fv == 0 else math.inf
+    return (fv - fr) / abs(fr)
+
+
 def gap(value: Any, reference: Any, objective: str = CANONICAL) -> dict[str, float]:
-    """Optimality gap of ``value`` against ``reference`` (optimum or bound).
+    """Lexicographic gap of ``value`` against ``reference`` (optimum, best-known value or bound).
 
     Returns ``{"missed_extra": reference.mitigated - value.mitigated,
-    "rel": relative gap on the figure}``; the relative gap is only meaningful
-    when the counts are equal (``nan`` otherwise).
+    "rel": rel_gap(figure, reference figure)}`` (see :func:`rel_gap`); the
+    relative gap is only meaningful when the counts are equal (``nan``
+    otherwise).
     """
     dm = int(_fig(reference, "mitigated")) - int(_fig(value, "mitigated"))
-    fv, fr = _fig(value, objective), _fig(reference, objective)
-    if dm != 0:
-        rel = math.nan
-    elif fr == 0:
-        rel = 0.0 if fv == 0 else math.inf
-    else:
-        rel = (fv - fr) / abs(fr)
+    rel = math.nan if dm != 0 else rel_gap(_fig(value, objective), _fig(reference, objective))
     return {"missed_extra": float(dm), "rel": rel}
