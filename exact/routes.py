@@ -38,16 +38,13 @@ greedy plan and the set-packing MILP over the elementary columns generated.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 import warnings
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-import pandas as pd
 import scipy.sparse as sp
 
 from instances import Instance, MissionState, Result
@@ -64,262 +61,21 @@ from .common import (
     quiet,
     trivial_count_bound,
 )
-
-#: Seconds of HiGHS MIP set-up per column: on the 387k-column model of a 5x25 paper
-#: instance, MILPs given 5.0 s and 2.9 s took 6.0 s and 7.3 s. A MILP whose limit is
-#: below its estimated set-up is not started (it would overrun and prove nothing).
-MIP_SETUP_S_PER_COLUMN = 1e-5
+from .labelling import (
+    _columns,
+    _Layers,
+    _ng_neighbours,
+    _price,
+    _route_cost,
+    _TooLarge,
+    enumerate_routes,
+)
+from .lns import pair_improve
+from .packing import _bits, _highs_packing
 
 #: Default cap on the number of labels kept over all UAVs before switching to
 #: column generation.
 MAX_LABELS = 1_500_000
-
-
-class _TooLarge(Exception):
-    pass
-
-
-@dataclass
-class _Layers:
-    """Labels of one UAV, one array set per route length (layer)."""
-
-    mask: list[npt.NDArray[np.int64]]
-    last: list[npt.NDArray[np.int64]]
-    t: list[npt.NDArray[np.float64]]
-    c: list[npt.NDArray[np.float64]]
-    parent: list[npt.NDArray[np.int64]]
-
-    def n_labels(self) -> int:
-        return int(sum(len(a) for a in self.mask))
-
-    def sequence(self, layer: int, idx: int) -> tuple[int, ...]:
-        seq = []
-        while layer > 0:
-            seq.append(int(self.last[layer][idx]))
-            idx = int(self.parent[layer][idx])
-            layer -= 1
-        return tuple(reversed(seq))
-
-
-def _pareto(keys: list[npt.NDArray[Any]], t: npt.NDArray[np.float64],
-            c: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
-    """Indices of the labels not dominated on ``(t, c)`` within equal ``keys`` groups."""
-    if len(t) == 0:
-        return np.zeros(0, dtype=np.int64)
-    order = np.lexsort((c, t, *reversed(keys)))
-    ks = [k[order] for k in keys]
-    new_group = np.ones(len(order), dtype=bool)
-    diff = np.zeros(len(order) - 1, dtype=bool)
-    for k in ks:
-        diff |= k[1:] != k[:-1]
-    new_group[1:] = diff
-    gid = np.cumsum(new_group) - 1
-    cs = c[order]
-    cm = pd.Series(cs).groupby(gid).cummin().to_numpy()
-    prev = np.empty_like(cm)
-    prev[0] = np.inf
-    prev[1:] = cm[:-1]
-    prev[new_group] = np.inf
-    keep = cs < prev
-    return np.asarray(order[keep], dtype=np.int64)
-
-
-def _extend(prep: Prepared, i: int, mask: npt.NDArray[np.int64], last: npt.NDArray[np.int64],
-            t: npt.NDArray[np.float64], c: npt.NDArray[np.float64], cand: npt.NDArray[np.int64],
-            price: npt.NDArray[np.float64] | None = None,
-            count_only: bool = False) -> tuple[npt.NDArray[Any], ...]:
-    """All feasible one-fire extensions of the labels (vectorised over labels x candidates).
-
-    Returns ``(parent, k, t_new, c_new)``. With ``price`` (per free fire), the
-    cost increment is the figure increment minus ``price[k]`` (pricing); with
-    ``count_only`` the figure increment is zero (pricing of the count phase).
-    """
-    L, K = len(mask), len(cand)
-    if L == 0 or K == 0:
-        e = np.zeros(0)
-        return e.astype(np.int64), e.astype(np.int64), e, e
-    kk = np.broadcast_to(cand[None, :], (L, K))
-    has_last = last >= 0
-    fly = np.where(has_last[:, None], prep.travel[i][np.where(has_last, last, 0)][:, cand],
-                   prep.travel0[i, cand][None, :])
-    ts = np.maximum(t[:, None] + fly, prep.t0[cand][None, :])
-    free_bit = ((mask[:, None] >> kk) & 1) == 0
-    ok = free_bit & (ts < prep.deadline[i, cand][None, :])
-    li, ci = np.nonzero(ok)
-    k = cand[ci]
-    tsv = ts[li, ci]
-    r = prep.radius[k] + prep.spread[k] * np.maximum(tsv - prep.t0[k], 0.0)
-    from instances import physics
-
-    tq = physics.quench_time_from_radius(r, prep.instance.quench_rate[i], prep.spread[k])
-    tn = tsv + tq
-    if count_only:
-        inc = np.zeros(len(k))
-    elif prep.objective == "area":
-        inc = np.pi * r * r
-    elif prep.objective == "sum_start":
-        inc = tsv
-    else:
-        inc = None
-    if inc is None:
-        cn = tn.copy() if price is None else c[li] + (tn - t[li]) - price[k]
-    else:
-        cn = c[li] + inc - (0.0 if price is None else price[k])
-    return li.astype(np.int64), k.astype(np.int64), tn, cn
-
-
-def enumerate_routes(prep: Prepared, i: int, budget: Budget, label_cap: float) -> _Layers:
-    """All non-dominated labels of UAV ``i`` (raises :class:`_TooLarge` past the caps)."""
-    cand = np.nonzero(prep.allowed[i])[0].astype(np.int64)
-    c0 = float(prep.origin_t[i]) if prep.objective == "makespan" else 0.0
-    lay = _Layers([np.zeros(1, dtype=np.int64)], [np.full(1, -1, dtype=np.int64)],
-                  [np.full(1, float(prep.origin_t[i]))], [np.full(1, c0)],
-                  [np.full(1, -1, dtype=np.int64)])
-    total = 1
-    while len(lay.mask[-1]):
-        mask, last, t, c = lay.mask[-1], lay.last[-1], lay.t[-1], lay.c[-1]
-        parts = []
-        chunk = max(1, int(2_000_000 // max(1, len(cand))))
-        for s in range(0, len(mask), chunk):
-            sl = slice(s, s + chunk)
-            li, k, tn, cn = _extend(prep, i, mask[sl], last[sl], t[sl], c[sl], cand)
-            parts.append((li + s, k, tn, cn))
-            if budget.expired():
-                raise _TooLarge("time")
-            if sum(len(p[0]) for p in parts) > 4 * label_cap:
-                raise _TooLarge("labels")
-        li = np.concatenate([p[0] for p in parts])
-        k = np.concatenate([p[1] for p in parts])
-        tn = np.concatenate([p[2] for p in parts])
-        cn = np.concatenate([p[3] for p in parts])
-        nm = mask[li] | (np.int64(1) << k)
-        keep = _pareto([nm, k], tn, cn)
-        total += len(keep)
-        if total > label_cap:
-            raise _TooLarge("labels")
-        lay.mask.append(nm[keep])
-        lay.last.append(k[keep])
-        lay.t.append(tn[keep])
-        lay.c.append(cn[keep])
-        lay.parent.append(li[keep])
-    return lay
-
-
-def _columns(lay: _Layers) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64],
-                                     npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    """Best label per fire set: ``(mask, cost, layer, index)``, empty set excluded."""
-    masks, costs, layers, idxs = [], [], [], []
-    for L in range(1, len(lay.mask)):
-        if not len(lay.mask[L]):
-            continue
-        m, c = lay.mask[L], lay.c[L]
-        order = np.lexsort((c, m))
-        first = np.ones(len(order), dtype=bool)
-        first[1:] = m[order][1:] != m[order][:-1]
-        sel = order[first]
-        masks.append(m[sel])
-        costs.append(c[sel])
-        layers.append(np.full(len(sel), L, dtype=np.int64))
-        idxs.append(sel.astype(np.int64))
-    if not masks:
-        z = np.zeros(0)
-        return z.astype(np.int64), z, z.astype(np.int64), z.astype(np.int64)
-    return (np.concatenate(masks), np.concatenate(costs), np.concatenate(layers),
-            np.concatenate(idxs))
-
-
-def _bits(masks: npt.NDArray[np.int64], nf: int) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    """(column, fire) index pairs of the set bits."""
-    cols, fires = [], []
-    for k in range(nf):
-        sel = np.nonzero((masks >> k) & 1)[0]
-        cols.append(sel)
-        fires.append(np.full(len(sel), k, dtype=np.int64))
-    return np.concatenate(cols) if cols else np.zeros(0, dtype=np.int64), \
-        np.concatenate(fires) if fires else np.zeros(0, dtype=np.int64)
-
-
-def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: npt.NDArray[np.float64],
-                   cost: npt.NDArray[np.float64], integer: bool, time_limit: float,
-                   seed: int, keep: npt.NDArray[np.bool_] | None = None,
-                   start: npt.NDArray[np.bool_] | None = None) -> dict[str, Any]:
-    """One HiGHS solve of ``min cost x, row_lo <= A x <= row_hi, 0 <= x <= 1`` (highspy).
-
-    ``keep`` restricts the columns (others fixed to 0); ``start`` is a feasible
-    0/1 solution handed to the MILP as its first incumbent. Returns the solution
-    (``x`` or ``None`` when HiGHS has no primal solution), objective, proven
-    lower bound, optimality flag and, for LPs, the reduced costs.
-    """
-    import highspy
-
-    from .common import quiet
-
-    if keep is not None and integer:
-        # solve over the kept columns only: HiGHS's MIP set-up grows with the columns
-        # passed, even fixed ones
-        idx = np.flatnonzero(keep)
-        sub = _highs_packing(A[:, idx], row_lo, row_hi, np.asarray(cost)[idx], True, time_limit,
-                             seed, start=None if start is None else np.asarray(start)[idx])
-        if sub["x"] is not None:
-            x = np.zeros(A.shape[1])
-            x[idx] = sub["x"]
-            sub["x"] = x
-        return sub
-    N = A.shape[1]
-    if integer and N * MIP_SETUP_S_PER_COLUMN > time_limit:
-        time_limit = 0.0  # HiGHS would overrun the limit before it first checks it
-    if time_limit <= 0.0:  # no time left: passing a large model alone can take a second
-        skipped: dict[str, Any] = {"x": None, "value": math.inf, "optimal": False, "runtime": 0.0,
-                                   "bound": -math.inf}
-        if not integer:
-            skipped["rc"] = None
-        return skipped
-    with quiet():
-        h = highspy.Highs()
-    for k, v in (("output_flag", False), ("mip_rel_gap", 0.0), ("mip_abs_gap", 1e-9),
-                 ("presolve", "off"), ("threads", 1), ("random_seed", int(seed) % 2**31),
-                 ("mip_feasibility_tolerance", 1e-9), ("primal_feasibility_tolerance", 1e-9)):
-        h.setOptionValue(k, v)
-    if math.isfinite(time_limit):
-        h.setOptionValue("time_limit", max(0.05, float(time_limit)))
-    lp = highspy.HighsLp()
-    lp.num_col_, lp.num_row_ = N, A.shape[0]
-    lp.col_cost_ = np.asarray(cost, dtype=float)
-    lp.col_lower_ = np.zeros(N)
-    lp.col_upper_ = np.ones(N) if keep is None else keep.astype(float)
-    lp.row_lower_ = np.asarray(row_lo, dtype=float)
-    lp.row_upper_ = np.asarray(row_hi, dtype=float)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = A.indptr
-    lp.a_matrix_.index_ = A.indices
-    lp.a_matrix_.value_ = A.data
-    if integer:
-        lp.integrality_ = [highspy.HighsVarType.kInteger] * N
-    h.passModel(lp)
-    if integer and start is not None:
-        sol0 = highspy.HighsSolution()
-        sol0.col_value = np.asarray(start, dtype=float)
-        sol0.value_valid = True
-        h.setSolution(sol0)
-    t = time.perf_counter()
-    h.run()
-    info = h.getInfo()
-    status = h.getModelStatus()
-    has = int(info.primal_solution_status) == 2
-    optimal = status == highspy.HighsModelStatus.kOptimal and has
-    sol = h.getSolution()
-    out: dict[str, Any] = {"x": np.asarray(sol.col_value) if has else None,
-                           "value": float(info.objective_function_value) if has else math.inf,
-                           "optimal": optimal, "runtime": time.perf_counter() - t}
-    if integer:
-        b = float(info.mip_dual_bound)
-        out["bound"] = b if math.isfinite(b) else -math.inf
-        if optimal:
-            out["bound"] = min(out["value"], max(out["bound"], out["value"] - 1e-9 * max(1.0, abs(out["value"]))))
-    else:
-        out["bound"] = out["value"] if optimal else -math.inf
-        out["rc"] = np.asarray(sol.col_dual) if optimal else None
-    return out
 
 
 def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.NDArray[np.int64],
@@ -517,66 +273,6 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
     return {"x": x, "value": val, "bound": bound, "proven": optimal, "kept": n}
 
 
-# ---------------------------------------------------------------- column generation
-def _ng_neighbours(prep: Prepared, size: int) -> npt.NDArray[np.int64]:
-    """Per free fire, a bitmask of its ``size`` nearest fires (itself included)."""
-    nf = prep.nf
-    d = prep.travel[0] * prep.instance.speed[0]
-    out = np.zeros(nf, dtype=np.int64)
-    for k in range(nf):
-        for j in np.argsort(d[k], kind="stable")[:size]:
-            out[k] |= np.int64(1) << np.int64(j)
-        out[k] |= np.int64(1) << np.int64(k)
-    return out
-
-
-def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArray[np.int64],
-           budget: Budget, cap: int, count_only: bool
-           ) -> tuple[float, list[tuple[int, ...]]] | None:
-    """Min reduced cost (without the UAV's own dual) over ng-routes of UAV ``i``.
-
-    Labels ``(memory, last, t, rc)``; ``memory`` is the ng-memory bitmask. A
-    label may be extended by ``k`` unless ``k`` is in its memory; the new
-    memory is ``(memory & ng[k]) | {k}``. Returns the minimum reduced cost
-    and the elementary routes of negative reduced cost found (columns), or
-    ``None`` when the caps are hit (no valid minimum).
-    """
-    cand = np.nonzero(prep.allowed[i])[0].astype(np.int64)
-    mem = np.zeros(1, dtype=np.int64)
-    last = np.full(1, -1, dtype=np.int64)
-    t = np.full(1, float(prep.origin_t[i]))
-    c = np.zeros(1)
-    lasts: list[npt.NDArray[np.int64]] = [last]
-    parents: list[npt.NDArray[np.int64]] = [np.full(1, -1, dtype=np.int64)]
-    best = 0.0
-    found: dict[tuple[int, ...], float] = {}
-    total = 0
-    while len(mem):
-        li, k, tn, cn = _extend(prep, i, mem, last, t, c, cand, price, count_only)
-        nm = (mem[li] & ng[k]) | (np.int64(1) << k)
-        keep = _pareto([nm, k], tn, cn)
-        total += len(keep)
-        if total > cap or budget.expired(0.2):
-            return None
-        mem, last, t, c = nm[keep], k[keep], tn[keep], cn[keep]
-        lasts.append(last)
-        parents.append(li[keep])
-        if len(c):
-            best = min(best, float(c.min()))
-            for idx in np.argsort(c)[:8]:
-                if not c[idx] < -1e-9:
-                    break
-                seq, L, x = [], len(lasts) - 1, int(idx)
-                while L > 0:
-                    seq.append(int(lasts[L][x]))
-                    x = int(parents[L][x])
-                    L -= 1
-                # ng-routes may repeat a fire: they are columns of the relaxed LP too (a fire row
-                # counts its visits), which makes the generation converge to the ng-route LP bound
-                found[tuple(reversed(seq))] = float(c[idx])
-    return best, sorted(found, key=lambda s: found[s])[:20]
-
-
 def column_generation(prep: Prepared, budget: Budget, seed: int, k_min: int | None,
                       ng_size: int = 8, cap: int = 2_000_000, max_iter: int = 200,
                       seed_cols: list[tuple[int, tuple[int, ...]]] | None = None) -> dict[str, Any]:
@@ -677,95 +373,6 @@ def column_generation(prep: Prepared, budget: Budget, seed: int, k_min: int | No
             converged = True
             break
     return {"bound": best_bound, "columns": cols, "iterations": it, "converged": converged}
-
-
-def _route_cost(prep: Prepared, i: int, r: tuple[int, ...]) -> float:
-    starts, ok = prep.route_schedule(i, r)
-    if prep.objective == "area":
-        return float(sum(prep.area(k, s) for k, s in zip(r, starts, strict=False)))
-    if prep.objective == "sum_start":
-        return float(sum(starts))
-    last = r[len(starts) - 1]
-    return float(starts[-1] + prep.quench(i, last, starts[-1])) if starts else 0.0
-
-
-def _best_on(prep: Prepared, i: int, fires: list[int], budget: Budget) -> dict[int, tuple[float, tuple[int, ...]]]:
-    """Best route per subset (local bitmask over ``fires``) for UAV ``i``, by the label DP."""
-    sub = dataclasses.replace(prep, allowed=prep.allowed.copy())
-    keep = np.zeros(prep.nf, dtype=bool)
-    keep[fires] = True
-    sub.allowed[i] &= keep
-    lay = enumerate_routes(sub, i, budget, 2_000_000)
-    masks, costs, layers, idxs = _columns(lay)
-    pos = {k: b for b, k in enumerate(fires)}
-    out: dict[int, tuple[float, tuple[int, ...]]] = {0: (float(prep.origin_t[i]) if prep.objective == "makespan" else 0.0, ())}
-    for c, L, x in zip(costs, layers, idxs, strict=True):
-        seq = lay.sequence(int(L), int(x))
-        out[sum(1 << pos[k] for k in seq)] = (float(c), seq)
-    return out
-
-
-def pair_improve(prep: Prepared, routes: list[list[int]], budget: Budget,
-                 max_union: int = 14) -> list[list[int]]:
-    """Exact re-optimisation of UAV pairs (large-neighbourhood search for the incumbent).
-
-    For each pair of UAVs, every route of both over the union of their fires
-    and the unserved fires is enumerated by the label DP, and the best
-    disjoint pair of routes (count first, then the figure) replaces theirs.
-    Repeats until no pair improves. Never makes the plan worse.
-    """
-    routes = [list(r) for r in routes]
-    key = plan_key(prep, routes)
-    improved = True
-    while improved and not budget.expired(1.0):
-        improved = False
-        for a in range(prep.m):
-            for b in range(a + 1, prep.m):
-                if budget.expired(1.0):
-                    return routes
-                served = {k for r in routes for k in r}
-                free = [k for k in range(prep.nf) if k not in served and
-                        (prep.allowed[a, k] or prep.allowed[b, k])]
-                union = sorted(set(routes[a]) | set(routes[b]) | set(free))
-                if len(union) > max_union:
-                    union = sorted(set(routes[a]) | set(routes[b]))
-                    if len(union) > max_union:
-                        continue
-                ra = _best_on(prep, a, union, budget)
-                rb = _best_on(prep, b, union, budget)
-                u = len(union)
-                full = (1 << u) - 1
-                # best route of b within each subset (subset-min over masks)
-                size = 1 << u
-                bc = [(0, math.inf, 0)] * size  # (-count, cost, mask)
-                for mk, (c, _) in rb.items():
-                    cand = (-bin(mk).count("1"), c, mk)
-                    if cand < bc[mk]:
-                        bc[mk] = cand
-                for bit in range(u):
-                    for mk in range(size):
-                        if mk >> bit & 1:
-                            o = bc[mk ^ (1 << bit)]
-                            if o < bc[mk]:
-                                bc[mk] = o
-                best = None
-                for mk, (c, _) in ra.items():
-                    nb, cb, mb = bc[full ^ mk]
-                    if not math.isfinite(cb):
-                        nb, cb, mb = 0, (0.0 if prep.objective != "makespan" else -math.inf), 0
-                    tot = max(c, cb) if prep.objective == "makespan" else c + cb
-                    cand2 = (-bin(mk).count("1") + nb, tot, mk, mb)
-                    if best is None or cand2[:2] < best[:2]:
-                        best = cand2
-                if best is None:
-                    continue
-                new = [list(r) for r in routes]
-                new[a] = list(ra[best[2]][1])
-                new[b] = list(rb[best[3]][1]) if best[3] in rb else []
-                nk = plan_key(prep, new)
-                if nk < key and (key[0] > nk[0] or key[1] - nk[1] > 1e-9 * max(1.0, abs(key[1]))):
-                    routes, key, improved = new, nk, True
-    return routes
 
 
 def _cg_solve(prep: Prepared, budget: Budget, seed: int, started: float,

@@ -1,0 +1,247 @@
+"""Label setting over the routes of one UAV: extension, dominance, enumeration, pricing.
+
+A label is ``(fire set or ng-memory S, last fire j, completion t, cost c)``;
+it is extended by one fire at a time with the exact continuous physics and
+earliest starts, and only fires started strictly before their deadline are
+added. ``(S, j, t, c)`` dominates ``(S, j, t', c')`` when ``t <= t'`` and
+``c <= c'`` (FIFO: every later start, area and completion is non-decreasing in
+``t``). The same primitives serve the full enumeration of ``routes``, the
+ng-route pricing of column generation and the reduced-cost-bounded
+enumeration of :mod:`exact.branch_price`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import pandas as pd
+
+from .common import Budget, Prepared
+
+
+class _TooLarge(Exception):
+    pass
+
+
+@dataclass
+class _Layers:
+    """Labels of one UAV, one array set per route length (layer)."""
+
+    mask: list[npt.NDArray[np.int64]]
+    last: list[npt.NDArray[np.int64]]
+    t: list[npt.NDArray[np.float64]]
+    c: list[npt.NDArray[np.float64]]
+    parent: list[npt.NDArray[np.int64]]
+
+    def n_labels(self) -> int:
+        return int(sum(len(a) for a in self.mask))
+
+    def sequence(self, layer: int, idx: int) -> tuple[int, ...]:
+        seq = []
+        while layer > 0:
+            seq.append(int(self.last[layer][idx]))
+            idx = int(self.parent[layer][idx])
+            layer -= 1
+        return tuple(reversed(seq))
+
+
+def _pareto(keys: list[npt.NDArray[Any]], t: npt.NDArray[np.float64],
+            c: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
+    """Indices of the labels not dominated on ``(t, c)`` within equal ``keys`` groups."""
+    if len(t) == 0:
+        return np.zeros(0, dtype=np.int64)
+    order = np.lexsort((c, t, *reversed(keys)))
+    ks = [k[order] for k in keys]
+    new_group = np.ones(len(order), dtype=bool)
+    diff = np.zeros(len(order) - 1, dtype=bool)
+    for k in ks:
+        diff |= k[1:] != k[:-1]
+    new_group[1:] = diff
+    gid = np.cumsum(new_group) - 1
+    cs = c[order]
+    cm = pd.Series(cs).groupby(gid).cummin().to_numpy()
+    prev = np.empty_like(cm)
+    prev[0] = np.inf
+    prev[1:] = cm[:-1]
+    prev[new_group] = np.inf
+    keep = cs < prev
+    return np.asarray(order[keep], dtype=np.int64)
+
+
+def _extend(prep: Prepared, i: int, mask: npt.NDArray[np.int64], last: npt.NDArray[np.int64],
+            t: npt.NDArray[np.float64], c: npt.NDArray[np.float64], cand: npt.NDArray[np.int64],
+            price: npt.NDArray[np.float64] | None = None,
+            count_only: bool = False) -> tuple[npt.NDArray[Any], ...]:
+    """All feasible one-fire extensions of the labels (vectorised over labels x candidates).
+
+    Returns ``(parent, k, t_new, c_new)``. With ``price`` (per free fire), the
+    cost increment is the figure increment minus ``price[k]`` (pricing); with
+    ``count_only`` the figure increment is zero (pricing of the count phase).
+    """
+    L, K = len(mask), len(cand)
+    if L == 0 or K == 0:
+        e = np.zeros(0)
+        return e.astype(np.int64), e.astype(np.int64), e, e
+    kk = np.broadcast_to(cand[None, :], (L, K))
+    has_last = last >= 0
+    fly = np.where(has_last[:, None], prep.travel[i][np.where(has_last, last, 0)][:, cand],
+                   prep.travel0[i, cand][None, :])
+    ts = np.maximum(t[:, None] + fly, prep.t0[cand][None, :])
+    free_bit = ((mask[:, None] >> kk) & 1) == 0
+    ok = free_bit & (ts < prep.deadline[i, cand][None, :])
+    li, ci = np.nonzero(ok)
+    k = cand[ci]
+    tsv = ts[li, ci]
+    r = prep.radius[k] + prep.spread[k] * np.maximum(tsv - prep.t0[k], 0.0)
+    from instances import physics
+
+    tq = physics.quench_time_from_radius(r, prep.instance.quench_rate[i], prep.spread[k])
+    tn = tsv + tq
+    if count_only:
+        inc = np.zeros(len(k))
+    elif prep.objective == "area":
+        inc = np.pi * r * r
+    elif prep.objective == "sum_start":
+        inc = tsv
+    else:
+        inc = None
+    if inc is None:
+        cn = tn.copy() if price is None else c[li] + (tn - t[li]) - price[k]
+    else:
+        cn = c[li] + inc - (0.0 if price is None else price[k])
+    return li.astype(np.int64), k.astype(np.int64), tn, cn
+
+
+def enumerate_routes(prep: Prepared, i: int, budget: Budget, label_cap: float) -> _Layers:
+    """All non-dominated labels of UAV ``i`` (raises :class:`_TooLarge` past the caps)."""
+    cand = np.nonzero(prep.allowed[i])[0].astype(np.int64)
+    c0 = float(prep.origin_t[i]) if prep.objective == "makespan" else 0.0
+    lay = _Layers([np.zeros(1, dtype=np.int64)], [np.full(1, -1, dtype=np.int64)],
+                  [np.full(1, float(prep.origin_t[i]))], [np.full(1, c0)],
+                  [np.full(1, -1, dtype=np.int64)])
+    total = 1
+    while len(lay.mask[-1]):
+        mask, last, t, c = lay.mask[-1], lay.last[-1], lay.t[-1], lay.c[-1]
+        parts = []
+        chunk = max(1, int(2_000_000 // max(1, len(cand))))
+        for s in range(0, len(mask), chunk):
+            sl = slice(s, s + chunk)
+            li, k, tn, cn = _extend(prep, i, mask[sl], last[sl], t[sl], c[sl], cand)
+            parts.append((li + s, k, tn, cn))
+            if budget.expired():
+                raise _TooLarge("time")
+            if sum(len(p[0]) for p in parts) > 4 * label_cap:
+                raise _TooLarge("labels")
+        li = np.concatenate([p[0] for p in parts])
+        k = np.concatenate([p[1] for p in parts])
+        tn = np.concatenate([p[2] for p in parts])
+        cn = np.concatenate([p[3] for p in parts])
+        nm = mask[li] | (np.int64(1) << k)
+        keep = _pareto([nm, k], tn, cn)
+        total += len(keep)
+        if total > label_cap:
+            raise _TooLarge("labels")
+        lay.mask.append(nm[keep])
+        lay.last.append(k[keep])
+        lay.t.append(tn[keep])
+        lay.c.append(cn[keep])
+        lay.parent.append(li[keep])
+    return lay
+
+
+def _columns(lay: _Layers) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64],
+                                     npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """Best label per fire set: ``(mask, cost, layer, index)``, empty set excluded."""
+    masks, costs, layers, idxs = [], [], [], []
+    for L in range(1, len(lay.mask)):
+        if not len(lay.mask[L]):
+            continue
+        m, c = lay.mask[L], lay.c[L]
+        order = np.lexsort((c, m))
+        first = np.ones(len(order), dtype=bool)
+        first[1:] = m[order][1:] != m[order][:-1]
+        sel = order[first]
+        masks.append(m[sel])
+        costs.append(c[sel])
+        layers.append(np.full(len(sel), L, dtype=np.int64))
+        idxs.append(sel.astype(np.int64))
+    if not masks:
+        z = np.zeros(0)
+        return z.astype(np.int64), z, z.astype(np.int64), z.astype(np.int64)
+    return (np.concatenate(masks), np.concatenate(costs), np.concatenate(layers),
+            np.concatenate(idxs))
+
+
+# ---------------------------------------------------------------- column generation
+def _ng_neighbours(prep: Prepared, size: int) -> npt.NDArray[np.int64]:
+    """Per free fire, a bitmask of its ``size`` nearest fires (itself included)."""
+    nf = prep.nf
+    d = prep.travel[0] * prep.instance.speed[0]
+    out = np.zeros(nf, dtype=np.int64)
+    for k in range(nf):
+        for j in np.argsort(d[k], kind="stable")[:size]:
+            out[k] |= np.int64(1) << np.int64(j)
+        out[k] |= np.int64(1) << np.int64(k)
+    return out
+
+
+def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArray[np.int64],
+           budget: Budget, cap: int, count_only: bool
+           ) -> tuple[float, list[tuple[int, ...]]] | None:
+    """Min reduced cost (without the UAV's own dual) over ng-routes of UAV ``i``.
+
+    Labels ``(memory, last, t, rc)``; ``memory`` is the ng-memory bitmask. A
+    label may be extended by ``k`` unless ``k`` is in its memory; the new
+    memory is ``(memory & ng[k]) | {k}``. Returns the minimum reduced cost
+    and the elementary routes of negative reduced cost found (columns), or
+    ``None`` when the caps are hit (no valid minimum).
+    """
+    cand = np.nonzero(prep.allowed[i])[0].astype(np.int64)
+    mem = np.zeros(1, dtype=np.int64)
+    last = np.full(1, -1, dtype=np.int64)
+    t = np.full(1, float(prep.origin_t[i]))
+    c = np.zeros(1)
+    lasts: list[npt.NDArray[np.int64]] = [last]
+    parents: list[npt.NDArray[np.int64]] = [np.full(1, -1, dtype=np.int64)]
+    best = 0.0
+    found: dict[tuple[int, ...], float] = {}
+    total = 0
+    while len(mem):
+        li, k, tn, cn = _extend(prep, i, mem, last, t, c, cand, price, count_only)
+        nm = (mem[li] & ng[k]) | (np.int64(1) << k)
+        keep = _pareto([nm, k], tn, cn)
+        total += len(keep)
+        if total > cap or budget.expired(0.2):
+            return None
+        mem, last, t, c = nm[keep], k[keep], tn[keep], cn[keep]
+        lasts.append(last)
+        parents.append(li[keep])
+        if len(c):
+            best = min(best, float(c.min()))
+            for idx in np.argsort(c)[:8]:
+                if not c[idx] < -1e-9:
+                    break
+                seq, L, x = [], len(lasts) - 1, int(idx)
+                while L > 0:
+                    seq.append(int(lasts[L][x]))
+                    x = int(parents[L][x])
+                    L -= 1
+                # ng-routes may repeat a fire: they are columns of the relaxed LP too (a fire row
+                # counts its visits), which makes the generation converge to the ng-route LP bound
+                found[tuple(reversed(seq))] = float(c[idx])
+    return best, sorted(found, key=lambda s: found[s])[:20]
+
+
+def _route_cost(prep: Prepared, i: int, r: tuple[int, ...]) -> float:
+    starts, ok = prep.route_schedule(i, r)
+    if prep.objective == "area":
+        return float(sum(prep.area(k, s) for k, s in zip(r, starts, strict=False)))
+    if prep.objective == "sum_start":
+        return float(sum(starts))
+    last = r[len(starts) - 1]
+    return float(starts[-1] + prep.quench(i, last, starts[-1])) if starts else 0.0
+
+

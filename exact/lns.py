@@ -1,0 +1,92 @@
+"""Exact re-optimisation of UAV pairs: a large-neighbourhood search for incumbents."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from .common import Budget, Prepared, plan_key
+from .labelling import _columns, enumerate_routes
+
+
+def _best_on(prep: Prepared, i: int, fires: list[int], budget: Budget) -> dict[int, tuple[float, tuple[int, ...]]]:
+    """Best route per subset (local bitmask over ``fires``) for UAV ``i``, by the label DP."""
+    sub = dataclasses.replace(prep, allowed=prep.allowed.copy())
+    keep = np.zeros(prep.nf, dtype=bool)
+    keep[fires] = True
+    sub.allowed[i] &= keep
+    lay = enumerate_routes(sub, i, budget, 2_000_000)
+    masks, costs, layers, idxs = _columns(lay)
+    pos = {k: b for b, k in enumerate(fires)}
+    out: dict[int, tuple[float, tuple[int, ...]]] = {0: (float(prep.origin_t[i]) if prep.objective == "makespan" else 0.0, ())}
+    for c, L, x in zip(costs, layers, idxs, strict=True):
+        seq = lay.sequence(int(L), int(x))
+        out[sum(1 << pos[k] for k in seq)] = (float(c), seq)
+    return out
+
+
+def pair_improve(prep: Prepared, routes: list[list[int]], budget: Budget,
+                 max_union: int = 14) -> list[list[int]]:
+    """Exact re-optimisation of UAV pairs (large-neighbourhood search for the incumbent).
+
+    For each pair of UAVs, every route of both over the union of their fires
+    and the unserved fires is enumerated by the label DP, and the best
+    disjoint pair of routes (count first, then the figure) replaces theirs.
+    Repeats until no pair improves. Never makes the plan worse.
+    """
+    routes = [list(r) for r in routes]
+    key = plan_key(prep, routes)
+    improved = True
+    while improved and not budget.expired(1.0):
+        improved = False
+        for a in range(prep.m):
+            for b in range(a + 1, prep.m):
+                if budget.expired(1.0):
+                    return routes
+                served = {k for r in routes for k in r}
+                free = [k for k in range(prep.nf) if k not in served and
+                        (prep.allowed[a, k] or prep.allowed[b, k])]
+                union = sorted(set(routes[a]) | set(routes[b]) | set(free))
+                if len(union) > max_union:
+                    union = sorted(set(routes[a]) | set(routes[b]))
+                    if len(union) > max_union:
+                        continue
+                ra = _best_on(prep, a, union, budget)
+                rb = _best_on(prep, b, union, budget)
+                u = len(union)
+                full = (1 << u) - 1
+                # best route of b within each subset (subset-min over masks)
+                size = 1 << u
+                bc = [(0, math.inf, 0)] * size  # (-count, cost, mask)
+                for mk, (c, _) in rb.items():
+                    cand = (-bin(mk).count("1"), c, mk)
+                    if cand < bc[mk]:
+                        bc[mk] = cand
+                for bit in range(u):
+                    for mk in range(size):
+                        if mk >> bit & 1:
+                            o = bc[mk ^ (1 << bit)]
+                            if o < bc[mk]:
+                                bc[mk] = o
+                best = None
+                for mk, (c, _) in ra.items():
+                    nb, cb, mb = bc[full ^ mk]
+                    if not math.isfinite(cb):
+                        nb, cb, mb = 0, (0.0 if prep.objective != "makespan" else -math.inf), 0
+                    tot = max(c, cb) if prep.objective == "makespan" else c + cb
+                    cand2 = (-bin(mk).count("1") + nb, tot, mk, mb)
+                    if best is None or cand2[:2] < best[:2]:
+                        best = cand2
+                if best is None:
+                    continue
+                new = [list(r) for r in routes]
+                new[a] = list(ra[best[2]][1])
+                new[b] = list(rb[best[3]][1]) if best[3] in rb else []
+                nk = plan_key(prep, new)
+                if nk < key and (key[0] > nk[0] or key[1] - nk[1] > 1e-9 * max(1.0, abs(key[1]))):
+                    routes, key, improved = new, nk, True
+    return routes
+
+
