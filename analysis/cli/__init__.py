@@ -5,53 +5,132 @@ click command named after it. Bad input (a file that does not parse or
 validate, an unknown method, an invalid option) prints one line on stderr and
 exits with status 2, never a traceback. Set ``CREDS_DEBUG=1`` to see
 tracebacks of internal errors.
+
+Start-up is kept fast: this module imports only click, and a sub-command's
+module (with numpy, pandas, the solvers...) is imported only when that
+sub-command runs, so ``creds --help`` lists the commands from the short help
+texts below. Ctrl-C at any time, including during the imports, exits with
+status 130 and one line, never a traceback.
 """
 
 from __future__ import annotations
 
-import importlib
 import os
+import signal
 import sys
 
-import click
 
-from instances import InputError
+def _interrupted_at_start(signum: int, frame: object) -> None:
+    """SIGINT before :func:`main` runs (start-up imports): one line, status 130."""
+    try:
+        sys.stderr.write("creds: interrupted\n")
+        sys.stderr.flush()
+    finally:
+        os._exit(130)
 
-# Sub-command modules, in help order. A module that does not exist yet is skipped.
-_COMMANDS = (
-    "solve",
-    "evaluate",
-    "show",
-    "generate",
-    "simulate",
-    "convergence",
-    "compare",
-    "benchmark",
-    "report",
-    "paper",
-    "library",
-    "methods",
+
+if (os.path.basename(sys.argv[0] if sys.argv else "") in ("creds", "creds.exe", "-c")
+        and signal.getsignal(signal.SIGINT) is signal.default_int_handler):
+    # only in the console script (or ``python -c``), not when a host such as pytest imports us
+    signal.signal(signal.SIGINT, _interrupted_at_start)
+
+import importlib  # noqa: E402 - after the start-up SIGINT handler on purpose
+from typing import Any  # noqa: E402
+
+import click  # noqa: E402
+
+#: Sub-command modules, with their one-line help (shown by ``creds --help`` without importing
+#: the module). A bare name is also accepted: its help is read from the module. A module that
+#: does not exist yet is skipped.
+_COMMANDS: tuple[str | tuple[str, str], ...] = (
+    ("solve", "Solve INSTANCE with a method and print the solution."),
+    ("evaluate", "Score SOLUTION (creds-solution/1) on INSTANCE with the shared evaluator."),
+    ("show", "Draw INSTANCE (and SOLUTION's routes) to scale into a PNG file."),
+    ("generate", "Generate an instance (-o FILE.json) or a set (--count N --out-dir DIR)."),
+    ("simulate", "Simulate a mission on INSTANCE (a file or lib:NAME) and print its metrics."),
+    ("convergence", "Convergence study of CREDS (DPMC) vs the baseline, like the paper's table."),
+    ("compare", "Solve each INSTANCE with each method and print one comparison table."),
+    ("benchmark", "Run METHODS on every INSTANCE (files, set folders, lib:NAME) into a store."),
+    ("report", "Write a report of the results store --db into --out DIR."),
+    ("paper", "Rerun the CREDS paper's Monte-Carlo study into --out DIR."),
+    ("library", "List the shipped library instances (use them as lib:NAME)."),
+    ("methods", "List the solution methods and whether each is available here."),
 )
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+def _table() -> dict[str, str | None]:
+    out: dict[str, str | None] = {}
+    for entry in _COMMANDS:
+        name, text = (entry, None) if isinstance(entry, str) else entry
+        out[name] = text
+    return out
+
+
+class _LazyGroup(click.Group):
+    """A group whose sub-commands are imported on first use."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(set(_table()) | set(self.commands))
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name in self.commands:
+            return self.commands[cmd_name]
+        if cmd_name not in _table():
+            return None
+        try:
+            mod = importlib.import_module(f"{__name__}.{cmd_name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"{__name__}.{cmd_name}":
+                return None
+            raise
+        cmd: click.Command = mod.command
+        self.add_command(cmd, cmd_name)
+        return cmd
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        rows = []
+        table = _table()
+        for name in self.list_commands(ctx):
+            text = table.get(name)
+            if text is None:
+                cmd = self.get_command(ctx, name)
+                if cmd is None or cmd.hidden:
+                    continue
+                text = cmd.get_short_help_str(limit=formatter.width - 6 - len(name))
+            rows.append((name, text))
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
+
+
+@click.group(cls=_LazyGroup,
+             context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.version_option(package_name="creds-toolkit", prog_name="creds")
 def cli() -> None:
     """Plan and benchmark multi-UAV wildfire mitigation (CREDS, exact solvers, campaigns)."""
 
 
-for _name in _COMMANDS:
-    try:
-        _mod = importlib.import_module(f"{__name__}.{_name}")
-    except ModuleNotFoundError as _exc:
-        if _exc.name == f"{__name__}.{_name}":
-            continue
-        raise
-    cli.add_command(_mod.command, _name)
-
-
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``creds`` console script; returns the exit status."""
+    if signal.getsignal(signal.SIGINT) is _interrupted_at_start:
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # KeyboardInterrupt from now on
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        # also while an error message is printed or a handler below runs
+        _say_interrupted()
+        return 130
+
+
+def _say_interrupted() -> None:
+    try:
+        sys.stderr.write("creds: interrupted\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         cli.main(args=argv, prog_name="creds", standalone_mode=False)
     except click.exceptions.Exit as exc:
@@ -62,30 +141,37 @@ def main(argv: list[str] | None = None) -> int:
         hint = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
         click.echo(f"creds: error: {_one_line(exc.format_message())}{hint}", err=True)
         return exc.exit_code
-    except click.exceptions.Abort:
-        click.echo("creds: interrupted", err=True)
+    except (click.exceptions.Abort, KeyboardInterrupt):
+        _say_interrupted()
         return 130
-    except KeyboardInterrupt:
-        click.echo("creds: interrupted", err=True)
-        return 130
-    except (InputError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
-        click.echo(f"creds: error: {_one_line(exc)}", err=True)
-        return 2
-    except (KeyError, ValueError, ImportError) as exc:
-        if os.environ.get("CREDS_DEBUG"):
-            raise
-        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        click.echo(f"creds: error: {_one_line(msg)}", err=True)
-        return 2
+    except SystemExit as exc:
+        code = exc.code
+        return code if isinstance(code, int) else (0 if code is None else 1)
     except BrokenPipeError:
         return 0
     except Exception as exc:  # noqa: BLE001 - the last guard against tracebacks
-        if os.environ.get("CREDS_DEBUG"):
-            raise
-        click.echo(f"creds: internal error: {type(exc).__name__}: {_one_line(exc)} "
-                   "(set CREDS_DEBUG=1 for a traceback)", err=True)
-        return 1
+        return _failed(exc)
     return 0
+
+
+def _failed(exc: Exception) -> int:
+    """Print one line for ``exc``; 2 for bad input, 1 for an internal error."""
+    # imported here: ``creds --help`` must not pay for numpy (instances/__init__ imports it)
+    from instances.errors import InputError
+
+    if isinstance(exc, (InputError, FileNotFoundError, IsADirectoryError, PermissionError,
+                        FileExistsError, NotADirectoryError)):
+        click.echo(f"creds: error: {_one_line(exc)}", err=True)
+        return 2
+    if os.environ.get("CREDS_DEBUG"):
+        raise exc
+    if isinstance(exc, (KeyError, ValueError, ImportError)):
+        msg: Any = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        click.echo(f"creds: error: {_one_line(msg)}", err=True)
+        return 2
+    click.echo(f"creds: internal error: {type(exc).__name__}: {_one_line(exc)} "
+               "(set CREDS_DEBUG=1 for a traceback)", err=True)
+    return 1
 
 
 def _one_line(exc: object) -> str:
