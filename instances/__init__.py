@@ -9,10 +9,21 @@ from . import generators, physics
 from .errors import InputError, InstanceError, SolutionError
 from .evaluate import FIGURES, Evaluation, evaluate
 from .instance import INSTANCE_FORMAT, Instance
-from .io import read_instance, read_solution, solution_from_dict, write_instance, write_solution
+from .io import (
+    atomic_path,
+    atomic_write_text,
+    binding_note,
+    check_claims,
+    read_instance,
+    read_instance_stream,
+    read_solution,
+    solution_from_dict,
+    write_instance,
+    write_solution,
+)
 from .objectives import CANONICAL, OBJECTIVES, check_objective, compare, gap, objective_key
 from .plan import Plan
-from .result import SOLUTION_FORMAT, Result, Status, make_result
+from .result import SOLUTION_FORMAT, Result, Status, json_safe, make_result, toolkit_version
 from .state import MissionState
 
 __all__ = [
@@ -30,17 +41,24 @@ __all__ = [
     "Result",
     "SolutionError",
     "Status",
+    "atomic_path",
+    "atomic_write_text",
+    "binding_note",
+    "check_claims",
     "check_objective",
     "compare",
     "evaluate",
     "gap",
     "generators",
+    "json_safe",
     "make_result",
     "objective_key",
     "physics",
     "read_instance",
+    "read_instance_stream",
     "read_solution",
     "solution_from_dict",
+    "toolkit_version",
     "write_instance",
     "write_solution",
 ]

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import enum
+import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -13,6 +15,47 @@ from .plan import Plan
 from .state import MissionState
 
 SOLUTION_FORMAT = "creds-solution/1"
+
+
+def json_safe(obj: Any) -> Any:
+    """``obj`` made strict-JSON-ready: non-finite floats become ``None``.
+
+    Mappings become dicts with string keys, tuples and arrays lists, numpy
+    scalars Python numbers; anything else that JSON cannot hold becomes its
+    string. Every ``creds-solution/1`` document (and every ``--json`` output of
+    the command line) goes through this, so none ever holds ``NaN`` or
+    ``Infinity`` (which strict JSON parsers reject): a figure that is not finite,
+    such as an unbounded column-generation bound, is written as ``null``.
+    """
+    if isinstance(obj, bool) or obj is None or isinstance(obj, (str, int)):
+        return obj
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, Mapping):
+        return {str(k): json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple, set, frozenset)):
+        return [json_safe(v) for v in obj]
+    if isinstance(obj, enum.Enum):
+        return json_safe(obj.value)
+    if hasattr(obj, "tolist"):  # numpy scalars and arrays
+        return json_safe(obj.tolist())
+    return str(obj)
+
+
+_VERSION: str | None = None
+
+
+def toolkit_version() -> str:
+    """The installed creds-toolkit version (``"unknown"`` when not installed)."""
+    global _VERSION
+    if _VERSION is None:
+        try:
+            from importlib.metadata import version
+
+            _VERSION = version("creds-toolkit")
+        except Exception:  # noqa: BLE001 - not installed (running from a source tree)
+            _VERSION = "unknown"
+    return _VERSION
 
 
 class Status(str, enum.Enum):
@@ -75,7 +118,14 @@ class Result:
         return self.evaluation.figures()
 
     def to_solution(self, instance: Instance, *, schedule: bool = False) -> dict[str, Any]:
-        """The ``creds-solution/1`` document; with ``schedule``, per-fire rows under ``fires``."""
+        """The ``creds-solution/1`` document; with ``schedule``, per-fire rows under ``fires``.
+
+        The document names the instance and carries its content hash
+        (``instance_hash``), so a reader can refuse it on another instance, and
+        the ``toolkit_version`` that wrote it. It is strict JSON: a non-finite
+        figure (in ``objective``, ``bound`` or ``info``) is ``null``
+        (:func:`json_safe`).
+        """
         doc: dict[str, Any] = {
             "format": SOLUTION_FORMAT,
             "instance": instance.name,
@@ -87,12 +137,13 @@ class Result:
             "runtime_s": float(self.runtime_s),
             "objective_name": self.objective,
             "instance_hash": instance.content_hash,
+            "toolkit_version": toolkit_version(),
         }
         if self.info:
             doc["info"] = self.info
         if schedule:
             doc["fires"] = self.evaluation.schedule(instance)
-        return doc
+        return dict(json_safe(doc))
 
 
 def make_result(

@@ -1,20 +1,53 @@
-"""Helpers shared by the sub-commands."""
+"""Helpers shared by the sub-commands.
+
+Everything here validates *before* any work starts: an instance argument
+(a file, ``lib:NAME`` or ``-`` for standard input), a method option, an
+output path (its folder is created up front, a directory or an unwritable
+folder is refused), a number that must be finite.
+"""
 
 from __future__ import annotations
 
 import json
+import math
+import os
 import sys
-from typing import Any
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import click
 
-from instances import Instance, read_instance
+if TYPE_CHECKING:
+    from instances import Instance
 
 OBJECTIVE_CHOICE = click.Choice(["area", "sum_start", "makespan"])
 
 
+class FiniteFloat(click.FloatRange):
+    """A :class:`click.FloatRange` that also refuses ``nan``, ``inf`` and overflowing literals."""
+
+    name = "finite float"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        rv = super().convert(value, param, ctx)
+        if rv is not None and not math.isfinite(rv):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return rv
+
+
+#: A time limit: a finite number of seconds > 0.
+SECONDS = FiniteFloat(min=0, min_open=True)
+
+
 def load_instance(path: str) -> Instance:
-    """Read an instance file, or a library instance name (``lib:paper-example``)."""
+    """Read an instance file, a library instance (``lib:paper-example``) or ``-`` (stdin)."""
+    from instances import read_instance
+
+    if path == "-":
+        from instances import read_instance_stream
+
+        return read_instance_stream(source="<stdin>")
     if path.startswith("lib:"):
         from instances.library import path as lib_path
 
@@ -26,5 +59,148 @@ def load_instance(path: str) -> Instance:
 
 
 def print_json(doc: Any) -> None:
-    """Print ``doc`` as JSON on stdout."""
-    sys.stdout.write(json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    """Print ``doc`` as strict JSON on stdout (a non-finite number becomes ``null``)."""
+    from instances import json_safe
+
+    sys.stdout.write(json.dumps(json_safe(doc), indent=1, allow_nan=False) + "\n")
+
+
+def prepare_output(path: str | None, option: str, *, force: bool = True,
+                   suffixes: tuple[str, ...] | None = None) -> Path | None:
+    """Check an output file path up front and create its folder.
+
+    Parameters
+    ----------
+    path
+        The path given (``None``: nothing to do).
+    option
+        The option's name, for the message (``--output``).
+    force
+        Whether an existing file may be replaced (else it is refused).
+    suffixes
+        Accepted file name endings (lower case, with the dot), if restricted.
+
+    Raises
+    ------
+    click.BadParameter
+        The path is a folder, has a refused suffix, exists (without ``force``)
+        or its folder cannot be created or written.
+    """
+    if path is None:
+        return None
+    p = Path(path)
+    if p.is_dir():
+        raise click.BadParameter(f"{path}: is a directory, give a file name", param_hint=option)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise click.BadParameter(f"{path}: expected a {' or '.join(suffixes)} file",
+                                 param_hint=option)
+    if p.exists() and not force:
+        raise click.BadParameter(f"{path}: exists; pass --force to overwrite it", param_hint=option)
+    prepare_folder(str(p.parent) if str(p.parent) else ".", option)
+    return p
+
+
+def prepare_folder(path: str, option: str) -> Path:
+    """Create the output folder ``path`` (and its parents) up front; refuse a file or no access."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise click.BadParameter(f"{path}: exists and is not a folder", param_hint=option)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise click.BadParameter(f"{path}: cannot create the folder ({exc.strerror})",
+                                 param_hint=option) from None
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise click.BadParameter(f"{path}: folder is not writable", param_hint=option)
+    return p
+
+
+def parse_value(text: str) -> Any:
+    """An option value: JSON when it parses as JSON (numbers, true, null, lists), else the string."""
+    try:
+        return json.loads(text)
+    except ValueError:
+        return text
+
+
+def parse_method_options(items: tuple[str, ...], method: str) -> dict[str, Any]:
+    """``("max_fires=10",)`` -> ``{"max_fires": 10}`` for one method (``METHOD.KEY=`` also accepted)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, eq, value = item.partition("=")
+        key = key.strip()
+        prefix, dot, rest = key.partition(".")
+        if dot and prefix == method:
+            key = rest
+        if not (eq and key):
+            raise click.BadParameter(f"expected KEY=VALUE, got {item!r}", param_hint="--option")
+        out[key] = parse_value(value)
+    return out
+
+
+def _probe_instance() -> Instance:
+    """One UAV, one fire: the smallest instance a method can be tried on."""
+    from instances import Instance
+
+    return Instance.from_dict({
+        "format": "creds-instance/1", "name": "option-probe",
+        "area": {"width": 100, "height": 100},
+        "uavs": [{"id": "U1", "x": 0, "y": 0, "speed": 10, "quench_rate": 10,
+                  "sensing_radius": 50}],
+        "fires": [{"id": "f1", "x": 30, "y": 40, "radius": 1, "spread_rate": 0.01}]})
+
+
+def check_method_options(method: str, options: Mapping[str, Any], option: str = "--option") -> None:
+    """Refuse options that ``method`` does not take, before any run starts.
+
+    The registry's methods check their own options (name and value) when
+    called; they are called here once on a one-UAV, one-fire instance with the
+    options, so an unknown or ill-typed option fails now, with the method's
+    own message, instead of in every run. A method that declares its options
+    (a ``options`` attribute of its registry entry) is checked by name first.
+
+    Raises
+    ------
+    click.BadParameter
+        The method rejects the options.
+    """
+    if not options:
+        return
+    from analysis import registry
+
+    spec = registry.METHODS.get(method)
+    known = getattr(spec, "options", None)
+    if known is not None:
+        bad = sorted(set(options) - set(known))
+        if bad:
+            raise click.BadParameter(f"{method} does not take option(s) {', '.join(bad)}; known: "
+                                     f"{', '.join(sorted(known)) or 'none'}", param_hint=option)
+    fn = registry.get(method)
+    try:
+        fn(_probe_instance(), time_limit=1.0, seed=0, **dict(options))
+    except (ValueError, TypeError) as exc:
+        raise click.BadParameter(f"{method}: {' '.join(str(exc).split())}",
+                                 param_hint=option) from None
+    except Exception:  # noqa: BLE001 - not an option problem; the real runs will tell
+        return
+
+
+def add_log_handler(verbose: bool) -> None:
+    """Show the toolkit's and the backends' progress logs on stderr (``--log``/``--verbose``).
+
+    Sets ``CREDS_SOLVER_LOG=1``, which the exact backends read to switch on
+    their own solver output (HiGHS, CP-SAT) and send it to stderr, and routes
+    Python logging at INFO level to stderr.
+    """
+    if not verbose:
+        return
+    import logging
+
+    os.environ["CREDS_SOLVER_LOG"] = "1"
+    logging.basicConfig(level=logging.INFO, stream=sys.stderr,
+                        format="%(asctime)s %(name)s: %(message)s")
+
+
+def quiet_progress(as_json: bool = False) -> bool:
+    """Whether progress bars must stay off: ``--json``, or stdout or stderr not a terminal."""
+    return as_json or not (sys.stderr.isatty() and sys.stdout.isatty())

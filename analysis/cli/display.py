@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import functools
 import math
+from typing import Any
 
 from rich.console import Console
 from rich.table import Table
@@ -45,3 +47,42 @@ def print_result(instance: Instance, result: Result, console: Console | None = N
     print_schedule(instance, result.evaluation, console)
     if result.bound is not None:
         console.print(f"bound: {result.bound}")
+
+
+@functools.lru_cache(maxsize=1)
+def _font_chars() -> frozenset[int]:
+    """Code points of the font matplotlib draws text with (its default sans-serif)."""
+    import matplotlib.pyplot as plt
+    from matplotlib import font_manager, ft2font
+
+    path = font_manager.findfont(font_manager.FontProperties(family=plt.rcParams["font.family"]))
+    return frozenset(ft2font.FT2Font(path).get_charmap())
+
+
+def drawable(text: str) -> str:
+    """``text`` with every character the plotting font lacks written as ``\\uXXXX``.
+
+    Matplotlib draws a missing glyph as a box and warns once per glyph; ids in
+    any script stay distinguishable this way, and no warning is printed.
+    """
+    chars = _font_chars()
+    return "".join(c if ord(c) in chars or c.isspace() else
+                   (f"\\u{ord(c):04x}" if ord(c) < 0x10000 else f"\\U{ord(c):08x}") for c in text)
+
+
+def drawable_instance(instance: Instance) -> Instance:
+    """A copy of ``instance`` whose name and ids :func:`drawable` leaves unchanged.
+
+    Plans and mission results index UAVs and fires by position, so they draw
+    on the copy exactly as on the original. The instance itself is returned
+    when nothing needs replacing.
+    """
+    names = [instance.name, *instance.uav_ids, *instance.fire_ids]
+    if all(drawable(n) == n for n in names):
+        return instance
+    doc: dict[str, Any] = instance.to_dict()
+    doc["name"] = drawable(instance.name)
+    for key in ("uavs", "fires"):
+        for item in doc[key]:
+            item["id"] = drawable(str(item["id"]))
+    return Instance.from_dict(doc)

@@ -4,36 +4,47 @@ from __future__ import annotations
 
 import click
 
-from instances import Status, make_result, read_solution
-
 from .common import load_instance, print_json
-from .display import print_schedule
 
 
-@click.command(help="Score SOLUTION (creds-solution/1) on INSTANCE with the shared evaluator.")
+@click.command(help="""Score SOLUTION (creds-solution/1) on INSTANCE with the shared evaluator.
+
+\b
+The solution must have been made for INSTANCE: its instance_hash must be the
+instance's content hash (a file without one, e.g. hand-written, is accepted
+when the instance name it gives, if any, matches; a note says so). An unknown
+status, or a claimed objective that differs from the evaluator's re-scoring
+of the routes, is an error (exit 2).""")
 @click.argument("instance", metavar="INSTANCE")
 @click.argument("solution", metavar="SOLUTION", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True,
               help="Print the solution object with every figure and the per-fire schedule.")
 def command(instance: str, solution: str, as_json: bool) -> None:
+    from instances import binding_note, check_claims, make_result, read_solution
+
     inst = load_instance(instance)
     plan, doc = read_solution(solution, inst)
-    claimed = doc.get("instance_hash")
-    if isinstance(claimed, str) and claimed != inst.content_hash:
-        click.echo(f"creds: warning: {solution} was made for another instance (instance_hash "
-                   f"differs from {instance}'s); scoring it anyway", err=True)
-    elif isinstance(doc.get("instance"), str) and doc["instance"] != inst.name and claimed is None:
-        click.echo(f"creds: warning: {solution} names instance {doc['instance']!r}, not "
-                   f"{inst.name!r}; scoring it anyway", err=True)
     status = doc.get("status", "feasible")
-    if status not in {s.value for s in Status}:
-        status = "feasible"
-    result = make_result(inst, plan, str(doc.get("method", "unknown")), status,
-                         runtime_s=float(doc.get("runtime_s", 0.0) or 0.0),
+    result = make_result(inst, plan, str(doc.get("method", "unknown")), "feasible",
+                         runtime_s=_seconds(doc.get("runtime_s")),
                          bound=doc.get("bound"), objective=str(doc.get("objective_name", "area")))
+    check_claims(doc, result.evaluation, source=solution)
+    result = make_result(inst, plan, result.method, status, runtime_s=result.runtime_s,
+                         bound=result.bound, objective=result.objective)
+    note = binding_note(doc, inst)
+    if note:
+        click.echo(f"creds: note: {solution}: {note}", err=True)
     if as_json:
-        out = result.to_solution(inst, schedule=True)
-        print_json(out)
+        print_json(result.to_solution(inst, schedule=True))
     else:
-        click.echo(f"{inst.name}: {solution} (method {result.method})")
+        from .display import print_schedule
+
+        click.echo(f"{inst.name}: {solution} (method {result.method}, status {result.status})")
         print_schedule(inst, result.evaluation)
+
+
+def _seconds(value: object) -> float:
+    try:
+        return float(value) if value is not None else 0.0  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return 0.0

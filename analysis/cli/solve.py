@@ -4,37 +4,61 @@ from __future__ import annotations
 
 import click
 
-from creds import registry
-from instances import write_solution
+from analysis import registry
 
-from .common import OBJECTIVE_CHOICE, load_instance, print_json
-from .display import print_result
+from .common import (
+    OBJECTIVE_CHOICE,
+    SECONDS,
+    add_log_handler,
+    check_method_options,
+    load_instance,
+    parse_method_options,
+    prepare_output,
+    print_json,
+)
 
 
-@click.command(help="Solve INSTANCE with a method and print the solution.")
+@click.command(help="""Solve INSTANCE (a file, lib:NAME, or - for standard input) with a method.
+
+\b
+Options of the method are given as --option KEY=VALUE (repeatable; values are
+JSON when they parse as JSON), e.g. --option max_fires=10 for enumerate.""")
 @click.argument("instance", metavar="INSTANCE")
 @click.option("-m", "--method", default="creds", show_default=True,
               help=f"Method name: {', '.join(registry.names())} (see `creds methods`).")
 @click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True,
               help="Figure minimised after the number of fires mitigated.")
-@click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
+@click.option("--time-limit", type=SECONDS, default=None,
               help="Time limit in seconds (exact solvers; CREDS stops consensus at it).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
+@click.option("--option", "option", multiple=True, metavar="KEY=VALUE",
+              help="A method option (repeatable), e.g. max_fires=10.")
+@click.option("--log", "--verbose", "log", is_flag=True,
+              help="Show the backend's own progress log (HiGHS, CP-SAT) on stderr.")
 @click.option("--json", "as_json", is_flag=True, help="Print exactly a creds-solution/1 object.")
 @click.option("--schedule", is_flag=True, help="With --json, add the per-fire schedule under `fires`.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
-              help="Also write the solution to this file.")
+              help="Also write the solution to this file (its folder is created).")
 def command(instance: str, method: str, objective: str, time_limit: float | None, seed: int,
-            as_json: bool, schedule: bool, output: str | None) -> None:
-    inst = load_instance(instance)
+            option: tuple[str, ...], log: bool, as_json: bool, schedule: bool,
+            output: str | None) -> None:
     try:
         fn = registry.get(method)
     except KeyError as exc:
         raise click.BadParameter(str(exc.args[0]), param_hint="--method") from None
-    result = fn(inst, objective=objective, time_limit=time_limit, seed=seed)
+    opts = parse_method_options(option, method)
+    prepare_output(output, "--output")
+    inst = load_instance(instance)
+    check_method_options(method, opts)
+    add_log_handler(log)
+    result = fn(inst, objective=objective, time_limit=time_limit, seed=seed, **opts)
     if output:
+        from instances import write_solution
+
         write_solution(result, inst, output, schedule=schedule)
     if as_json:
         print_json(result.to_solution(inst, schedule=schedule))
     else:
+        from .display import print_result
+
         print_result(inst, result)
