@@ -6,8 +6,8 @@ import contextlib
 import json
 import math
 import os
+import secrets
 import sys
-import tempfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
@@ -96,9 +96,9 @@ def atomic_path(path: PathLike) -> Iterator[Path]:
     """
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".part", dir=p.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
+    # same suffix, so that writers choosing the format by extension (matplotlib) still can;
+    # created by the writer, so with the usual permissions
+    tmp_path = p.with_name(f".{p.stem}.{os.getpid()}.{secrets.token_hex(4)}.tmp{p.suffix}")
     try:
         yield tmp_path
         os.replace(tmp_path, p)

@@ -175,7 +175,7 @@ def check_method_options(method: str, options: Mapping[str, Any], option: str = 
         if bad:
             raise click.BadParameter(f"{method} does not take option(s) {', '.join(bad)}; known: "
                                      f"{', '.join(sorted(known)) or 'none'}", param_hint=option)
-    fn = registry.get(method)
+    fn = registry.backend(method)  # the method itself, without the exact-method wrapper
     try:
         fn(_probe_instance(), time_limit=1.0, seed=0, **dict(options))
     except (ValueError, TypeError) as exc:

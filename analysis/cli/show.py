@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import click
@@ -53,4 +52,4 @@ def save_map(inst: Instance, plan: Plan | None, output: str, *, labels: bool = T
 
     ax = plot_instance(drawable_instance(inst), plan, labels=labels)
     with atomic_path(output) as tmp:
-        save_figure(ax, str(tmp), format=Path(output).suffix.lstrip(".").lower())
+        save_figure(ax, str(tmp))

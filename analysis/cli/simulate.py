@@ -6,11 +6,19 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from creds import registry
+from analysis import registry
 from creds.mission import OBSERVABILITY, SHARING, MissionResult, default_planner, simulate
 from instances import Instance
 
-from .common import OBJECTIVE_CHOICE, load_instance, print_json
+from .common import (
+    OBJECTIVE_CHOICE,
+    SECONDS,
+    FiniteFloat,
+    load_instance,
+    prepare_output,
+    print_json,
+    quiet_progress,
+)
 
 
 @click.command(help="Simulate a mission on INSTANCE (a file or lib:NAME) and print its metrics.")
@@ -24,21 +32,21 @@ from .common import OBJECTIVE_CHOICE, load_instance, print_json
               help="Objective handed to the planner.")
 @click.option("--sharing", type=click.Choice(SHARING), default="graph", show_default=True,
               help="Share detections over the communication graph, or keep them local.")
-@click.option("--comm-range", type=click.FloatRange(min=0), default=None,
+@click.option("--comm-range", type=FiniteFloat(min=0), default=None,
               help="Communication range (m) for sharing; default: every pair linked.")
-@click.option("--horizon", type=click.FloatRange(min=0, min_open=True), default=7200.0,
+@click.option("--horizon", type=SECONDS, default=7200.0,
               show_default=True, help="Mission time limit (s).")
-@click.option("--dt", type=click.FloatRange(min=0, min_open=True), default=1.0, show_default=True,
+@click.option("--dt", type=SECONDS, default=1.0, show_default=True,
               help="Search step (s).")
 @click.option("--continue-after-loss", is_flag=True,
               help="Keep going after a fire is lost (the mission still fails).")
-@click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
+@click.option("--time-limit", type=SECONDS, default=None,
               help="Per-replan time limit handed to the planner (exact methods).")
 @click.option("--json", "as_json", is_flag=True,
               help="Print one JSON object: metrics at top level, the trace under `trace`.")
 @click.option("--no-trace", is_flag=True, help="With --json, leave the trace out.")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
-              help="Write a map of the mission (PNG, SVG or PDF).")
+              help="Write a map of the mission (PNG, SVG or PDF; its folder is created).")
 @click.option("--animate", type=click.Path(dir_okay=False), default=None,
               help="Write an animation of the mission (GIF, via Pillow).")
 @click.option("--frames", type=click.IntRange(min=2), default=120, show_default=True,
@@ -49,32 +57,91 @@ def command(instance: str, planner: str | None, observability: str, seed: int, o
             sharing: str, comm_range: float | None, horizon: float, dt: float,
             continue_after_loss: bool, time_limit: float | None, as_json: bool, no_trace: bool,
             plot: str | None, animate: str | None, frames: int, fps: int) -> None:
-    inst = load_instance(instance)
     name = planner or default_planner()
     try:
-        registry.get(name)
+        fn = registry.get(name)
     except KeyError as exc:
         raise click.BadParameter(str(exc.args[0]), param_hint="--planner") from None
     if animate is not None and not animate.lower().endswith(".gif"):
         raise click.BadParameter("the animation is written as a GIF: give a .gif path",
                                  param_hint="--animate")
-    res = simulate(inst, name, observability, seed, objective=objective, sharing=sharing,
+    prepare_output(plot, "--plot", suffixes=(".png", ".svg", ".pdf"))
+    prepare_output(animate, "--animate")
+    inst = load_instance(instance)
+    res = simulate(inst, fn, observability, seed, objective=objective, sharing=sharing,
                    comm_range=comm_range, horizon=horizon, dt=dt,
                    stop_on_loss=not continue_after_loss, time_limit=time_limit,
                    record_trace=bool(plot or animate or (as_json and not no_trace)))
+    if plot or animate:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from .display import drawable_instance
+
+        shown = drawable_instance(inst)
     if plot:
         from analysis.plots.plot_instance import save_figure
         from analysis.plots.plot_mission import plot_mission
+        from instances import atomic_path
 
-        save_figure(plot_mission(inst, res), plot)
+        with atomic_path(plot) as tmp:
+            save_figure(plot_mission(shown, res), str(tmp))
     if animate:
-        from analysis.plots.animate_mission import animate_mission
-
-        animate_mission(inst, res, animate, frames=frames, fps=fps)
+        write_animation(shown, res, animate, frames=frames, fps=fps,
+                        progress=not quiet_progress(as_json))
     if as_json:
         print_json(res.to_dict(inst, trace=not no_trace))
     else:
         _print(inst, res)
+
+
+def write_animation(inst: Instance, res: MissionResult, path: str, *, frames: int, fps: int,
+                    progress: bool, dpi: int = 80) -> None:
+    """Render the mission's GIF into ``path`` (temporary name, then rename), with a progress bar.
+
+    The bar (rich, on stderr) counts the frames rendered; it is shown only
+    when ``progress`` (a terminal, no ``--json``).
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import PillowWriter
+
+    from analysis.plots.animate_mission import animate_mission
+    from instances import atomic_path
+
+    anim = animate_mission(inst, res, None, frames=frames, fps=fps)
+    fig = anim._fig  # type: ignore[attr-defined]
+    with atomic_path(path) as tmp, _FrameBar(progress, f"rendering {path}") as bar:
+        anim.save(str(tmp), writer=PillowWriter(fps=fps), dpi=dpi,
+                  progress_callback=bar.update)
+    plt.close(fig)
+
+
+class _FrameBar:
+    """A rich progress bar fed by matplotlib's ``progress_callback(i, n)`` (no-op when off)."""
+
+    def __init__(self, enabled: bool, label: str) -> None:
+        self.enabled, self.label = enabled, label
+        self._progress: object = None
+        self._task: object = None
+
+    def __enter__(self) -> _FrameBar:
+        if self.enabled:
+            from rich.progress import Progress
+
+            self._progress = Progress(console=Console(stderr=True), transient=True)
+            self._progress.__enter__()  # type: ignore[attr-defined]
+        return self
+
+    def update(self, i: int, n: int) -> None:
+        if self._progress is None:
+            return
+        if self._task is None:
+            self._task = self._progress.add_task(self.label, total=n)  # type: ignore[attr-defined]
+        self._progress.update(self._task, completed=i + 1)  # type: ignore[attr-defined]
+
+    def __exit__(self, *exc: object) -> None:
+        if self._progress is not None:
+            self._progress.__exit__(None, None, None)  # type: ignore[attr-defined]
 
 
 def _print(inst: Instance, res: MissionResult) -> None:
