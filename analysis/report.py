@@ -2,19 +2,28 @@
 
 Per method and instance group (and run kind, observability):
 
-* ``runs``, ``errors`` (failed runs, stored with their error);
+* ``runs``, ``errors`` (failed runs, stored with their error), ``statuses``
+  (how many runs ended with each status, e.g. ``optimal 16, time_limit 4``)
+  and ``optimal_pct`` (the share of runs whose status is ``optimal``: proven
+  by the method itself);
 * ``success_rate`` (%, every fire mitigated; failed runs count as failures);
 * mean and standard deviation of completion time (makespan for a static plan,
   mission completion for a mission), total quench time and FER, **over the
   successful runs** (as in the seed paper, whose failures have no finite
   figures); ``mitigated_pct`` is the mean share of fires mitigated over all runs;
-* ``convergence_rate`` (%) and ``mean_iterations`` where the method reports them
+* ``convergence_rate`` (%) and ``mean_iterations`` **over the converged runs**
+  (the definition of docs/planner.md; ``mean_iterations_all`` is over every run
+  that reports iterations), where the method reports them
   (``info.converged``, ``info.iterations``);
 * runtime (median and mean, seconds);
-* the optimality gap (:mod:`analysis.gaps`) against the best proven optimum in
-  the store, or else the best bound, with ``ref`` saying which
-  (``optimum 18/20, bound 2/20``): mean and maximum relative gap where the
-  counts tie, mean extra fires missed, and the share of runs that are optimal.
+* the optimality gaps (:mod:`analysis.gaps`), one set of columns per kind of
+  reference, never averaged across kinds: ``gap_opt_*`` (to a proven
+  optimum), ``gap_best_*`` (to a best-known value, a lower estimate) and
+  ``gap_bound_*`` (to a proven bound, an upper estimate): runs with that
+  reference, mean extra fires missed, mean, median and maximum relative gap
+  ``(figure - reference) / reference`` where the counts tie. References come
+  from the store and from reference files (:mod:`analysis.reference`; the
+  shipped ``best.csv`` files are used automatically).
 """
 
 from __future__ import annotations
@@ -28,7 +37,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .gaps import with_gaps
+from .gaps import KINDS, finite, with_gaps
+from .reference import ReferenceSet, available
 from .store import ResultsStore
 
 GROUP_KEYS = ["kind", "instance_group", "observability", "method"]
@@ -68,54 +78,117 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
         for col, name in (("completion_time", "completion"), ("quench_time", "quench"),
                           ("fer", "fer")):
             rec[f"{name}_mean"], rec[f"{name}_std"] = _mean_std(good[col])
-        conv = g["converged"].dropna()
-        rec["convergence_rate"] = 100.0 * float(conv.astype(bool).mean()) if len(conv) else math.nan
-        it = g["iterations"].dropna()
-        rec["mean_iterations"] = float(it.mean()) if len(it) else math.nan
+        conv = g["converged"].dropna().astype(bool)
+        rec["convergence_rate"] = 100.0 * float(conv.mean()) if len(conv) else math.nan
+        its = g[["iterations", "converged"]].dropna()
+        it_conv = its[its["converged"].astype(bool)]["iterations"]
+        rec["mean_iterations"] = float(it_conv.mean()) if len(it_conv) else math.nan
+        rec["mean_iterations_all"] = float(its["iterations"].mean()) if len(its) else math.nan
         rt = valid["runtime_s"].dropna()
         rec["runtime_median_s"] = float(rt.median()) if len(rt) else math.nan
         rec["runtime_mean_s"] = float(rt.mean()) if len(rt) else math.nan
-        with_ref = g[g["ref_kind"] != "none"]
-        counts = with_ref["ref_kind"].value_counts()
-        rec["ref"] = ", ".join(f"{k} {int(counts[k])}/{len(g)}" for k in ("optimum", "bound")
-                               if k in counts) or "none"
-        rel = with_ref["gap_rel"].replace([np.inf, -np.inf], np.nan).dropna()
-        rec["gap_rel_mean_pct"] = 100.0 * float(rel.mean()) if len(rel) else math.nan
-        rec["gap_rel_max_pct"] = 100.0 * float(rel.max()) if len(rel) else math.nan
-        rec["gap_missed_mean"] = float(with_ref["gap_missed"].mean()) if len(with_ref) else math.nan
-        n_opt_ref = int((with_ref["ref_kind"] == "optimum").sum())
-        rec["optimal_pct"] = (100.0 * float(with_ref["optimal"].sum()) / n_opt_ref
-                              if n_opt_ref else math.nan)
-        rec["negative_gaps"] = int(g["negative"].sum())
+        st = g["status"].value_counts()
+        rec["statuses"] = ", ".join(f"{k} {int(st[k])}" for k in sorted(st.index, key=_status_order))
+        rec["optimal_pct"] = 100.0 * float((g["status"] == "optimal").mean())
+        rec.update(gap_stats(g))
         recs.append(rec)
     return pd.DataFrame(recs)
 
 
+_STATUS_ORDER = ("optimal", "feasible", "time_limit", "infeasible", "error")
+
+#: Words for each kind of reference in tables: label, meaning.
+KIND_TEXT = {"opt": ("optimum", "proven optimum"),
+             "best": ("best-known", "best-known value (not proven)"),
+             "bound": ("bound", "proven bound")}
+
+
+def _status_order(s: str) -> tuple[int, str]:
+    return (_STATUS_ORDER.index(s) if s in _STATUS_ORDER else len(_STATUS_ORDER), str(s))
+
+
+def gap_stats(g: pd.DataFrame) -> dict[str, Any]:
+    """Gap figures of the runs ``g`` (from :func:`analysis.gaps.with_gaps`), one set per kind.
+
+    For each kind ``K`` (``opt``, ``best``, ``bound``): ``gap_K_runs`` (runs
+    with that reference), ``gap_K_missed_mean`` (mean extra fires missed),
+    ``gap_K_tied`` (runs with the reference's count), ``gap_K_mean_pct``,
+    ``gap_K_median_pct``, ``gap_K_max_pct`` (relative gap, %, over the tied
+    runs); and ``ref`` (``optimum 16/20, bound 4/20``), ``ref_source``,
+    ``at_optimum`` (runs that tie a proven optimum), ``negative_gaps`` (runs
+    better than a proven optimum or bound) and ``below_best`` (runs better
+    than a best-known value).
+    """
+    rec: dict[str, Any] = {}
+    n = len(g)
+    parts, sources = [], set()
+    for k, _, _ in KINDS:
+        sub = g[g[f"{k}_source"].fillna("") != ""]
+        sources |= set(sub[f"{k}_source"])
+        if len(sub):
+            parts.append(f"{KIND_TEXT[k][0]} {len(sub)}/{n}")
+        rel = finite(sub[f"gap_{k}_rel"])
+        rec[f"gap_{k}_runs"] = len(sub)
+        rec[f"gap_{k}_missed_mean"] = float(sub[f"gap_{k}_missed"].mean()) if len(sub) else math.nan
+        rec[f"gap_{k}_tied"] = int((sub[f"gap_{k}_missed"] == 0).sum())
+        rec[f"gap_{k}_mean_pct"] = 100.0 * float(rel.mean()) if len(rel) else math.nan
+        rec[f"gap_{k}_median_pct"] = 100.0 * float(rel.median()) if len(rel) else math.nan
+        rec[f"gap_{k}_max_pct"] = 100.0 * float(rel.max()) if len(rel) else math.nan
+    rec["ref"] = ", ".join(parts) or "none"
+    rec["ref_source"] = ", ".join(sorted(sources))
+    rec["at_optimum"] = int(g["at_optimum"].sum())
+    rec["negative_gaps"] = int(g["negative"].sum())
+    rec["below_best"] = int(g["below_best"].sum())
+    return rec
+
+
+def _pct(x: float, d: int = 2) -> str:
+    return "-" if x != x else f"{x:.{d}f}%"
+
+
 def optimality_lines(df: pd.DataFrame) -> list[str]:
-    """Sentences: how often each heuristic ties the proven optimum, and any negative gap."""
+    """Sentences per method: proofs and time limits of exact methods, heuristics at the optimum.
+
+    Each figure is the one of the gap tables (:func:`gap_stats` over all the
+    method's runs): the gap to a proven optimum where there is one, and,
+    separately, to the bound and best-known value where there is not.
+    """
     lines = []
-    sub = df[(df["ref_kind"] == "optimum") & (df["method_kind"] == "heuristic")]
-    for m, g in sub.groupby("method", sort=True):
-        n, k = len(g), int(g["optimal"].sum())
-        miss = int((g["gap_missed"] > 0).sum())
-        rel = g["gap_rel"].replace([np.inf, -np.inf], np.nan).dropna()
-        lines.append(
-            f"- **{m}** is optimal in {k} of {n} runs with a proven optimum ({100.0 * k / n:.1f}%); "
-            f"it misses extra fires in {miss}; mean relative area gap where the counts tie "
-            f"{100.0 * float(rel.mean()) if len(rel) else float('nan'):.2f}%; "
-            f"smallest gap {_min_gap(g)}; runs below the optimum: {int(g['negative'].sum())}.")
+    solves = df[(df["kind"] == "solve") & (df["status"] != "error")]
+    for m, g in solves.groupby("method", sort=True):
+        gs = gap_stats(g)
+        kind = str(g["method_kind"].iloc[0]) if "method_kind" in g.columns else ""
+        n = len(g)
+        parts = []
+        if kind == "exact":
+            st = g["status"].value_counts()
+            parts.append("status " + ", ".join(f"`{k}` in {int(st[k])}" for k in sorted(st.index, key=_status_order))
+                         + f" of {n} runs")
+        if gs["gap_opt_runs"]:
+            k, no = gs["at_optimum"], gs["gap_opt_runs"]
+            miss = int((g["gap_opt_missed"] > 0).sum())
+            parts.append(f"at the proven optimum in {k} of {no} runs with one ({100.0 * k / no:.1f}%), "
+                         f"extra fires missed in {miss}, mean gap to the optimum "
+                         f"{_pct(gs['gap_opt_mean_pct'])} over the {gs['gap_opt_tied']} runs with its count")
+        if gs["gap_bound_runs"]:
+            parts.append(f"{gs['gap_bound_runs']} runs have no proven optimum: mean gap to the proven bound "
+                         f"(an upper estimate) {_pct(gs['gap_bound_mean_pct'])}, max "
+                         f"{_pct(gs['gap_bound_max_pct'])}")
+        if gs["gap_best_runs"]:
+            parts.append(f"mean gap to the best-known value (a lower estimate) "
+                         f"{_pct(gs['gap_best_mean_pct'])} over {gs['gap_best_tied']} runs")
+        if parts:
+            lines.append(f"- **{m}** ({kind or 'method'}): " + "; ".join(parts) + ".")
     neg = df[df["negative"]]
     if len(neg):
-        lines.append(f"- **WARNING**: {len(neg)} runs beat the stored reference (negative gap): "
+        lines.append(f"- **WARNING**: {len(neg)} runs beat a proven optimum or bound (negative gap): "
                      + ", ".join(sorted(set(neg["method"] + "@" + neg["instance_name"].astype(str)))[:10]))
+    nb = df[df["below_best"]]
+    if len(nb):
+        lines.append(f"- {len(nb)} runs are better than the best-known value (new best values; "
+                     "`creds best` records them): "
+                     + ", ".join(sorted(set(nb["method"] + "@" + nb["instance_name"].astype(str)))[:10]))
     return lines
-
-
-def _min_gap(g: pd.DataFrame) -> str:
-    tie = g[g["gap_missed"] == 0]["gap_rel"].dropna()
-    if (g["gap_missed"] < 0).any():
-        return "negative count gap"
-    return f"{100.0 * float(tie.min()):.3g}%" if len(tie) else "n/a"
 
 
 def to_markdown(df: pd.DataFrame, digits: int = 2) -> str:
@@ -142,44 +215,87 @@ def pm(mean: float, std: float, digits: int = 2) -> str:
 
 
 def display_table(summ: pd.DataFrame) -> pd.DataFrame:
-    """The compact table written to Markdown (mean ± std columns)."""
-    t = summ[GROUP_KEYS + ["runs", "errors", "success_rate", "mitigated_pct"]].copy()
+    """The compact table written to Markdown (mean ± std columns; gaps are in :func:`gap_tables`)."""
+    t = summ[GROUP_KEYS + ["runs", "errors", "statuses"]].copy()
+    t["optimal %"] = summ["optimal_pct"]
+    t["success_rate"] = summ["success_rate"]
+    t["mitigated_pct"] = summ["mitigated_pct"]
     t["completion (s)"] = [pm(a, b, 1) for a, b in zip(summ["completion_mean"], summ["completion_std"], strict=True)]
     t["quench (s)"] = [pm(a, b, 1) for a, b in zip(summ["quench_mean"], summ["quench_std"], strict=True)]
     t["FER"] = [pm(a, b, 3) for a, b in zip(summ["fer_mean"], summ["fer_std"], strict=True)]
     t["conv %"] = summ["convergence_rate"]
-    t["iters"] = summ["mean_iterations"]
+    t["iters (converged)"] = summ["mean_iterations"]
     t["runtime med (s)"] = summ["runtime_median_s"].map(lambda x: f"{x:.3g}" if x == x else "-")
     t["ref"] = summ["ref"]
-    t["gap mean %"] = summ["gap_rel_mean_pct"]
-    t["gap max %"] = summ["gap_rel_max_pct"]
-    t["extra missed"] = summ["gap_missed_mean"]
-    t["optimal %"] = summ["optimal_pct"]
     return t
 
 
-def load(db: str | os.PathLike[str]) -> pd.DataFrame:
-    """Stored rows of ``db`` with decoded parameters and gap columns."""
+#: The gap tables: kind, title, what the gap means.
+GAP_TABLES = (
+    ("opt", "Gap to proven optima",
+     "Against a proven optimum (a run with status `optimal` in the store, or a proven entry of a "
+     "reference file): the exact gap."),
+    ("best", "Gap to best-known values (not proven)",
+     "Instances without a proven optimum, against the best-known value (the best incumbent of a "
+     "time-limited exact run, or a reference file's unproven value). The optimum is at most this "
+     "value, so the true gap is **at least** this gap (a lower estimate); a negative gap is a new "
+     "best value."),
+    ("bound", "Gap to proven bounds (upper estimates)",
+     "Instances without a proven optimum, against the tightest proven bound (least upper bound "
+     "on the fires mitigated; at that count, the greatest lower bound on the area). The optimum "
+     "is at least the bound, so the true gap is **at most** this gap (an upper estimate)."),
+)
+
+
+def gap_tables(summ: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
+    """``(title, explanation, table)`` per kind of reference that some run has, kinds never mixed."""
+    out = []
+    for k, title, note in GAP_TABLES:
+        rows = summ[summ[f"gap_{k}_runs"] > 0]
+        if rows.empty:
+            continue
+        t = rows[GROUP_KEYS].copy()
+        t["runs"] = rows["runs"]
+        t[f"with {KIND_TEXT[k][0]}"] = rows[f"gap_{k}_runs"]
+        if k == "opt":
+            t["at optimum"] = rows["at_optimum"]
+        t["extra missed (mean)"] = rows[f"gap_{k}_missed_mean"]
+        t["same count"] = rows[f"gap_{k}_tied"]
+        t["gap mean %"] = rows[f"gap_{k}_mean_pct"]
+        t["gap median %"] = rows[f"gap_{k}_median_pct"]
+        t["gap max %"] = rows[f"gap_{k}_max_pct"]
+        out.append((title, note, t))
+    return out
+
+
+def load(db: str | os.PathLike[str], references: ReferenceSet | None = None) -> pd.DataFrame:
+    """Stored rows of ``db`` with decoded parameters and gap columns.
+
+    ``references`` are the reference entries the gaps use besides the
+    store's own runs; default: the shipped ones (:func:`analysis.reference.shipped`).
+    """
     with ResultsStore(db, create=False) as st:
         df = st.dataframe()
     if df.empty:
         raise ValueError(f"{db}: the results store holds no runs")
-    return with_gaps(prepare(df))
+    return with_gaps(prepare(df), available() if references is None else references)
 
 
 def write_report(db: str | os.PathLike[str], out_dir: str | os.PathLike[str], *,
-                 plots: bool = True, by_size: bool = False, rerun: int = 0) -> dict[str, Path]:
+                 plots: bool = True, by_size: bool = False, rerun: int = 0,
+                 references: ReferenceSet | None = None) -> dict[str, Path]:
     """Write ``report.md``, ``summary.csv``, ``runs.csv`` and the plots into ``out_dir``.
 
     With ``by_size``, each instance group is split by size (``group 3x6``).
     Every stored static plan is re-scored by the evaluator (section
     "Integrity"); ``rerun`` > 0 also reruns that many random stored runs and
-    compares them (:mod:`analysis.verify`).
+    compares them (:mod:`analysis.verify`). ``references``: the reference
+    entries of the gaps besides the store (default: the shipped ones).
     """
     from .verify import rerun as _rerun
     from .verify import rescore
 
-    df = load(db)
+    df = load(db, references)
     with ResultsStore(db, create=False) as st:
         checks = [("stored static plans re-scored by the evaluator", rescore(st))]
         if rerun > 0:
@@ -193,7 +309,9 @@ def write_report(db: str | os.PathLike[str], out_dir: str | os.PathLike[str], *,
     paths = {"summary.csv": out / "summary.csv", "runs.csv": out / "runs.csv",
              "report.md": out / "report.md"}
     summ.to_csv(paths["summary.csv"], index=False)
-    cols = [c for c in df.columns if c not in ("routes", "info", "bound")]
+    # per-run gaps: one column set per kind of reference (the primary ``gap_rel`` mixes kinds)
+    drop = ("routes", "info", "bound", "ref_mitigated", "ref_value", "gap_missed", "gap_rel")
+    cols = [c for c in df.columns if c not in drop]
     df[cols].to_csv(paths["runs.csv"], index=False)
     figs: dict[str, Path] = {}
     if plots:
@@ -206,13 +324,23 @@ def write_report(db: str | os.PathLike[str], out_dir: str | os.PathLike[str], *,
              "the stored rows.", "",
              "Completion time, quench time and FER are mean ± standard deviation over the "
              "successful runs; success rate and mitigated % are over all runs (failed runs count "
-             "as unsuccessful). `ref` says against what the gap is measured: the best proven "
-             "optimum in the store, or else the best proven bound; gaps are on the canonical "
-             "objective (most fires mitigated, then least destroyed area).", "",
+             "as unsuccessful). `statuses` counts the runs by their status and `optimal %` is the "
+             "share of runs whose status is `optimal` (proven by the method itself). Mean "
+             "iterations are over the converged runs.", "",
+             "Gaps are on the canonical objective (most fires mitigated, then least destroyed "
+             "area): `extra missed` = fires the reference mitigates beyond the run, and, where the "
+             "counts are equal, the relative gap (figure - reference) / reference. Three kinds of "
+             "reference are kept apart, each in its own table: a proven optimum, a best-known "
+             "value (not proven: a lower estimate of the gap) and a proven bound (an upper "
+             "estimate). `ref` says which each group has; references come from the stored runs "
+             "and from reference files (the shipped `best.csv` of the library sets, by instance "
+             f"name and content hash{_ref_files(df)}).", "",
              "## Summary", "", to_markdown(display_table(summ)), ""]
+    for title, note, t in gap_tables(summ):
+        lines += [f"## {title}", "", note, "", to_markdown(t), ""]
     opt = optimality_lines(df)
     if opt:
-        lines += ["## How often the heuristics are optimal", "", *opt, ""]
+        lines += ["## Per method", "", *opt, ""]
     lines += ["## Integrity", ""]
     for what, chk in checks:
         lines.append(f"- {chk.line(what)}")
@@ -228,6 +356,11 @@ def write_report(db: str | os.PathLike[str], out_dir: str | os.PathLike[str], *,
         lines += ["## Plots", ""] + [f"![{k}]({p.name})" for k, p in figs.items()] + [""]
     paths["report.md"].write_text("\n".join(lines), encoding="utf-8")
     return paths
+
+
+def _ref_files(df: pd.DataFrame) -> str:
+    srcs = sorted({x.split(" (")[0] for k, _, _ in KINDS for x in df[f"{k}_source"] if x})
+    return f"; used here: {', '.join(srcs)}" if srcs else ""
 
 
 def write_plots(df: pd.DataFrame, out: Path) -> dict[str, Path]:
@@ -258,7 +391,7 @@ def write_plots(df: pd.DataFrame, out: Path) -> dict[str, Path]:
         plot_indices_box(df, col, ax=ax)
     save(fig, "indices_box.png")
     if (df["ref_kind"] != "none").any():
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = plt.subplots(figsize=(7, 4.5))
         plot_gap(df, ax=ax)
         save(fig, "gap_distribution.png")
     fig, ax = plt.subplots(figsize=(6, 4))

@@ -12,6 +12,7 @@ import pandas as pd
 
 from analysis.campaign import build_tasks, expand_instances, run_task
 from analysis.gaps import with_gaps
+from analysis.reference import ReferenceSet, available
 from analysis.report import prepare
 from analysis.store import rows_frame
 
@@ -19,39 +20,61 @@ from .benchmark import parse_methods
 from .common import OBJECTIVE_CHOICE
 
 COLUMNS = ["instance", "method", "kind", "status", "mitigated", "n_fires", "success", "area",
-           "sum_start", "makespan", "quench_time", "fer", "runtime_s", "ref", "gap_missed",
-           "gap_rel", "optimal", "error"]
+           "sum_start", "makespan", "quench_time", "fer", "runtime_s", "ref", "ref_value",
+           "ref_source", "gap_missed", "gap_rel", "optimal",
+           "gap_opt_missed", "gap_opt_rel", "opt_source",
+           "gap_best_missed", "gap_best_rel", "best_source",
+           "gap_bound_missed", "gap_bound_rel", "bound_source", "error"]
+
+#: Gap columns of the printed table: kind, header.
+GAP_COLUMNS = (("opt", "gap to optimum"), ("best", "to best-known (>=)"), ("bound", "to bound (<=)"))
 
 
 def compare_rows(specs: list[str], methods: list[str], *, objective: str = "area",
                  time_limit: float | None = None, seed: int = 0,
-                 observability: str = "full") -> pd.DataFrame:
-    """One row per (instance, method): figures, status, runtime and gap to the best exact result.
+                 observability: str = "full", references: ReferenceSet | None = None) -> pd.DataFrame:
+    """One row per (instance, method): figures, status, runtime and gaps (:mod:`analysis.gaps`).
 
-    The reference is the best proven optimum among the exact methods run, or
-    else their tightest bound (``ref`` says which; ``none`` without one).
+    The references are the certified or best-known values of ``references``
+    (default: the shipped library's, matched by instance name and content
+    hash) and the exact methods of this call; a proven optimum is used when
+    there is one (``ref`` = ``optimum``), else the bound and the best-known
+    value, each in its own columns (``gap_bound_*`` is an upper estimate,
+    ``gap_best_*`` a lower estimate of the gap to the optimum). ``ref``,
+    ``ref_value``, ``gap_missed`` and ``gap_rel`` repeat the primary
+    reference (optimum, else bound, else best-known), whose kind is ``ref``;
+    ``optimal`` says whether the plan ties a proven optimum.
     """
     tasks = build_tasks(expand_instances(specs, group="compare"), methods, [seed],
                         observability=[observability], objective=objective, time_limit=time_limit)
-    df = with_gaps(prepare(rows_frame(run_task(t) for t in tasks)))
+    refs = available() if references is None else references
+    df = with_gaps(prepare(rows_frame(run_task(t) for t in tasks)), refs)
     out = pd.DataFrame({
         "instance": df["instance_name"], "method": df["method"], "kind": df["method_kind"],
         "status": df["status"], "mitigated": df["mitigated"], "n_fires": df["n_fires"],
         "success": df["success"], "area": df["area"], "sum_start": df["sum_start"],
         "makespan": df["makespan"], "quench_time": df["quench_time"], "fer": df["fer"],
-        "runtime_s": df["runtime_s"], "ref": df["ref_kind"], "gap_missed": df["gap_missed"],
-        "gap_rel": df["gap_rel"], "optimal": df["optimal"], "error": df["error"]})
+        "runtime_s": df["runtime_s"], "ref": df["ref_kind"], "ref_value": df["ref_value"],
+        "ref_source": df["ref_source"], "gap_missed": df["gap_missed"],
+        "gap_rel": df["gap_rel"], "optimal": df["at_optimum"], "error": df["error"]})
+    for k, _ in GAP_COLUMNS:
+        for c in (f"gap_{k}_missed", f"gap_{k}_rel", f"{k}_source"):
+            out[c] = df[c]
     return out[COLUMNS]
 
 
-def _gap_text(r: Any) -> str:
-    if r.ref == "none" or r.status == "error":
+def _gap_text(r: Any, k: str) -> str:
+    src = getattr(r, f"{k}_source")
+    if not src or r.status == "error":
         return "-"
-    if r.gap_missed and r.gap_missed > 0:
-        return f"+{int(r.gap_missed)} missed"
-    if r.optimal:
+    missed, rel = getattr(r, f"gap_{k}_missed"), getattr(r, f"gap_{k}_rel")
+    if missed and missed > 0:
+        return f"+{int(missed)} missed"
+    if missed and missed < 0:
+        return f"{int(missed)} missed"
+    if k == "opt" and r.optimal:
         return "0 (optimal)"
-    return f"{100.0 * r.gap_rel:+.2f}%" if math.isfinite(r.gap_rel) else "-"
+    return f"{100.0 * rel:+.2f}%" if math.isfinite(rel) else "-"
 
 
 def _num(x: Any, d: int = 1) -> str:
@@ -62,9 +85,13 @@ def _num(x: Any, d: int = 1) -> str:
 
 \b
 Columns: figures of each plan (scored by the shared evaluator), status,
-runtime, and each method's gap to the best exact result: the proven optimum
-if an exact method proved one, else the best bound (column `ref`).
-Example: creds compare lib:paper-example --methods creds,baseline,routes""")
+runtime and each method's gap, (figure - reference) / reference where the
+fires mitigated tie, else the extra fires missed. Three kinds of reference,
+in separate columns: a proven optimum (from a shipped instance's best.csv,
+a --reference file, or an exact method of this call that proved it); where
+there is none, a best-known value (a lower estimate of the gap) and a
+proven bound (an upper estimate). Column `ref` names the references used.
+Example: creds compare lib:tiny/tiny-2x4-u0.json --methods creds,baseline""")
 @click.argument("instances", nargs=-1, required=True, metavar="INSTANCE...")
 @click.option("--methods", "-m", default="creds,baseline,routes", show_default=True,
               help="Comma-separated method names.")
@@ -74,14 +101,20 @@ Example: creds compare lib:paper-example --methods creds,baseline,routes""")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--observability", type=click.Choice(["full", "partial"]), default="full",
               show_default=True)
+@click.option("--reference", "reference_files", multiple=True, type=click.Path(dir_okay=False),
+              help="Reference file (CSV or JSON, by instance name and content hash; repeatable), "
+                   "besides the shipped library's best.csv files.")
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON list of rows.")
 @click.option("--csv", "as_csv", is_flag=True, help="Print CSV.")
 def command(instances: tuple[str, ...], methods: str, objective: str, time_limit: float | None,
-            seed: int, observability: str, as_json: bool, as_csv: bool) -> None:
+            seed: int, observability: str, reference_files: tuple[str, ...], as_json: bool,
+            as_csv: bool) -> None:
     if as_json and as_csv:
         raise click.BadParameter("choose one of --json and --csv")
+    refs = available(reference_files)  # bad files fail before any solve
     df = compare_rows(list(instances), parse_methods(methods), objective=objective,
-                      time_limit=time_limit, seed=seed, observability=observability)
+                      time_limit=time_limit, seed=seed, observability=observability,
+                      references=refs)
     if as_csv:
         df.to_csv(sys.stdout, index=False)
         return
@@ -92,16 +125,24 @@ def command(instances: tuple[str, ...], methods: str, objective: str, time_limit
     from rich.console import Console
     from rich.table import Table
 
+    gaps = [(k, h) for k, h in GAP_COLUMNS if (df[f"{k}_source"].fillna("") != "").any()]
     table = Table(show_edge=False)
     for c in ("instance", "method", "status", "mitigated", "area", "sum_start", "makespan",
-              "runtime (s)", "gap", "ref"):
+              "runtime (s)", *(h for _, h in gaps), "ref"):
         table.add_column(c, justify="left" if c in ("instance", "method", "status", "ref") else "right")
     for r in df.itertuples():
+        srcs = sorted({getattr(r, f"{k}_source") for k, _ in gaps if getattr(r, f"{k}_source")})
         table.add_row(r.instance, r.method, r.status if r.status != "error" else "[red]error",
                       "-" if r.status == "error" else f"{int(r.mitigated)}/{r.n_fires}",
                       _num(r.area), _num(r.sum_start), _num(r.makespan), _num(r.runtime_s, 3),
-                      _gap_text(r), r.ref)
-    console = Console(width=None if sys.stdout.isatty() else 160)
+                      *(_gap_text(r, k) for k, _ in gaps), "; ".join(srcs) or "none")
+    console = Console(width=None if sys.stdout.isatty() else 200)
     console.print(table)
+    if gaps:
+        notes = {"best": "'to best-known' is a lower estimate", "bound": "'to bound' an upper estimate"}
+        extra = [notes[k] for k, _ in gaps if k in notes]
+        console.print(f"gap = ({objective} - reference) / reference where the fires mitigated tie"
+                      + (f"; {' and '.join(extra)} of the gap to the optimum" if extra else "") + ".",
+                      highlight=False)
     for r in df[df["status"] == "error"].itertuples():
         console.print(f"[red]{r.method} on {r.instance}: {r.error}")

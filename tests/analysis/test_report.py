@@ -69,11 +69,11 @@ def test_gaps_against_proven_optimum_are_nonnegative(tiny_db: Path) -> None:
     assert not df["negative"].any()
     # the optimum itself has gap 0 and is optimal
     opt = df[df["method"] == "enumerate"]
-    assert (opt["optimal"]).all() and (opt["gap_rel"].abs() < 1e-12).all()
+    assert (opt["at_optimum"]).all() and (opt["gap_rel"].abs() < 1e-12).all()
     # optimal flag is exactly "ties the optimum"
     for r in edf.itertuples():
         tie = r.gap_missed == 0 and abs(r.gap_rel) <= 1e-6
-        assert r.optimal == tie
+        assert r.at_optimum == tie
 
 
 def test_bound_reference_when_nothing_is_proven() -> None:
@@ -89,7 +89,7 @@ def test_bound_reference_when_nothing_is_proven() -> None:
     assert df["ref_value"].iloc[0] == 100.0  # tightest bound at the least count bound
     assert math.isclose(df["gap_rel"].iloc[0], 0.2)
     assert df["gap_missed"].iloc[2] == 1 and math.isnan(df["gap_rel"].iloc[2])
-    assert not df["optimal"].any()  # never "optimal" against a bound
+    assert not df["at_optimum"].any()  # never "optimal" against a bound
 
 
 def test_summary_figures_match_rows(tiny_db: Path) -> None:
@@ -103,13 +103,15 @@ def test_summary_figures_match_rows(tiny_db: Path) -> None:
         assert math.isclose(s.loc["edf", "fer_mean"], good["fer"].mean())
         assert math.isclose(s.loc["edf", "fer_std"], good["fer"].std())
     assert s.loc["edf", "ref"] == "optimum 8/8"
-    assert math.isclose(s.loc["edf", "optimal_pct"], 100.0 * edf["optimal"].mean())
+    assert s.loc["edf", "at_optimum"] == int(edf["at_optimum"].sum())
+    assert s.loc["edf", "optimal_pct"] == 0.0  # status-based: a heuristic never proves optimality
+    assert s.loc["enumerate", "optimal_pct"] == 100.0
 
 
 def test_write_report_files_and_statement(tiny_db: Path, tmp_path: Path) -> None:
     paths = write_report(tiny_db, tmp_path / "rep")
     text = paths["report.md"].read_text()
-    assert "optimal in" in text and "**edf**" in text
+    assert "at the proven optimum in" in text and "**edf**" in text
     for name in ("summary.csv", "runs.csv", "success_vs_ratio.png", "indices_box.png",
                  "gap_distribution.png", "runtime_vs_size.png"):
         assert (tmp_path / "rep" / name).stat().st_size > 0
