@@ -108,7 +108,7 @@ def build_tasks(instances: Iterable[tuple[Instance, str]], methods: Sequence[str
     name to its options. Methods are checked against the registry first, so an
     unknown or unavailable method fails before any run starts.
     """
-    from creds import registry
+    from analysis import registry
 
     for m in methods:
         registry.get(m)  # KeyError / ImportError, one line each
@@ -180,7 +180,7 @@ def run_task(task: Task) -> dict[str, Any]:
     }
     t0 = time.perf_counter()
     try:
-        from creds import registry
+        from analysis import registry
 
         inst = Instance.from_dict(task.instance)
         if inst.content_hash != task.instance_hash:
@@ -200,7 +200,7 @@ def run_task(task: Task) -> dict[str, Any]:
 
 
 def _run_solve(inst: Instance, task: Task) -> dict[str, Any]:
-    from creds import registry
+    from analysis import registry
 
     fn = registry.get(task.method)
     p = task.params
@@ -236,7 +236,9 @@ def _run_mission(inst: Instance, task: Task) -> dict[str, Any]:
     p = task.params
     settings = dict(p.get("mission") or {})
     settings.setdefault("record_trace", False)
-    out = mission.simulate(inst, task.method, p.get("observability", "full"), task.seed,
+    from analysis import registry
+
+    out = mission.simulate(inst, registry.get(task.method), p.get("observability", "full"), task.seed,
                            objective=p.get("objective", "area"), time_limit=p.get("time_limit"),
                            planner_options=p.get("options") or None, **settings)
     return mission_row(inst, out)

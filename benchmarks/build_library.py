@@ -46,11 +46,11 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from analysis import registry
 from analysis.campaign import build_tasks, run_campaign
 from analysis.gaps import references
 from analysis.report import prepare
 from analysis.store import ResultsStore
-from creds import registry
 from instances import Instance, generators, objectives, write_instance
 from instances.library import ROOT
 

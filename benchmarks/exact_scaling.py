@@ -30,7 +30,7 @@ import statistics
 import time
 from pathlib import Path
 
-from creds import registry
+from analysis import registry
 from instances import generators
 
 #: backend -> largest number of fires it is run on by default (beyond, it is hopeless

@@ -63,7 +63,7 @@ def make_instance(m: int, n: int, seed: int, spread_rate: float | None = None): 
 def measure(method: str, m: int, n: int, instances: int, repeats: int,
             spread_rate: float | None = None) -> dict[str, Any]:
     """Median plan time, peak memory and plan figures for one size and method."""
-    from creds import registry
+    from analysis import registry
 
     fn = registry.get(method)
     times, walls, cpus, peaks, iters, conv, mitig = [], [], [], [], [], [], []

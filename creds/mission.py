@@ -1,8 +1,8 @@
 """Closed-loop mission simulation: search, detect, replan, fly, quench, search again.
 
 :func:`simulate` runs one mission of a UAV team on an :class:`~instances.Instance`
-with any planner of :mod:`creds.registry` (or any callable with the registry's
-signature) and returns a :class:`MissionResult` with the mission metrics and a
+with a planner of :data:`PLANNERS` or any callable with the registry's signature
+(every method of :mod:`analysis.registry`) and returns a :class:`MissionResult` with the mission metrics and a
 per-step trace.
 
 Model
@@ -73,7 +73,6 @@ import numpy.typing as npt
 
 from instances import Instance, MissionState, Plan, Result, check_objective, physics
 
-from . import registry
 from .oms import LEVEL_NAMES, LEVY, OMSParams, OMSState, levy_walk, oms_step
 
 FloatArray = npt.NDArray[np.float64]
@@ -306,15 +305,33 @@ def _list(a: FloatArray) -> list[float | None]:
     return [float(x) if math.isfinite(x) else None for x in np.asarray(a, dtype=float)]
 
 
+#: The planners of this package by name. Every registered method (exact solvers and
+#: plug-ins included) is reached through :mod:`analysis.registry`: pass its
+#: ``get(name)`` as the planner.
+PLANNERS = {
+    "creds": "creds.planner:solve_creds",
+    "baseline": "creds.planner:solve_baseline",
+    "greedy": "creds.greedy:solve",
+    "edf": "creds.edf:solve",
+}
+
+
 def _resolve(planner: str | Callable[..., Result]) -> tuple[str, Callable[..., Result]]:
     if callable(planner):
         return getattr(planner, "__name__", "custom"), planner
-    return str(planner), registry.get(str(planner))
+    name = str(planner)
+    if name not in PLANNERS:
+        raise KeyError(f"unknown planner {name!r}; creds.mission knows {', '.join(PLANNERS)} "
+                       "(pass any other method as a callable, e.g. analysis.registry.get(name))")
+    import importlib
+
+    module, func = PLANNERS[name].split(":")
+    return name, getattr(importlib.import_module(module), func)
 
 
 def default_planner() -> str:
-    """``"creds"`` when the CREDS planner is importable here, else ``"edf"``."""
-    return "creds" if registry.available("creds") else "edf"
+    """``"creds"``, the paper's planner."""
+    return "creds"
 
 
 class _Sim:
@@ -841,9 +858,9 @@ def simulate(
     instance
         The ground truth: UAVs, fires (pop-ups included), area.
     planner
-        Registry name (``creds``, ``baseline``, ``greedy``, ``edf``, exact
-        methods) or a callable with the registry signature. Default:
-        :func:`default_planner`.
+        A name of :data:`PLANNERS` (``creds``, ``baseline``, ``greedy``,
+        ``edf``) or a callable with the registry signature (any registered
+        method: ``analysis.registry.get(name)``). Default: :func:`default_planner`.
     observability
         ``"full"`` or ``"partial"``.
     seed

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from creds import registry
+from analysis import registry
 
 
 @click.command(help="List the solution methods and whether each is available here.")

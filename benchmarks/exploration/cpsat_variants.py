@@ -6,7 +6,7 @@ import time
 import numpy as np
 from ortools.sat.python import cp_model
 
-from creds import registry
+from analysis import registry
 from exact.common import prepare
 from exact.cpsat import AREA_UNIT, SCALE, _Model, _tangent_row
 from instances import generators

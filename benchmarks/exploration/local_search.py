@@ -1,7 +1,7 @@
 import sys
 import time
 
-from creds import registry
+from analysis import registry
 from exact.common import greedy_routes, improve_routes, plan_key, prepare
 from instances import generators
 

@@ -8,7 +8,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
-from creds import registry
+from analysis import registry
 from exact.common import prepare
 from instances import generators
 

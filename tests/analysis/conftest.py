@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from creds import registry
+from analysis import registry
 from instances import generators
 
 

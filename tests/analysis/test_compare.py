@@ -8,9 +8,9 @@ import json
 import pandas as pd
 import pytest
 
+from analysis import registry
 from analysis.cli import main
 from analysis.cli.compare import compare_rows
-from creds import registry
 
 EXACT = "enumerate"
 

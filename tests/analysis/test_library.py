@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
+from analysis import registry
 from analysis.campaign import build_tasks, expand_instances, run_campaign
 from analysis.report import write_report
 from analysis.store import ResultsStore
-from creds import registry
 from instances import Plan, evaluate, objectives, read_instance
 from instances.library import ROOT
 

@@ -8,11 +8,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from analysis import paper
+from analysis import paper, registry
 from analysis.campaign import run_campaign
 from analysis.report import load
 from analysis.store import ResultsStore
-from creds import registry
 
 needs = pytest.mark.skipif(not (registry.available("creds") and registry.available("baseline")),
                            reason="needs creds and baseline")

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from creds import registry
+from analysis import registry
 from creds.mission import QUENCH, SEARCH, TRAVEL, MissionResult, simulate
 from instances import Instance, Result, evaluate, generators
 from instances.library import load

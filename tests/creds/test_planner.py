@@ -9,8 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from analysis import registry
 from analysis.cli import main
-from creds import comm, registry
+from creds import comm
 from creds.costs import build_problem, get_cost, insertion_costs, schedule
 from creds.planner import plan_creds, solve_baseline, solve_creds
 from instances import MissionState, Plan, Status, evaluate, generators

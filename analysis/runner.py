@@ -1,0 +1,310 @@
+"""How the registry runs an exact method: heuristic start plans and a hard time limit.
+
+:func:`exact_method` wraps an exact backend (``routes``, ``cpsat``, ``milp``,
+``enumerate`` or a plug-in of kind ``exact``) so that a call
+
+1. first runs the registered heuristics :data:`~analysis.registry.START_HEURISTICS`
+   (``greedy`` and ``creds``) with the same ``objective``, ``seed``, ``state``
+   and ``observed``, and hands their plans to the backend as
+   ``start_plans=[Plan, ...]`` (only if the caller passed none and the
+   backend's signature names ``start_plans``). The backend takes the best of
+   them as its first incumbent, so its plan is never lexicographically worse
+   than a heuristic's. Their time counts inside the time limit;
+2. with a time limit ``L``, runs the backend in a forked child process
+   (:func:`run_watched`) told the time that is left, and kills it if it is
+   still running at ``L + KILL_SHARE * max(1 s, 5 % of L)`` after the call
+   started. The call then returns the best plan it knows, the best start
+   plan, re-scored by the evaluator, with status ``time_limit`` and the
+   trivial bound of :mod:`exact.common` (a valid one). So the whole call
+   returns within ``L + max(1 s, 5 %)`` (:data:`overrun_allowance`).
+
+Without a time limit, or where ``os.fork`` is missing, the backend runs in
+this process. Ctrl-C kills the child and raises :class:`KeyboardInterrupt`
+here (the child ignores SIGINT, the parent owns the interrupt). A child
+that raises sends its exception back; it is raised here, so a bad option is
+still a ``ValueError``. Set ``CREDS_NO_WATCHDOG=1`` to run backends in
+process (debugging).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import math
+import os
+import pickle
+import select
+import signal
+import sys
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from instances import Instance, MissionState, Plan, Result
+
+#: Share of the allowance ``max(1 s, 5 %)`` after the limit at which the child is killed;
+#: the rest is left for killing it and building the result.
+KILL_SHARE = 0.5
+
+#: Below this many seconds left after the heuristics, the backend is not started.
+MIN_BACKEND_S = 0.05
+
+
+def overrun_allowance(limit: float) -> float:
+    """The allowed overrun of a call with time limit ``limit``: ``max(1 s, 5 %)``."""
+    return max(1.0, 0.05 * float(limit))
+
+
+def check_time_limit(time_limit: Any) -> float | None:
+    """``None`` or a positive finite number of seconds, else ``ValueError``."""
+    if time_limit is None:
+        return None
+    try:
+        t = float(time_limit)
+    except (TypeError, ValueError):
+        raise ValueError(f"time_limit must be a positive number of seconds, got {time_limit!r}") from None
+    if not (t > 0 and math.isfinite(t)):
+        raise ValueError(f"time_limit must be a positive finite number of seconds, got {time_limit!r}")
+    return t
+
+
+def accepts_start_plans(fn: Callable[..., Any]) -> bool:
+    """Whether ``fn`` names a ``start_plans`` keyword (or says so by ``fn.accepts_start_plans``)."""
+    flag = getattr(fn, "accepts_start_plans", None)
+    if flag is not None:
+        return bool(flag)
+    try:
+        params = inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return False
+    return "start_plans" in params
+
+
+# ---------------------------------------------------------------- the watchdog
+class _Killed(Exception):
+    """The child was killed at its deadline (or died without an answer)."""
+
+
+def _fork_available() -> bool:
+    return hasattr(os, "fork") and not os.environ.get("CREDS_NO_WATCHDOG")
+
+
+def _set_parent_death_signal() -> None:
+    """Linux: have the kernel kill this child when its parent dies (best effort)."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+    except Exception:  # noqa: BLE001 - best effort
+        pass
+
+
+def _child(fn: Callable[[], Any], w: int) -> None:
+    """Body of the forked child: run ``fn``, send ``("ok", value)`` or ``("error", exc)``."""
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        _set_parent_death_signal()
+        try:
+            payload: tuple[str, Any] = ("ok", fn())
+        except BaseException as exc:  # noqa: BLE001 - everything goes back to the parent
+            payload = ("error", exc)
+        try:
+            data = pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception as exc:  # noqa: BLE001 - an unpicklable answer
+            data = pickle.dumps(("error", RuntimeError(f"{type(exc).__name__}: {exc}")))
+        view = memoryview(data)
+        while view:
+            n = os.write(w, view)
+            view = view[n:]
+        os.close(w)
+    finally:
+        os._exit(0)
+
+
+def run_watched(fn: Callable[[], Any], deadline: float) -> Any:
+    """Run ``fn()`` in a forked child and return its value, or raise :class:`_Killed`.
+
+    ``deadline`` is a :func:`time.perf_counter` reading: if the child has not
+    answered by then it is killed (SIGKILL). An exception raised by ``fn`` in
+    the child is raised here.
+    """
+    r, w = os.pipe()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child (coverage does not follow forks)
+        os.close(r)
+        _child(fn, w)
+    os.close(w)
+    chunks: list[bytes] = []
+    done = False
+    try:
+        while True:
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                break
+            ready, _, _ = select.select([r], [], [], min(left, 0.5))
+            if not ready:
+                continue
+            chunk = os.read(r, 1 << 20)
+            if not chunk:
+                done = True
+                break
+            chunks.append(chunk)
+    finally:
+        if not done:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        os.close(r)
+        _reap(pid)
+    if not done or not chunks:
+        raise _Killed("killed at its deadline" if not done else "the child died without an answer")
+    status, value = pickle.loads(b"".join(chunks))
+    if status == "error":
+        raise value
+    return value
+
+
+def _reap(pid: int) -> None:
+    while True:
+        try:
+            os.waitpid(pid, 0)
+            return
+        except ChildProcessError:
+            return
+        except InterruptedError:
+            continue
+        except KeyboardInterrupt:  # a second Ctrl-C: still do not leave a zombie
+            os.kill(pid, signal.SIGKILL)
+            continue
+
+
+# ---------------------------------------------------------------- start plans
+def start_plans(instance: Instance, *, objective: str, seed: int, state: MissionState | None,
+                observed: Any, time_limit: float | None,
+                heuristics: Sequence[str] | None = None) -> tuple[list[tuple[str, Plan]], dict[str, Any]]:
+    """The plans of the registered start heuristics, and what happened (for ``info``).
+
+    A heuristic that is not registered or fails is skipped (its error is in
+    the returned info).
+    """
+    from . import registry
+
+    out: list[tuple[str, Plan]] = []
+    info: dict[str, Any] = {}
+    for h in registry.START_HEURISTICS if heuristics is None else heuristics:
+        t = time.perf_counter()
+        try:
+            fn = registry.get(h)
+            res = fn(instance, objective=objective, time_limit=time_limit, seed=seed,
+                     state=state, observed=observed)
+        except Exception as exc:  # noqa: BLE001 - a start plan is optional
+            info[h] = {"error": f"{type(exc).__name__}: {' '.join(str(exc).split())}"}
+            continue
+        out.append((h, res.plan))
+        fig = res.figures
+        info[h] = {"mitigated": int(fig["mitigated"]), objective: float(fig[objective]),
+                   "runtime_s": time.perf_counter() - t}
+    return out, info
+
+
+def _fallback(name: str, instance: Instance, plans: Sequence[Plan], *, objective: str,
+              state: MissionState | None, observed: Any, started: float,
+              info: dict[str, Any]) -> Result:
+    """The best of ``plans`` (or the empty plan), status ``time_limit``, trivial bound."""
+    from exact.common import best_start, finish, prepare, trivial_count_bound
+
+    prep = prepare(instance, objective, state, observed)
+    routes, _ = best_start(prep, list(plans))
+    return finish(prep, prep.to_plan(routes), name, started=started,
+                  count_ub=trivial_count_bound(prep), fig_lb=None, optimal_claim=False,
+                  timed_out=True, info=info)
+
+
+def _not_worse(name: str, instance: Instance, res: Result, plans: Sequence[Plan], *,
+               objective: str, state: MissionState | None, observed: Any, started: float,
+               run: dict[str, Any]) -> Result:
+    """``res``, or the best start plan under ``res``'s bound if that plan is better.
+
+    A backend that ignores ``start_plans`` may return a plan worse than a
+    heuristic's. The bound of ``res`` stays valid for the better plan: it
+    bounds every plan that mitigates at least ``res``'s count, and the better
+    plan mitigates at least as many.
+    """
+    from exact.common import best_start, finish, local_routes, plan_key, prepare
+
+    prep = prepare(instance, objective, state, observed)
+    own = local_routes(prep, res.plan)
+    routes, key = best_start(prep, list(plans), own)
+    if own is not None and not key < plan_key(prep, own):
+        return res
+    bound = res.bound or {}
+    fig_lb = bound.get(objective)
+    run["replaced_by_start_plan"] = True
+    return finish(prep, prep.to_plan(routes), name, started=started,
+                  count_ub=int(bound.get("mitigated", prep.base_count + prep.nf)),
+                  fig_lb=None if fig_lb is None else float(fig_lb), optimal_claim=True,
+                  timed_out=str(res.status) == "time_limit",
+                  info={**dict(res.info or {}), "runner": run})
+
+
+# ---------------------------------------------------------------- the wrapper
+def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Result]:
+    """Wrap the exact backend ``backend`` as registry method ``name`` (module docstring)."""
+    takes_starts = accepts_start_plans(backend)
+
+    def method(instance: Instance, /, *, objective: str = "area", time_limit: float | None = None,
+               seed: int = 0, state: MissionState | None = None, observed: Any = None,
+               **options: Any) -> Result:
+        started = time.perf_counter()
+        limit = check_time_limit(time_limit)
+        run: dict[str, Any] = {}
+        if "start_plans" in options:
+            plans: list[Plan] = list(options["start_plans"] or [])
+        else:
+            got, run["start_plans"] = start_plans(instance, objective=objective, seed=seed,
+                                                  state=state, observed=observed, time_limit=limit)
+            plans = [p for _, p in got]
+            if takes_starts:
+                options["start_plans"] = plans
+        run["heuristics_s"] = time.perf_counter() - started
+        left = None if limit is None else limit - (time.perf_counter() - started)
+
+        def call() -> Result:
+            return backend(instance, objective=objective, time_limit=left, seed=seed,
+                           state=state, observed=observed, **options)
+
+        if left is None or not _fork_available():
+            run["watchdog"] = "off"
+            res = call()
+        elif left < MIN_BACKEND_S:
+            run["watchdog"] = "no time left for the backend"
+            res = _fallback(name, instance, plans, objective=objective, state=state,
+                            observed=observed, started=started, info={"runner": run})
+        else:
+            assert limit is not None
+            deadline = started + limit + KILL_SHARE * overrun_allowance(limit)
+            try:
+                res = run_watched(call, deadline)
+                run["watchdog"] = "finished"
+                run["backend_runtime_s"] = float(res.runtime_s)
+            except _Killed as exc:
+                run["watchdog"] = str(exc)
+                res = _fallback(name, instance, plans, objective=objective, state=state,
+                                observed=observed, started=started, info={"runner": run})
+        if plans and res.bound is not None and str(res.status) != "error":
+            res = _not_worse(name, instance, res, plans, objective=objective, state=state,
+                             observed=observed, started=started, run=run)
+        info = dict(res.info or {})
+        info.setdefault("runner", run)
+        return dataclasses.replace(res, runtime_s=time.perf_counter() - started, info=info)
+
+    method.__name__ = method.__qualname__ = name
+    method.__doc__ = backend.__doc__
+    method.__wrapped__ = backend  # type: ignore[attr-defined]
+    return method
