@@ -52,6 +52,7 @@ _COMMANDS: tuple[str | tuple[str, str], ...] = (
     ("compare", "Solve each INSTANCE with each method and print one comparison table."),
     ("benchmark", "Run METHODS on every INSTANCE (files, set folders, lib:NAME) into a store."),
     ("report", "Write a report of the results store --db into --out DIR."),
+    ("best", "Update a reference file (best-known values, proven optima) from a results store."),
     ("paper", "Rerun the CREDS paper's Monte-Carlo study into --out DIR."),
     ("library", "List the shipped library instances (use them as lib:NAME)."),
     ("methods", "List the solution methods and whether each is available here."),
