@@ -40,6 +40,9 @@ from instances import Instance, read_instance
 from .store import ResultsStore, canonical_json, run_key
 
 KINDS = ("solve", "mission")
+
+#: Seconds within which a Dask scheduler must answer (:func:`check_scheduler`, the client).
+SCHEDULER_TIMEOUT_S = 10.0
 OBSERVABILITY = ("full", "partial")
 
 
@@ -284,19 +287,10 @@ def _flag(x: Any) -> bool | None:
     return None if x is None else bool(x)
 
 
-_VERSION: str | None = None
-
-
 def _version() -> str:
-    global _VERSION
-    if _VERSION is None:
-        try:
-            from importlib.metadata import version
+    from instances.result import toolkit_version
 
-            _VERSION = version("creds-toolkit")
-        except Exception:  # noqa: BLE001
-            _VERSION = "unknown"
-    return _VERSION
+    return toolkit_version()
 
 
 # -- execution -------------------------------------------------------------------------
@@ -325,14 +319,39 @@ def pending(tasks: Sequence[Task], store: ResultsStore, *, resume: bool) -> list
     """Tasks whose key is not in ``store``.
 
     Without ``resume``, finding some of them stored is an error (one line), so
-    a campaign is never silently mixed with an earlier one.
+    a campaign is never silently mixed with an earlier one. A store holding
+    runs of another toolkit version is refused too (the version is part of
+    every run key, so resuming would mix two versions' runs in one store).
     """
+    check_version(store)
     stored = store.keys()
     todo = [t for t in tasks if t.key not in stored]
     if not resume and len(todo) < len(tasks):
         raise ValueError(f"{store.path}: {len(tasks) - len(todo)} of the {len(tasks)} runs are "
                          "already stored; pass --resume to skip them, or use another --db")
     return todo
+
+
+def check_version(store: ResultsStore) -> None:
+    """Refuse a store with runs of another toolkit version (``ValueError``, one line)."""
+    mine = _version()
+    other = {v: n for v, n in store.versions().items() if v != mine}
+    if other:
+        text = ", ".join(f"{n} of version {v}" for v, n in other.items())
+        raise ValueError(f"{store.path}: holds runs made by another creds-toolkit version ({text}; "
+                         f"this is {mine}); use another --db")
+
+
+def failure_groups(errors: Iterable[tuple[str, str, str]]) -> list[tuple[str, str, list[str]]]:
+    """Failed runs grouped by ``(method, message)``: ``(method, message, instance names)``.
+
+    The message is the error text with any trailing location kept, so runs that
+    failed the same way, on many instances, read as one line.
+    """
+    groups: dict[tuple[str, str], list[str]] = {}
+    for method, name, err in errors:
+        groups.setdefault((method, err or "(no message)"), []).append(name)
+    return [(m, e, names) for (m, e), names in sorted(groups.items(), key=lambda kv: -len(kv[1]))]
 
 
 def run_campaign(tasks: Sequence[Task], store: ResultsStore, *, jobs: int = 1,
@@ -395,6 +414,38 @@ def run_campaign(tasks: Sequence[Task], store: ResultsStore, *, jobs: int = 1,
     return summary
 
 
+def check_scheduler(address: str, timeout: float = SCHEDULER_TIMEOUT_S) -> None:
+    """Check that a Dask scheduler address answers within ``timeout`` seconds.
+
+    ``tcp://HOST:PORT`` and ``tls://HOST:PORT`` are checked by opening a TCP
+    connection; other schemes (``inproc://``...) are left to Dask.
+
+    Raises
+    ------
+    ValueError
+        Malformed address, or nothing accepts connections there (one line).
+    """
+    scheme, sep, rest = address.partition("://")
+    if not sep:
+        scheme, rest = "tcp", address
+    if scheme not in ("tcp", "tls"):
+        return
+    host, colon, port_text = rest.rstrip("/").rpartition(":")
+    host = host.strip("[]")
+    try:
+        port = int(port_text)
+        if not (colon and host and 0 < port < 65536):
+            raise ValueError
+    except ValueError:
+        raise ValueError(f"scheduler address {address!r}: expected tcp://HOST:PORT") from None
+    try:
+        with socket.create_connection((host, port), timeout=timeout):
+            pass
+    except OSError as exc:
+        why = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
+        raise ValueError(f"scheduler {address}: cannot connect within {timeout:g} s ({why})") from None
+
+
 def _worker_init(parent: int) -> None:
     """Worker start-up: leave Ctrl-C to the parent; exit if the parent dies."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -439,7 +490,7 @@ def _run_dask(todo: Sequence[Task], scheduler: Any, sink: Callable[[dict[str, An
     from distributed import Client, as_completed
 
     own = not isinstance(scheduler, Client)
-    client = Client(scheduler, set_as_default=False) if own else scheduler
+    client = Client(scheduler, set_as_default=False, timeout=SCHEDULER_TIMEOUT_S) if own else scheduler
     try:
         futs = [client.submit(run_task, t, key=f"creds-run-{t.key}", pure=False) for t in todo]
         by_key = {f.key: t for f, t in zip(futs, todo, strict=True)}
@@ -467,7 +518,7 @@ def _lost_row(task: Task, exc: BaseException) -> dict[str, Any]:
         "objective": task.params.get("objective"),
     }
     row.update(status="error", error=f"worker lost: {type(exc).__name__}: {exc}",
-               finished_at=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
+               toolkit_version=_version(), finished_at=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
     return row
 
 

@@ -3,9 +3,11 @@
 A *run* is one method applied to one instance with one set of parameters and
 one seed, either as a static solve (``kind="solve"``) or as a simulated
 mission (``kind="mission"``). Its key is the SHA-256 of the canonical JSON of
-``(instance content hash, method, kind, parameters, seed)``, so it never
-depends on the order in which runs were scheduled or finished, nor on the
-instance's file name.
+``(instance content hash, method, kind, parameters, seed, toolkit version)``,
+so it never depends on the order in which runs were scheduled or finished,
+nor on the instance's file name, and a run by another version of the toolkit
+is another run (a campaign refuses to resume a store written by another
+version, :meth:`ResultsStore.versions`).
 
 Robustness rules:
 
@@ -109,10 +111,19 @@ def _clean(obj: Any) -> Any:
     return str(obj)
 
 
-def run_key(instance_hash: str, method: str, kind: str, params: Mapping[str, Any], seed: int) -> str:
-    """Key of a run: SHA-256 of the canonical JSON of its defining fields."""
+def run_key(instance_hash: str, method: str, kind: str, params: Mapping[str, Any], seed: int,
+            version: str | None = None) -> str:
+    """Key of a run: SHA-256 of the canonical JSON of its defining fields.
+
+    ``version`` is the toolkit version that runs it (default: this one,
+    :func:`instances.toolkit_version`).
+    """
+    if version is None:
+        from instances.result import toolkit_version
+
+        version = toolkit_version()
     doc = {"instance": instance_hash, "method": method, "kind": kind,
-           "params": dict(params), "seed": int(seed)}
+           "params": dict(params), "seed": int(seed), "version": version}
     return hashlib.sha256(canonical_json(doc).encode()).hexdigest()
 
 
@@ -226,6 +237,19 @@ class ResultsStore:
     def keys(self) -> set[str]:
         """Keys of every stored run."""
         return {r[0] for r in self._con.execute("SELECT run_key FROM runs")}
+
+    def versions(self) -> dict[str, int]:
+        """Number of stored runs per toolkit version (``"unknown"`` for rows without one)."""
+        cur = self._con.execute("SELECT COALESCE(toolkit_version, 'unknown'), COUNT(*) FROM runs "
+                                "GROUP BY 1 ORDER BY 1")
+        return {str(v): int(n) for v, n in cur}
+
+    def errors(self, keys: Iterable[str] | None = None) -> list[tuple[str, str, str]]:
+        """``(method, instance_name, error)`` of the failed runs (of ``keys`` if given)."""
+        cur = self._con.execute("SELECT run_key, method, COALESCE(instance_name, instance_hash), "
+                                "COALESCE(error, '') FROM runs WHERE status='error' ORDER BY id")
+        wanted = None if keys is None else set(keys)
+        return [(m, n, e) for k, m, n, e in cur if wanted is None or k in wanted]
 
     def __len__(self) -> int:
         return int(self._con.execute("SELECT COUNT(*) FROM runs").fetchone()[0])

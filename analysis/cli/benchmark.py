@@ -2,15 +2,29 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
-import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 import click
 
-from analysis.campaign import KINDS, OBSERVABILITY, build_tasks, expand_instances, run_campaign
+from analysis.campaign import (
+    KINDS,
+    OBSERVABILITY,
+    build_tasks,
+    check_scheduler,
+    expand_instances,
+    failure_groups,
+    run_campaign,
+)
 from analysis.store import ResultsStore
 
-from .common import OBJECTIVE_CHOICE
+from .common import OBJECTIVE_CHOICE, SECONDS, check_method_options, parse_value, prepare_output
+
+#: Formats of --export.
+EXPORT_SUFFIXES = (".parquet", ".csv")
 
 
 def parse_methods(text: str) -> list[str]:
@@ -49,19 +63,13 @@ def parse_options(items: tuple[str, ...]) -> dict[str, dict[str, object]]:
 
     Values are JSON when they parse as JSON, else strings.
     """
-    import json
-
     out: dict[str, dict[str, object]] = {}
     for item in items:
         left, eq, value = item.partition("=")
         method, dot, key = left.partition(".")
         if not (eq and dot and method and key):
             raise click.BadParameter(f"expected METHOD.KEY=VALUE, got {item!r}", param_hint="--option")
-        try:
-            val: object = json.loads(value)
-        except ValueError:
-            val = value
-        out.setdefault(method, {})[key] = val
+        out.setdefault(method, {})[key] = parse_value(value)
     return out
 
 
@@ -75,7 +83,11 @@ def _both(value: str, choices: tuple[str, ...]) -> list[str]:
 Each run (instance x method x kind x observability x seed) is one row of --db,
 committed when the run ends. Interrupt at any time (Ctrl-C or kill) and rerun
 with --resume: stored runs are skipped, none is duplicated. Failed runs are
-stored with their error (--retry-failed reruns them).
+stored with their error (--retry-failed reruns them). Every option is checked
+before the first run (method options, --export, --scheduler, the --db folder).
+The campaign ends with a table per method (runs, failed, optimal, gap to a
+proven optimum) and the failure messages grouped; the exit status is 1 when
+any run of the campaign failed, 130 when interrupted.
 
 \b
 Example:
@@ -87,12 +99,13 @@ Example:
               help="Comma-separated method names (see `creds methods`).")
 @click.option("--db", default="results.db", show_default=True, type=click.Path(dir_okay=False),
               help="Results store file (created if missing).")
-@click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
+@click.option("--time-limit", type=SECONDS, default=None,
               help="Time limit per run in seconds (exact solvers).")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
               help="Local worker processes [default: number of CPUs]; 1 runs in this process.")
 @click.option("--scheduler", default=None, metavar="tcp://HOST:PORT",
-              help="Run on this Dask distributed scheduler instead of local processes.")
+              help="Run on this Dask distributed scheduler instead of local processes "
+                   "(it must answer within 10 s).")
 @click.option("--seeds", default="0", show_default=True, help="Seeds: 0,1,2 or 0-9.")
 @click.option("--kind", type=click.Choice([*KINDS, "both"]), default="solve", show_default=True,
               help="Static solves, simulated missions (creds.mission), or both.")
@@ -119,23 +132,140 @@ def command(instances: tuple[str, ...], methods: str, db: str, time_limit: float
     if stray:
         raise click.BadParameter(f"options for methods not in --methods: {', '.join(stray)}",
                                  param_hint="--option")
+    if retry_failed and not resume:
+        raise click.BadParameter("--retry-failed needs --resume", param_hint="--retry-failed")
+    check_export(export)
     insts = expand_instances(instances, group)
     tasks = build_tasks(insts, names, seed_list, kinds=_both(kind, KINDS),
                         observability=_both(observability, OBSERVABILITY),
                         objective=objective, time_limit=time_limit,
                         options=opts)
-    with ResultsStore(db) as store:
+    for m, o in opts.items():
+        check_method_options(m, o, option="--option")
+    if scheduler is not None:
+        check_scheduler(scheduler)
+    prepare_output(db, "--db")
+    fresh = not Path(db).exists()
+    store = ResultsStore(db)
+    try:
         if retry_failed:
-            if not resume:
-                raise click.BadParameter("--retry-failed needs --resume", param_hint="--retry-failed")
             n = store.delete_failed()
             click.echo(f"deleted {n} failed runs to rerun them", err=True)
         summary = run_campaign(tasks, store, jobs=jobs or os.cpu_count() or 1,
                                scheduler=scheduler, resume=resume, progress=progress)
+        keys = [t.key for t in tasks]
+        failures = store.errors(keys)
         click.echo(f"{summary.line()}; store {db} holds {len(store)} runs", err=True)
-        if export:
+        if not summary.interrupted:
+            print_summary(store, keys)
+            print_failures(failures)
+        if export and not summary.interrupted:
             store.export(export)
             click.echo(f"exported to {export}", err=True)
+    except BaseException:
+        _drop_if_empty(store, db, fresh)
+        raise
+    _drop_if_empty(store, db, fresh)
     if summary.interrupted:
         click.echo("interrupted: finished runs are stored; rerun with --resume", err=True)
-        sys.exit(130)
+        raise SystemExit(130)
+    if failures:
+        raise SystemExit(1)
+
+
+def check_export(path: str | None) -> None:
+    """Refuse an --export file of an unknown format (or parquet without pyarrow) up front."""
+    if path is None:
+        return
+    p = prepare_output(path, "--export", suffixes=EXPORT_SUFFIXES)
+    if p is not None and p.suffix.lower() == ".parquet" and importlib.util.find_spec("pyarrow") is None:
+        raise click.BadParameter(f"{path}: writing parquet needs pyarrow; export to .csv",
+                                 param_hint="--export")
+
+
+def _drop_if_empty(store: ResultsStore, db: str, fresh: bool) -> None:
+    """Close ``store``; remove its file if this call created it and no run was stored."""
+    try:
+        empty = len(store) == 0
+    except Exception:  # noqa: BLE001 - closed or broken: keep the file
+        empty = False
+    store.close()
+    if fresh and empty:
+        for suffix in ("", "-wal", "-shm", "-journal"):
+            Path(db + suffix).unlink(missing_ok=True)
+
+
+def summary_rows(store: ResultsStore, keys: Sequence[str]) -> list[dict[str, Any]]:
+    """Per method of the campaign: runs, failed, optimal and the gap to a proven optimum.
+
+    ``gap`` is the mean relative gap (``(figure - optimum) / optimum``) over the
+    runs that have a proven optimum as reference (:mod:`analysis.gaps`; the
+    shipped best.csv files count) and mitigate as many fires; ``gap_n`` is the
+    number of such runs, ``missed`` the runs that mitigate fewer fires than it.
+    """
+    df = store.dataframe()
+    df = df[df["run_key"].isin(set(keys))]
+    gap = _gaps(df)
+    out = []
+    for method, g in df.groupby("method", sort=False):
+        row: dict[str, Any] = {"method": method, "runs": len(g),
+                               "failed": int((g["status"] == "error").sum()),
+                               "optimal": int((g["status"] == "optimal").sum()),
+                               "gap": None, "gap_n": 0, "missed": 0}
+        if gap is not None:
+            gg = gap[gap["method"] == method]
+            rel = gg["gap_opt_rel"].astype(float)
+            ok = rel[(gg["gap_opt_missed"] == 0) & rel.notna()]
+            row["gap"] = float(ok.mean()) if len(ok) else None
+            row["gap_n"] = len(ok)
+            row["missed"] = int((gg["gap_opt_missed"] > 0).sum())
+        out.append(row)
+    return out
+
+
+def _gaps(df: Any) -> Any:
+    """``df`` with the gap columns of :func:`analysis.gaps.with_gaps`, or ``None`` if unavailable."""
+    try:
+        from analysis.gaps import with_gaps
+        from analysis.report import prepare
+
+        try:
+            from analysis.reference import available
+
+            refs = available()
+        except ImportError:
+            refs = None
+        out = with_gaps(prepare(df), refs)
+        return out if {"gap_opt_rel", "gap_opt_missed"} <= set(out.columns) else None
+    except Exception:  # noqa: BLE001 - the table still gives runs, failed and optimal
+        return None
+
+
+def print_summary(store: ResultsStore, keys: Sequence[str]) -> None:
+    """Print the per-method table of the campaign on stderr."""
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(show_edge=False, title="campaign summary")
+    for c in ("method", "runs", "failed", "optimal", "gap to optimum"):
+        table.add_column(c, justify="left" if c == "method" else "right")
+    for r in summary_rows(store, keys):
+        if r["gap"] is None:
+            gap = "-"
+        else:
+            gap = f"{100.0 * r['gap']:.2f}% ({r['gap_n']} runs)"
+        if r["missed"]:
+            gap += f", {r['missed']} runs miss fires"
+        table.add_row(str(r["method"]), str(r["runs"]),
+                      f"[red]{r['failed']}[/red]" if r["failed"] else "0", str(r["optimal"]), gap)
+    Console(stderr=True, width=None if os.isatty(2) else 120).print(table)
+
+
+def print_failures(failures: list[tuple[str, str, str]], limit: int = 3) -> None:
+    """Print the failed runs on stderr, grouped by method and message."""
+    if not failures:
+        return
+    click.echo(f"{len(failures)} runs failed:", err=True)
+    for method, message, names in failure_groups(failures):
+        shown = ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")
+        click.echo(f"  {method}: {len(names)} runs ({shown}): {message}", err=True)
