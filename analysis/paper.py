@@ -15,7 +15,10 @@ Outputs:
 * mean ± std of completion time, total quench time (minutes) and FER (the
   supplementary Tables of mean performance indices),
 * convergence rate and mean consensus iterations under FO (Table
-  "Convergence rate..."),
+  "Convergence rate..."), with the definitions of docs/planner.md: the mean
+  iterations are over the converged runs (:func:`convergence_figures`),
+* the paper's qualitative claims checked on those tables, each with the
+  definition it is computed with (column ``how computed``),
 * the scalability figure: failure % vs fires-per-UAV ratio for a homogeneous
   team, several quench rates at 20 m/s and several speeds at 20 m^2/s (FO),
 * box plots of the mission indices per team.
@@ -145,6 +148,25 @@ def _split_group(df: pd.DataFrame) -> pd.DataFrame:
     return d
 
 
+def convergence_figures(g: pd.DataFrame) -> tuple[float, float, float, int]:
+    """Convergence rate (%), mean iterations over the converged runs, over all runs, converged runs.
+
+    The definitions of docs/planner.md: CR = share of the runs that report
+    convergence and converged within the cap (``converged`` true; deadlock
+    removal does not count); I_avg = mean consensus iterations **of the
+    converged runs** (a run stopped at the cap is not averaged in; the mean
+    over every run is returned as well, as ``creds convergence`` prints
+    ``I_all``).
+    """
+    c = g[["converged", "iterations"]].copy()
+    flags = c["converged"].dropna().astype(bool)
+    cr = 100.0 * float(flags.mean()) if len(flags) else np.nan
+    conv = c[c["converged"].notna() & c["converged"].astype(bool)]["iterations"].dropna()
+    every = c["iterations"].dropna()
+    return (cr, float(conv.mean()) if len(conv) else np.nan,
+            float(every.mean()) if len(every) else np.nan, int(flags.sum()))
+
+
 def tables(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
     """Our tables beside the paper's: ``success``, ``indices``, ``convergence``, ``scalability``."""
     pub = published()
@@ -181,16 +203,14 @@ def tables(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
         ind.append(rec)
         if obs == "FO":
             pc = pconv.get((team, int(n), m))
-            cvals = g["converged"].dropna()
-            cr = 100.0 * float(cvals.astype(bool).mean()) if len(cvals) else np.nan
-            it = g["iterations"].dropna()
-            ia = float(it.mean()) if len(it) else np.nan
+            cr, ia, ia_all, n_conv = convergence_figures(g)
             conv.append(dict(base, convergence_ours=cr,
                              convergence_paper=pc["convergence_rate"] if pc else np.nan,
                              convergence_diff=cr - pc["convergence_rate"] if pc else np.nan,
-                             iterations_ours=ia,
+                             converged_runs=n_conv, iterations_ours=ia,
                              iterations_paper=pc["mean_iterations"] if pc else np.nan,
-                             iterations_diff=ia - pc["mean_iterations"] if pc else np.nan))
+                             iterations_diff=ia - pc["mean_iterations"] if pc else np.nan,
+                             iterations_ours_all=ia_all))
     sc = df[df["instance_group"].str.startswith("scal-")].copy()
     scal = pd.DataFrame()
     if len(sc):
@@ -209,11 +229,13 @@ def claims(tabs: dict[str, pd.DataFrame]) -> pd.DataFrame:
     out: list[dict[str, Any]] = []
     su, cv, sc = tabs["success"], tabs["convergence"], tabs["scalability"]
 
-    def add(claim: str, cells: list[tuple[str, bool]]) -> None:
+    def add(claim: str, cells: list[tuple[str, bool]], how: str) -> None:
         if cells:
             bad = [c for c, ok in cells if not ok]
             out.append({"claim (paper)": claim, "holds here": f"{len(cells) - len(bad)}/{len(cells)}",
-                        "exceptions": "; ".join(bad) or "none"})
+                        "exceptions": "; ".join(bad) or "none", "how computed": how})
+
+    succ_how = "success rate = % of missions with every fire quenched, per case (column success_ours)"
 
     if len(su):
         def rate(team: str, obs: str, n: int, m: str) -> float:
@@ -222,31 +244,44 @@ def claims(tabs: dict[str, pd.DataFrame]) -> pd.DataFrame:
 
         add("CREDS succeeds in 100% of missions up to 4 fires per UAV (15, 20 fires)",
             [(f"{t}-{o}-{n}: {rate(t, o, n, 'creds'):.0f}%", rate(t, o, n, "creds") == 100.0)
-             for t in TEAMS for o in OBS for n in (15, 20) if rate(t, o, n, "creds") == rate(t, o, n, "creds")])
+             for t in TEAMS for o in OBS for n in (15, 20) if rate(t, o, n, "creds") == rate(t, o, n, "creds")],
+            succ_how + "; holds in a case when it is 100%")
         add("CREDS >= baseline success at 25 fires",
             [(f"{t}-{o}-25: {rate(t, o, 25, 'creds'):.0f}% vs {rate(t, o, 25, 'baseline'):.0f}%",
               rate(t, o, 25, "creds") >= rate(t, o, 25, "baseline"))
-             for t in TEAMS for o in OBS if rate(t, o, 25, "creds") == rate(t, o, 25, "creds")])
+             for t in TEAMS for o in OBS if rate(t, o, 25, "creds") == rate(t, o, 25, "creds")],
+            succ_how + "; CREDS's against the baseline's in the same case")
         add("heterogeneous >= homogeneous team for CREDS at 25 fires",
             [(f"{o}-25: {rate('heterogeneous', o, 25, 'creds'):.0f}% vs {rate('homogeneous', o, 25, 'creds'):.0f}%",
               rate("heterogeneous", o, 25, "creds") >= rate("homogeneous", o, 25, "creds"))
-             for o in OBS if rate("homogeneous", o, 25, "creds") == rate("homogeneous", o, 25, "creds")])
+             for o in OBS if rate("homogeneous", o, 25, "creds") == rate("homogeneous", o, 25, "creds")],
+            succ_how + "; the heterogeneous team's against the homogeneous team's")
         add("partial observability lowers CREDS success at 25 fires",
             [(f"{t}-25: PO {rate(t, 'PO', 25, 'creds'):.0f}% vs FO {rate(t, 'FO', 25, 'creds'):.0f}%",
               rate(t, "PO", 25, "creds") <= rate(t, "FO", 25, "creds"))
-             for t in TEAMS if rate(t, "FO", 25, "creds") == rate(t, "FO", 25, "creds")])
+             for t in TEAMS if rate(t, "FO", 25, "creds") == rate(t, "FO", 25, "creds")],
+            succ_how + "; PO against FO, same team")
     if len(cv):
         add("CREDS converges in 100% of FO runs",
             [(f"{r.team}-{r.n_fires}: {r.convergence_ours:.0f}%", r.convergence_ours == 100.0)
-             for r in cv[cv.method == "creds"].itertuples()])
+             for r in cv[cv.method == "creds"].itertuples()],
+            "convergence rate = % of FO runs converged within the 3m cap (deadlock removal does "
+            "not count), per team and fire count")
         pairs = []
         for (t, n), g in cv.groupby(["team", "n_fires"], sort=False):
             b = g[g.method == "baseline"]["iterations_ours"]
             c = g[g.method == "creds"]["iterations_ours"]
             if len(b) and len(c):
-                more = 100.0 * (float(b.iloc[0]) / float(c.iloc[0]) - 1.0)
-                pairs.append((f"{t}-{n}: +{more:.0f}%", more >= 20.0))
-        add("the baseline needs at least 20% more iterations than CREDS", pairs)
+                bi, ci = float(b.iloc[0]), float(c.iloc[0])
+                if not (math.isfinite(bi) and math.isfinite(ci) and ci > 0):
+                    pairs.append((f"{t}-{n}: no converged runs of one method", False))
+                    continue
+                more = 100.0 * (bi / ci - 1.0)
+                pairs.append((f"{t}-{n}: {more:+.0f}%", more >= 20.0))
+        add("the baseline needs at least 20% more iterations than CREDS", pairs,
+            "mean consensus iterations over the converged FO runs of each method (I_avg of "
+            "docs/planner.md; runs stopped at the cap are left out), baseline / CREDS - 1, per "
+            "team and fire count")
     if len(sc):
         mean_fail = sc.groupby(["speed", "quench_rate"])["failure_pct"].mean()
         hi_q = mean_fail.get((20.0, float(sc["quench_rate"].max())), math.nan)
@@ -254,7 +289,9 @@ def claims(tabs: dict[str, pd.DataFrame]) -> pd.DataFrame:
         if hi_q == hi_q and hi_v == hi_v:
             add("raising the quench rate lowers failures more than raising the speed",
                 [(f"mean failure over ratios: quench {sc['quench_rate'].max():g} -> {hi_q:.0f}%, "
-                  f"speed {sc['speed'].max():g} -> {hi_v:.0f}%", hi_q < hi_v)])
+                  f"speed {sc['speed'].max():g} -> {hi_v:.0f}%", hi_q < hi_v)],
+                "failure % (missions not quenching every fire) averaged over the fires-per-UAV "
+                "ratios: highest quench rate at 20 m/s against highest speed at 20 m^2/s")
     return pd.DataFrame(out)
 
 
@@ -442,7 +479,9 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
     if len(cl):
         cl.to_csv(outp / "paper_claims.csv", index=False)
         paths["paper_claims.csv"] = outp / "paper_claims.csv"
-        lines += ["## The paper's claims, checked on our runs", "", to_markdown(cl), ""]
+        lines += ["## The paper's claims, checked on our runs", "",
+                  "Each claim is checked per case on the tables below, with the definition in its "
+                  "`how computed` column.", "", to_markdown(cl), ""]
     if len(tabs["success"]):
         lines += ["## Success rate (%) — paper Table `tab_SRresults`", "",
                   to_markdown(_fmt_succ(tabs["success"]), 1), ""]
@@ -451,11 +490,16 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
                   "", to_markdown(_fmt_ind(tabs["indices"])), ""]
     if len(tabs["convergence"]):
         c = tabs["convergence"][["team", "n_fires", "method", "runs", "convergence_ours",
-                                 "convergence_paper", "convergence_diff", "iterations_ours",
-                                 "iterations_paper", "iterations_diff"]]
+                                 "convergence_paper", "convergence_diff", "converged_runs",
+                                 "iterations_ours", "iterations_paper", "iterations_diff",
+                                 "iterations_ours_all"]]
         lines += ["## Convergence under FO — paper Table `tab_convergence`", "",
                   "Convergence rate (%) and mean consensus iterations of the initial plan "
-                  "(FO: one planner call per mission).", "", to_markdown(c, 2), ""]
+                  "(FO: one planner call per mission). As in docs/planner.md, "
+                  "`convergence_ours` is the share of runs converged within the cap (deadlock "
+                  "removal does not count) and `iterations_ours` the mean over the "
+                  "`converged_runs` only; `iterations_ours_all` is the mean over every run, "
+                  "including runs stopped at the cap.", "", to_markdown(c, 2), ""]
     if len(tabs["scalability"]):
         s = tabs["scalability"].pivot_table(index=["speed", "quench_rate"], columns="ratio",
                                             values="failure_pct").reset_index()
