@@ -12,8 +12,8 @@ paper's published values.
 from __future__ import annotations
 
 import json
-import sys
 import time
+from collections.abc import Callable
 from importlib import resources
 from typing import Any
 
@@ -22,6 +22,8 @@ import numpy as np
 
 from creds.planner import plan_creds
 from instances import evaluate, generators
+
+from .common import FiniteFloat
 
 
 def _paper_table() -> dict[tuple[str, str, int], tuple[float, float]]:
@@ -47,9 +49,13 @@ def study(
     *,
     set_seed: int = 0,
     spread_rate: float = generators.PAPER_SPREAD_RATE,
+    on_plan: Callable[[], None] | None = None,
     **planner_options: Any,
 ) -> list[dict[str, Any]]:
     """Run the convergence study; one row per (n_fires, team, cost).
+
+    ``on_plan`` is called after each planner run (a progress bar), of which
+    there are ``len(fires) * len(teams) * len(costs) * runs``.
 
     Row keys: ``n_fires, team, cost, runs, converged_pct, iter_mean_converged,
     iter_mean_all, deadlock_pct, success_pct, mitigated_mean, plan_ms_median``
@@ -72,6 +78,8 @@ def study(
                     dead.append(bool(out.info["deadlock_removal"]))
                     succ.append(bool(ev.success))
                     mit.append(int(ev.mitigated))
+                    if on_plan is not None:
+                        on_plan()
                 conv_a, it_a = np.array(conv), np.array(iters, dtype=float)
                 paper = PAPER_TABLE.get((team, cost, n))
                 rows.append({
@@ -140,7 +148,7 @@ def _choice_list(value: str, allowed: tuple[str, ...], name: str) -> list[str]:
 @click.option("--costs", default="baseline,dpmc", show_default=True,
               help="Path costs (baseline, dpmc, area, sum_start).")
 @click.option("--set-seed", type=int, default=0, show_default=True, help="Fire-centre set seed.")
-@click.option("--spread-rate", type=click.FloatRange(min=0, min_open=True),
+@click.option("--spread-rate", type=FiniteFloat(min=0, min_open=True),
               default=generators.PAPER_SPREAD_RATE, show_default=True, help="Fire spread rate (m/s).")
 @click.option("--w1", type=click.IntRange(min=1), default=2, show_default=True,
               help="Iterations with unchanged winners to declare convergence.")
@@ -158,10 +166,13 @@ def command(runs: int, fires: str, teams: str, costs: str, set_seed: int, spread
     fl = _int_list(fires, "--fires")
     tl = _choice_list(teams, tuple(generators.PAPER_TEAMS), "--teams")
     cl = _choice_list(costs, ("baseline", "dpmc", "area", "sum_start"), "--costs")
-    rows = study(fl, tl, cl, runs, set_seed=set_seed, spread_rate=spread_rate, w1=w1, w2=w2,
-                 max_iter=max_iter, bundle=bundle)
+    from .common import print_json, quiet_progress
+
+    with _Progress(len(fl) * len(tl) * len(cl) * runs, not quiet_progress(as_json)) as bar:
+        rows = study(fl, tl, cl, runs, set_seed=set_seed, spread_rate=spread_rate, w1=w1, w2=w2,
+                     max_iter=max_iter, bundle=bundle, on_plan=bar.advance)
     if as_json:
-        sys.stdout.write(json.dumps(rows, indent=1) + "\n")
+        print_json(rows)
         return
     click.echo(f"convergence study: {runs} runs per row, set seed {set_seed}, spread rate "
                f"{spread_rate} m/s, full observability, w1={w1}, w2={'m' if w2 is None else w2}, "
@@ -170,3 +181,37 @@ def command(runs: int, fires: str, teams: str, costs: str, set_seed: int, spread
                "of converged runs; I_all = all runs; dead% = deadlock removal decided; succ% = "
                "every fire mitigated (evaluator); ms = median plan time")
     click.echo(format_table(rows, paper=not no_paper))
+
+
+class _Progress:
+    """A rich bar over the planner runs on stderr (a no-op when ``enabled`` is false)."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.total, self.enabled = total, enabled
+        self._bar: Any = None
+        self._task: Any = None
+
+    def __enter__(self) -> _Progress:
+        if self.enabled:
+            from rich.console import Console
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeRemainingColumn,
+            )
+
+            self._bar = Progress(TextColumn("planner runs"), BarColumn(), MofNCompleteColumn(),
+                                 TimeRemainingColumn(), console=Console(stderr=True), transient=True)
+            self._bar.__enter__()
+            self._task = self._bar.add_task("runs", total=self.total)
+        return self
+
+    def advance(self) -> None:
+        if self._bar is not None:
+            self._bar.update(self._task, advance=1)
+
+    def __exit__(self, *exc: object) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(None, None, None)
