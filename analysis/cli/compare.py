@@ -16,8 +16,8 @@ from analysis.reference import ReferenceSet, available
 from analysis.report import prepare
 from analysis.store import rows_frame
 
-from .benchmark import parse_methods
-from .common import OBJECTIVE_CHOICE
+from .benchmark import parse_methods, parse_options
+from .common import OBJECTIVE_CHOICE, SECONDS, add_log_handler, check_method_options, print_json
 
 COLUMNS = ["instance", "method", "kind", "status", "mitigated", "n_fires", "success", "area",
            "sum_start", "makespan", "quench_time", "fer", "runtime_s", "ref", "ref_value",
@@ -32,7 +32,8 @@ GAP_COLUMNS = (("opt", "gap to optimum"), ("best", "to best-known (>=)"), ("boun
 
 def compare_rows(specs: list[str], methods: list[str], *, objective: str = "area",
                  time_limit: float | None = None, seed: int = 0,
-                 observability: str = "full", references: ReferenceSet | None = None) -> pd.DataFrame:
+                 observability: str = "full", references: ReferenceSet | None = None,
+                 options: dict[str, dict[str, Any]] | None = None) -> pd.DataFrame:
     """One row per (instance, method): figures, status, runtime and gaps (:mod:`analysis.gaps`).
 
     The references are the certified or best-known values of ``references``
@@ -43,10 +44,12 @@ def compare_rows(specs: list[str], methods: list[str], *, objective: str = "area
     ``gap_best_*`` a lower estimate of the gap to the optimum). ``ref``,
     ``ref_value``, ``gap_missed`` and ``gap_rel`` repeat the primary
     reference (optimum, else bound, else best-known), whose kind is ``ref``;
-    ``optimal`` says whether the plan ties a proven optimum.
+    ``optimal`` says whether the plan ties a proven optimum. ``options`` maps a
+    method name to its options.
     """
     tasks = build_tasks(expand_instances(specs, group="compare"), methods, [seed],
-                        observability=[observability], objective=objective, time_limit=time_limit)
+                        observability=[observability], objective=objective, time_limit=time_limit,
+                        options=options)
     refs = available() if references is None else references
     df = with_gaps(prepare(rows_frame(run_task(t) for t in tasks)), refs)
     out = pd.DataFrame({
@@ -96,7 +99,7 @@ Example: creds compare lib:tiny/tiny-2x4-u0.json --methods creds,baseline""")
 @click.option("--methods", "-m", default="creds,baseline,routes", show_default=True,
               help="Comma-separated method names.")
 @click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True)
-@click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None,
+@click.option("--time-limit", type=SECONDS, default=None,
               help="Time limit per solve (exact methods), seconds.")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--observability", type=click.Choice(["full", "partial"]), default="full",
@@ -104,23 +107,35 @@ Example: creds compare lib:tiny/tiny-2x4-u0.json --methods creds,baseline""")
 @click.option("--reference", "reference_files", multiple=True, type=click.Path(dir_okay=False),
               help="Reference file (CSV or JSON, by instance name and content hash; repeatable), "
                    "besides the shipped library's best.csv files.")
+@click.option("--option", "option", multiple=True, metavar="METHOD.KEY=VALUE",
+              help="A method option (repeatable), e.g. enumerate.max_fires=10.")
+@click.option("--log", "--verbose", "log", is_flag=True,
+              help="Show the backends' own progress logs (HiGHS, CP-SAT) on stderr.")
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON list of rows.")
 @click.option("--csv", "as_csv", is_flag=True, help="Print CSV.")
 def command(instances: tuple[str, ...], methods: str, objective: str, time_limit: float | None,
-            seed: int, observability: str, reference_files: tuple[str, ...], as_json: bool,
-            as_csv: bool) -> None:
+            seed: int, observability: str, reference_files: tuple[str, ...],
+            option: tuple[str, ...], log: bool, as_json: bool, as_csv: bool) -> None:
     if as_json and as_csv:
         raise click.BadParameter("choose one of --json and --csv")
+    names = parse_methods(methods)
+    opts = parse_options(option)
+    stray = sorted(set(opts) - set(names))
+    if stray:
+        raise click.BadParameter(f"options for methods not in --methods: {', '.join(stray)}",
+                                 param_hint="--option")
     refs = available(reference_files)  # bad files fail before any solve
-    df = compare_rows(list(instances), parse_methods(methods), objective=objective,
+    for m, o in opts.items():
+        check_method_options(m, o)
+    add_log_handler(log)
+    df = compare_rows(list(instances), names, objective=objective,
                       time_limit=time_limit, seed=seed, observability=observability,
-                      references=refs)
+                      references=refs, options=opts)
     if as_csv:
         df.to_csv(sys.stdout, index=False)
         return
     if as_json:
-        recs = json.loads(df.to_json(orient="records", double_precision=15))
-        sys.stdout.write(json.dumps(recs, indent=1) + "\n")
+        print_json(json.loads(df.to_json(orient="records", double_precision=15)))
         return
     from rich.console import Console
     from rich.table import Table
