@@ -37,29 +37,37 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
-from instances import Instance, MissionState, Result
+from instances import Instance, MissionState, Plan, Result
 
 from .common import (
     DEADLINE_EPS,
     REL_TOL,
     Budget,
     Prepared,
+    best_start,
     check_common_args,
+    check_start_plans,
     finish,
     greedy_routes,
+    improve_routes,
     keep_better,
-    plan_key,
     prepare,
     solve_highs,
     trivial_count_bound,
     warm_start_routes,
 )
+from .time_network import PlanWindows, TimeNetwork, lagrangian_prune, plan_windows, pruned_network
+
+NETWORK_RESOLUTION = 0.1  # s per tick of the time-expanded network that prunes the model
+NETWORK_MAX_ARCS = 300_000  # beyond, coarser networks are tried, then none
+NETWORK_GUESS = 0.002  # first guessed cutoff: the network's Lagrangian bound plus this margin
 
 
 class _Rows:
@@ -97,25 +105,45 @@ class _Rows:
 class _Model:
     """The arc-flow model's index maps, static rows and the growing set of cuts."""
 
-    def __init__(self, prep: Prepared):
+    def __init__(self, prep: Prepared, windows: PlanWindows | None = None):
         self.prep = prep
+        self.windows = windows
         m, nf = prep.m, prep.nf
-        self.pairs = [(i, j) for i in range(m) for j in range(nf) if prep.allowed[i, j]]
+        # per pair the start window [lo, tmax]: from the deadlines, or tightened by the
+        # windows of every plan within the cutoff (exact.time_network.plan_windows)
+        lo: dict[tuple[int, int], float] = {}
+        tmax: dict[tuple[int, int], float] = {}
+        for i in range(m):
+            for j in range(nf):
+                if not prep.allowed[i, j]:
+                    continue
+                a, b = float(prep.earliest[i, j]), float(prep.deadline[i, j]) - DEADLINE_EPS
+                if windows is not None:
+                    if (i, j) not in windows.earliest:
+                        continue  # no plan within the cutoff has UAV i serve fire j
+                    a = max(a, windows.earliest[(i, j)])
+                    b = min(b, self._latest_start(j, windows.max_cost[(i, j)]))
+                if a <= b:
+                    lo[(i, j)], tmax[(i, j)] = a, b
+        self.pairs = sorted(lo)
+        self.lo = lo
         self.y = {p: k for k, p in enumerate(self.pairs)}
         nb = len(self.pairs)
         self.arcs: dict[tuple[int, int, int], int] = {}  # (i, a, b), a/b = -1 origin, -2 end
-        e = prep.earliest
         for i in range(m):
-            served = [j for j in range(nf) if prep.allowed[i, j]]
+            served = [j for j in range(nf) if (i, j) in lo]
             for b in served:
-                self.arcs[(i, -1, b)] = nb
-                nb += 1
+                if windows is None or (i, -1, b) in windows.arcs:
+                    self.arcs[(i, -1, b)] = nb
+                    nb += 1
                 self.arcs[(i, b, -2)] = nb
                 nb += 1
             for a in served:
-                ca = e[i, a] + float(prep.quench(i, a, e[i, a]))
+                ca = lo[(i, a)] + float(prep.quench(i, a, lo[(i, a)]))
                 for b in served:
-                    if a != b and max(ca + prep.travel[i, a, b], prep.t0[b]) < prep.deadline[i, b] - DEADLINE_EPS:
+                    if a == b or (windows is not None and (i, a, b) not in windows.arcs):
+                        continue
+                    if max(ca + prep.travel[i, a, b], prep.t0[b]) <= tmax[(i, b)]:
                         self.arcs[(i, a, b)] = nb
                         nb += 1
         self.nb = nb
@@ -124,23 +152,36 @@ class _Model:
         self.A = {j: 2 * len(self.pairs) + j for j in range(nf)}
         self.z = 2 * len(self.pairs) + nf
         self.nc = self.z + 1
-        self.tmax = {p: prep.deadline[p] - DEADLINE_EPS for p in self.pairs}
+        self.tmax = tmax
         self.qmax = {p: float(prep.quench(p[0], p[1], self.tmax[p])) for p in self.pairs}
         self.static = self._static_rows()
         self.q_points: dict[tuple[int, int], list[float]] = {p: [] for p in self.pairs}
         self.a_points: dict[int, list[float]] = {j: [] for j in range(nf)}
         self.nogoods: list[list[int]] = []
         for p in self.pairs:
-            lo, hi = prep.earliest[p], self.tmax[p]
+            t_lo, t_hi = self.lo[p], self.tmax[p]
             for f in (0.0, 0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 0.9, 0.95, 0.99):
-                self.add_q_point(p, lo + f * (hi - lo))
+                self.add_q_point(p, t_lo + f * (t_hi - t_lo))
         for j in range(nf):
             ps = [p for p in self.pairs if p[1] == j]
             if ps:
-                lo = min(prep.earliest[p] for p in ps)
-                hi = max(self.tmax[p] for p in ps)
+                t_lo = min(self.lo[p] for p in ps)
+                t_hi = max(self.tmax[p] for p in ps)
                 for f in np.linspace(0.0, 1.0, 9):
-                    self.add_a_point(j, lo + f * (hi - lo))
+                    self.add_a_point(j, t_lo + f * (t_hi - t_lo))
+
+    def _latest_start(self, j: int, cap: float) -> float:
+        """The latest start at which fire ``j``'s figure is at most ``cap``."""
+        prep = self.prep
+        if prep.objective == "sum_start":
+            return cap
+        if prep.objective != "area":
+            return math.inf
+        s, r0 = float(prep.spread[j]), float(prep.radius[j])
+        if s <= 0:  # a constant area: any start or none
+            return math.inf if cap >= math.pi * r0 * r0 else -math.inf
+        # pi (r0 + s (t - t0))^2 <= cap; below t0 the window is empty (every start is >= t0)
+        return float(prep.t0[j]) + (math.sqrt(max(cap, 0.0) / math.pi) - r0) / s
 
     def _static_rows(self) -> _Rows:
         prep, R = self.prep, _Rows()
@@ -162,7 +203,7 @@ class _Model:
                 R.add({k: -v for k, v in row.items()}, {}, 0.0)
             # e y <= T <= (D - eps) y ; Q <= qmax y
             R.add({yk: -self.tmax[p]}, {self.T[p]: 1.0}, 0.0)
-            R.add({yk: float(prep.earliest[p])}, {self.T[p]: -1.0}, 0.0)
+            R.add({yk: float(self.lo[p])}, {self.T[p]: -1.0}, 0.0)
             R.add({yk: -self.qmax[p]}, {self.Q[p]: 1.0}, 0.0)
         for j in range(nf):
             ys = {self.y[p]: 1.0 for p in self.pairs if p[1] == j}
@@ -172,9 +213,23 @@ class _Model:
             if a < 0 or b < 0:
                 continue
             tau = float(prep.travel[i, a, b])
-            M = self.tmax[(i, a)] + self.qmax[(i, a)] + tau
-            # T_a + Q_a - T_b + M x <= M - tau
-            R.add({k: M}, {self.T[(i, a)]: 1.0, self.Q[(i, a)]: 1.0, self.T[(i, b)]: -1.0}, M - tau)
+            eb = float(self.lo[(i, b)])
+            # T_b >= T_a + Q_a + tau - M (1 - x) - e_b (1 - y_b) with the least M the windows
+            # allow, M = latest start of a + its largest quench + tau - earliest start of b:
+            # x = 0, y_b = 1 leaves T_a + Q_a - T_b <= tmax_a + qmax_a - e_b, and y_b = 0 (T_b = 0)
+            # T_a + Q_a <= tmax_a + qmax_a: both hold for every solution
+            M = self.tmax[(i, a)] + self.qmax[(i, a)] + tau - eb
+            if M <= 0:
+                continue  # b always starts after a's latest completion: T_b >= e_b suffices
+            # T_a + Q_a - T_b + M x + e_b y_b <= M - tau + e_b
+            R.add({k: M, self.y[(i, b)]: eb},
+                  {self.T[(i, a)]: 1.0, self.Q[(i, a)]: 1.0, self.T[(i, b)]: -1.0}, M - tau + eb)
+        # 2-cycles: a fire is entered once and left once, never both from and to the same fire
+        for (i, a, b), k in self.arcs.items():
+            if 0 <= a < b and (i, b, a) in self.arcs:
+                kk = self.arcs[(i, b, a)]
+                R.add({k: 1.0, kk: 1.0, self.y[(i, a)]: -1.0}, {}, 0.0)
+                R.add({k: 1.0, kk: 1.0, self.y[(i, b)]: -1.0}, {}, 0.0)
         # T[i,b] >= sum_a (earliest completion of a + tau_ab) x[i,a,b]: valid without big-M
         # (exactly one arc enters b when it is served) and much tighter in the LP relaxation
         rows_in: dict[tuple[int, int], dict[int, float]] = {}
@@ -182,11 +237,11 @@ class _Model:
             if b < 0:
                 continue
             if a < 0:
-                lb = float(prep.earliest[i, b])
+                lb = float(self.lo[(i, b)])
             else:
-                ea = float(prep.earliest[i, a])
+                ea = float(self.lo[(i, a)])
                 lb = max(ea + float(prep.quench(i, a, ea)) + float(prep.travel[i, a, b]),
-                         float(prep.t0[b]))
+                         float(self.lo[(i, b)]))
             rows_in.setdefault((i, b), {})[k] = lb
         for p, row in rows_in.items():
             R.add(row, {self.T[p]: -1.0}, 0.0)
@@ -196,7 +251,9 @@ class _Model:
 
     # ---------------------------------------------------------------- cuts
     def add_q_point(self, p: tuple[int, int], t: float) -> bool:
-        t = min(max(t, float(self.prep.earliest[p])), self.tmax[p])
+        if p not in self.lo:
+            return False
+        t = min(max(t, float(self.lo[p])), self.tmax[p])
         pts = self.q_points[p]
         if any(abs(t - u) <= 1e-9 * max(1.0, abs(t)) for u in pts):
             return False
@@ -323,6 +380,7 @@ def solve(
     seed: int = 0,
     state: MissionState | None = None,
     observed: npt.NDArray[np.bool_] | None = None,
+    start_plans: Sequence[Plan] | None = None,
     **options: Any,
 ) -> Result:
     """Solve with the arc-flow MILP and a tangent-cut loop (see the module docstring).
@@ -343,40 +401,56 @@ def solve(
         locked first tasks (the locked part is fixed before modelling).
     observed
         Optional ``(m, n)`` mask; ``x_ij = 0`` where False.
+    start_plans
+        Plans (e.g. the heuristics') of which the lexicographically best,
+        re-scored, is the first incumbent: the returned plan is never worse
+        than any of them. Only their plans are used, never a bound.
     **options
         ``max_rounds`` (int, default 50): cut rounds per phase;
-        ``warm_start`` (bool, default True): start from the plan of the
+        ``warm_start`` (bool, default False): also start from the plan of the
         ``routes`` backend (given a quarter of the time limit; its bound is
-        not used), which sets the figure phase's cutoff.
+        not used); ``network`` (bool, default True: prune the figure phase's
+        model by the time-expanded network, ``area`` and ``sum_start``);
+        ``network_resolution`` (s per tick, default 0.1), ``network_max_arcs``
+        (default 300,000), ``network_guess`` (first guessed cutoff above the
+        network's Lagrangian bound, relative, default 0.002).
 
     Returns
     -------
     Result
         ``optimal`` when both phases closed (count proven, figure within
         :data:`~exact.common.REL_TOL` of the MIP bound); ``info`` lists the
-        rounds and cut counts. Plans that start a fire less than
-        :data:`~exact.common.DEADLINE_EPS` before its deadline are outside
-        the model.
+        rounds and cut counts, ``info["network"]`` the pruning. Plans that
+        start a fire less than :data:`~exact.common.DEADLINE_EPS` before its
+        deadline are outside the model.
     """
     started = time.perf_counter()
-    check_common_args(seed, options, ("max_rounds", "warm_start"), "milp")
+    check_common_args(seed, options, ("max_rounds", "warm_start", "network", "network_resolution",
+                                      "network_max_arcs", "network_guess"), "milp")
+    plans = check_start_plans(start_plans)
     budget = Budget(time_limit, started)
     prep = prepare(instance, objective, state, observed)
     max_rounds = int(options.get("max_rounds", 50))
+    net_res = float(options.get("network_resolution", NETWORK_RESOLUTION))
+    net_max = int(options.get("network_max_arcs", NETWORK_MAX_ARCS))
+    guess = float(options.get("network_guess", NETWORK_GUESS))
+    if not (net_res > 0 and math.isfinite(net_res)):
+        raise ValueError(f"network_resolution must be positive, got {net_res!r}")
+    if not guess > 0:
+        raise ValueError("network_guess must be positive")
     info: dict[str, Any] = {"rounds": [0, 0], "deadline_eps": DEADLINE_EPS}
     if prep.nf == 0 or not prep.allowed.any():
         return finish(prep, prep.empty_plan(), "milp", started=started, count_ub=prep.base_count,
                       fig_lb=None, optimal_claim=True, timed_out=False, info=info)
+    greedy = greedy_routes(prep)
+    ws = None
+    if options.get("warm_start", False):
+        # the routes backend's plan (not its bound) as one more start
+        ws = warm_start_routes(prep, budget.fraction(0.25), seed, observed)
+    best, best_key = best_start(prep, plans, greedy, ws,
+                                improve_routes(prep, greedy, budget.fraction(0.05)))
     model = _Model(prep)
     info["binaries"] = model.nb
-    best = greedy_routes(prep)
-    best_key = plan_key(prep, best)
-    if options.get("warm_start", True):
-        # the routes backend's plan (not its bound) as incumbent: a cutoff for the figure phase
-        ws = warm_start_routes(prep, budget.fraction(0.25), seed, observed)
-        best, best_key, took = keep_better(prep, best, best_key, ws)
-        if took:
-            info["warm_start"] = "routes"
     count_ub = trivial_count_bound(prep)
     # every free fire the incumbent could mitigate is mitigated: the count is proven
     count_proven = -best_key[0] >= count_ub
@@ -410,23 +484,70 @@ def solve(
     fig_proven = False
     k_goal = -best_key[0] - prep.base_count
     base = {"area": prep.base_area, "sum_start": prep.base_sum_start, "makespan": 0.0}[objective]
+
+    def raise_lb(value: float) -> None:
+        nonlocal fig_lb
+        fig_lb = max(fig_lb if fig_lb is not None else -math.inf, value)
+
+    # the time-expanded network (exact.time_network), built for every plan within the
+    # incumbent: its Lagrangian bound L sets guessed cutoffs, and each guess restricts
+    # the model to the legs and start windows of the plans within it
+    net_all: TimeNetwork | None = None
+    if (options.get("network", True) and objective in ("area", "sum_start") and not stalled
+            and not budget.expired(0.5)):
+        t_net = time.perf_counter()
+        incumbent = best_key[1] - base
+        for res_try in (net_res, 5.0 * net_res, 10.0 * net_res):  # coarser when too large
+            net_all = pruned_network(prep, res_try, incumbent, k_goal, net_max,
+                                     time_limit=budget.remaining() * 0.3)
+            if net_all is not None or budget.expired(0.5):
+                break
+        if net_all is None or net_all.lagrangian_bound is None:
+            net_all = None
+            info["network"] = {"used": False, "reason": "too large, too slow or not acyclic"}
+        else:
+            info["network"] = {"used": True, "resolution_s": net_all.resolution,
+                               "arcs_built": net_all.built_arcs, "arcs_kept": net_all.n_arcs,
+                               "time_s": time.perf_counter() - t_net}
     model.refine(best, None)  # tangents at the incumbent's true start times
-    if not stalled:
+    active = model
+    net_cut: float | None = None
+    while not stalled and not fig_proven:
+        incumbent = best_key[1] - base
+        cut = incumbent
+        if net_all is not None and net_all.lagrangian_bound is not None:
+            L = net_all.lagrangian_bound
+            cut = min(incumbent, L + guess * max(abs(L), 1.0))
+            if cut != net_cut:
+                net = lagrangian_prune(net_all, prep, cut, k_goal)
+                active = _Model(prep, plan_windows(net, prep, cut, k_goal))
+                active.refine(best, None)
+                net_cut = cut
+                info["network"].update(cutoff=base + cut, legs=len(active.arcs),
+                                       binaries=active.nb)
+        retry = False
         for _ in range(max_rounds):
             if budget.expired(0.2):
                 timed_out = True
                 break
             info["rounds"][1] += 1
-            # the incumbent's true figure bounds the relaxation's optimum from above: a cutoff
-            cut = best_key[1] - base
-            res = model.solve(2, k_goal, budget.remaining() - 0.2, seed,
-                              cutoff=cut + max(1e-6, 1e-7 * abs(cut)))
+            hcut = cut + max(1e-6, 1e-7 * abs(cut))
+            res = active.solve(2, k_goal, budget.remaining() - 0.2, seed, cutoff=hcut)
             out = res["outcome"]
-            if math.isfinite(out.bound):
-                fig_lb = max(fig_lb if fig_lb is not None else -math.inf, base + out.bound)
-            if out.status == "infeasible":  # nothing beats the cutoff: the incumbent is optimal
-                fig_proven = True
+            # HiGHS prunes every node at the cutoff but may still keep a solution above it:
+            # proven optimal above the cutoff means, like infeasible, none within it
+            if out.status == "infeasible" or (out.proven and out.value > hcut):
+                # nothing within the cutoff: every plan of count >= k exceeds it
+                raise_lb(base + cut)
+                if cut >= incumbent:
+                    fig_proven = True
+                else:
+                    guess *= 4.0
+                    retry = True
                 break
+            if math.isfinite(out.bound):
+                # the model holds every plan within the cutoff; the others exceed it
+                raise_lb(base + min(out.bound, cut))
             if res["routes"] is None:
                 timed_out = True
                 break
@@ -438,12 +559,14 @@ def solve(
             if fig_lb is not None and fig - fig_lb <= max(1e-9, REL_TOL * abs(fig)):
                 fig_proven = True
                 break
-            if not model.refine(res["routes"], res.get("T")):
+            if not active.refine(res["routes"], res.get("T")):
                 stalled = True
                 break
+        if not retry:
+            break
     info["stalled"] = stalled
-    info["cuts"] = sum(len(v) for v in model.q_points.values()) + sum(len(v) for v in model.a_points.values())
-    info["nogoods"] = len(model.nogoods)
+    info["cuts"] = sum(len(v) for v in active.q_points.values()) + sum(len(v) for v in active.a_points.values())
+    info["nogoods"] = len(active.nogoods)
     return finish(prep, prep.to_plan(best), "milp", started=started, count_ub=count_ub,
                   fig_lb=fig_lb, optimal_claim=count_proven and fig_proven, timed_out=timed_out,
                   info=info)

@@ -295,22 +295,10 @@ def _multipliers(net: TimeNetwork, prep: Prepared, k_goal: int,
     return lam, mu
 
 
-def lagrangian_prune(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
-                     time_limit: float | None = None,
-                     multipliers: tuple[FloatArray, float] | None = None) -> TimeNetwork:
-    """Remove the arcs that no plan within ``cutoff`` uses (module docstring).
-
-    Returns the network unchanged (without a bound) when the LP fails or
-    exceeds ``time_limit`` seconds. The multipliers of an already pruned
-    network, or ``multipliers`` when given, are used instead of the LP's
-    (any non-negative multipliers give a valid bound).
-    """
-    mult = multipliers if multipliers is not None else net.multipliers
-    if mult is None:
-        mult = _multipliers(net, prep, k_goal, time_limit) if net.n_arcs else (np.zeros(prep.nf), 0.0)
-    if mult is None:
-        return net
-    lam, mu = mult
+def _reduced_paths(net: TimeNetwork, prep: Prepared, lam: FloatArray, mu: float,
+                   k_goal: int) -> tuple[float, FloatArray, FloatArray]:
+    """Lagrangian bound ``L``, per-UAV least walk reduced cost ``sp_i`` and, per arc,
+    the least reduced cost ``f(u) + rc + g(v)`` of a walk through it (module docstring)."""
     N = int(net.node_uav.size)
     fire = net.arc_fire()
     rc = net.arc_cost - (mu - lam[fire])
@@ -345,15 +333,34 @@ def lagrangian_prune(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: in
         es = es[real[es]]
         if es.size:
             np.minimum.at(g, tail[es], rc[es] + g[net.arc_head[es]])
-    m = prep.m
-    sp_i = np.zeros(m)  # least reduced cost of a walk per UAV, the empty one (0) included
+    sp_i = np.zeros(prep.m)  # least reduced cost of a walk per UAV, the empty one (0) included
     src = ~real
     np.minimum.at(sp_i, net.arc_uav[src], rc[src] + g[net.arc_head[src]])
     L = mu * k_goal - float(lam.sum()) + float(sp_i.sum())
-    through = np.where(real, f[np.maximum(net.arc_tail, 0)], 0.0) + rc + g[net.arc_head]
+    through = np.where(real, f[tail], 0.0) + rc + g[net.arc_head]
+    return L, sp_i, through
+
+
+def lagrangian_prune(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
+                     time_limit: float | None = None,
+                     multipliers: tuple[FloatArray, float] | None = None) -> TimeNetwork:
+    """Remove the arcs that no plan within ``cutoff`` uses (module docstring).
+
+    Returns the network unchanged (without a bound) when the LP fails or
+    exceeds ``time_limit`` seconds. The multipliers of an already pruned
+    network, or ``multipliers`` when given, are used instead of the LP's
+    (any non-negative multipliers give a valid bound).
+    """
+    mult = multipliers if multipliers is not None else net.multipliers
+    if mult is None:
+        mult = _multipliers(net, prep, k_goal, time_limit) if net.n_arcs else (np.zeros(prep.nf), 0.0)
+    if mult is None:
+        return net
+    lam, mu = mult
+    L, sp_i, through = _reduced_paths(net, prep, lam, mu, k_goal)
     keep = L - sp_i[net.arc_uav] + through <= cutoff + ABS_MARGIN + REL_MARGIN * abs(cutoff)
     # renumber the nodes still entered by a kept arc
-    used = np.zeros(N, dtype=bool)
+    used = np.zeros(int(net.node_uav.size), dtype=bool)
     used[net.arc_head[keep]] = True
     new_id = np.cumsum(used) - 1
     tail = net.arc_tail[keep]
@@ -415,3 +422,70 @@ def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int
             break
         net = better
     return replace(net, built_arcs=raw.n_arcs)
+
+
+@dataclass(frozen=True)
+class PlanWindows:
+    """What every plan within a cutoff must satisfy, read off a pruned network.
+
+    Attributes
+    ----------
+    arcs
+        ``(uav, from_fire, to_fire)`` (``from_fire = -1``: the origin) with a
+        surviving network arc: a plan within the cutoff only uses these legs.
+    earliest
+        ``(uav, fire) -> s``: the least relaxed start of a surviving arc into
+        the pair, a lower bound on the fire's true start (pairs absent here are
+        served by no plan within the cutoff).
+    max_cost
+        ``(uav, fire) -> c``: an upper bound on the fire's true figure (area or
+        start) in a plan within the cutoff.
+    """
+
+    arcs: frozenset[tuple[int, int, int]]
+    earliest: dict[tuple[int, int], float]
+    max_cost: dict[tuple[int, int], float]
+
+
+def plan_windows(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int) -> PlanWindows:
+    """Legs, start lower bounds and figure caps of every plan within ``cutoff``.
+
+    Requires a network with multipliers (:func:`lagrangian_prune` or
+    :func:`pruned_network`) built and pruned for at least ``cutoff``.
+
+    **Validity.** Take a plan of count ``>= k_goal`` and figure ``<= cutoff``,
+    and the canonical walks ``W_i`` of its routes (module docstring); they
+    survive every pruning. If ``W_i`` enters fire ``j`` by arc ``e``, the
+    plan's figure is at least the sum of the relaxed arc costs of all walks,
+    with that of ``e`` replaced by the true figure ``c_j`` of ``j`` (every
+    relaxed cost is at most the true one). Dualising as in the module docstring,
+
+    ``cutoff >= figure >= L - sp_i + through(e) + (c_j - cost(e))``,
+
+    ``through(e)`` the least reduced cost of a walk through ``e`` and ``sp_i``
+    the least of UAV ``i``; so ``c_j <= cost(e) + cutoff - L + sp_i -
+    through(e)``, and ``max_cost`` is the largest of these over the arcs into
+    the pair. ``earliest`` holds because the true start of ``j`` is at least
+    the relaxed start of ``e``, and ``arcs`` because every leg of the plan is
+    the projection of an arc of its walk.
+    """
+    if net.multipliers is None:
+        raise ValueError("plan_windows needs a network with Lagrangian multipliers")
+    lam, mu = net.multipliers
+    if net.n_arcs == 0:
+        return PlanWindows(frozenset(), {}, {})
+    L, sp_i, through = _reduced_paths(net, prep, lam, mu, k_goal)
+    margin = ABS_MARGIN + REL_MARGIN * abs(cutoff)
+    cap = net.arc_cost + cutoff - L + sp_i[net.arc_uav] - through + margin
+    fire_to, fire_from = net.arc_fire(), net.arc_from_fire()
+    earliest: dict[tuple[int, int], float] = {}
+    max_cost: dict[tuple[int, int], float] = {}
+    for i, b, st, c in zip(net.arc_uav.tolist(), fire_to.tolist(),
+                              net.arc_start.tolist(), cap.tolist(), strict=True):
+        p = (i, b)
+        if p not in earliest or st < earliest[p]:
+            earliest[p] = st
+        if p not in max_cost or c > max_cost[p]:
+            max_cost[p] = c
+    arcs = frozenset(zip(net.arc_uav.tolist(), fire_from.tolist(), fire_to.tolist(), strict=True))
+    return PlanWindows(arcs, earliest, max_cost)

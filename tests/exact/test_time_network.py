@@ -133,3 +133,35 @@ def test_pruned_network_with_coarse_multipliers_keeps_every_plan(monkeypatch):
             assert net is not None and net.lagrangian_bound is not None
             assert net.lagrangian_bound <= ev.area + 1e-6 * max(1.0, ev.area)
             assert _walk_survives(net, prep, plan, ev)
+
+
+@pytest.mark.parametrize("objective", ["area", "sum_start"])
+def test_plan_windows_hold_for_every_plan_within_the_cutoff(objective):
+    # legs, start lower bounds and figure caps read off the pruned network (what milp's
+    # figure phase restricts its model to) must hold for every plan within the cutoff
+    from exact.time_network import plan_windows
+
+    rng = np.random.default_rng(11)
+    checked = 0
+    for inst in _instances():
+        prep = prepare(inst, objective)
+        opt = enumeration.solve(inst, objective=objective)
+        for plan in [opt.plan, *_random_plans(inst, rng, 6)]:
+            ev = evaluate(inst, plan)
+            k, fig = int(ev.mitigated), float(getattr(ev, objective))
+            for cut in (fig, 1.3 * fig + 1.0):
+                raw = build_network(prep, 0.1, cut, k, 10**6)
+                net = lagrangian_prune(raw, prep, cut, k)
+                win = plan_windows(net, prep, cut, k)
+                for i, route in enumerate(plan.routes):
+                    prev = -1
+                    for j in route:
+                        if ev.fire_missed[j]:
+                            continue
+                        assert (i, prev, j) in win.arcs
+                        assert win.earliest[(i, j)] <= ev.fire_start[j] + 1e-9
+                        true = ev.fire_area_start[j] if objective == "area" else ev.fire_start[j]
+                        assert true <= win.max_cost[(i, j)] + 1e-9
+                        prev = j
+                checked += 1
+    assert checked == 12 * 7 * 2
