@@ -27,8 +27,7 @@ Example: creds best --db results.db --reference best.csv""")
 @click.option("--out", "out", default=None, type=click.Path(dir_okay=False),
               help="Write the updated file here instead of over --reference.")
 @click.option("--dry-run", is_flag=True, help="Print what would change; write nothing.")
-@click.pass_context
-def command(ctx: click.Context, db: str, ref_file: str, out: str | None, dry_run: bool) -> None:
+def command(db: str, ref_file: str, out: str | None, dry_run: bool) -> None:
     target = Path(out or ref_file)
     if target.suffix.lower() not in (".csv", ".json"):
         raise click.BadParameter(f"{target.name}: a reference file ends in .csv or .json",
@@ -48,5 +47,6 @@ def command(ctx: click.Context, db: str, ref_file: str, out: str | None, dry_run
     if not dry_run:
         reference.write(refs, target)
     click.echo(f"{'would update' if dry_run else 'wrote'} {target}: {summary.line()}")
-    if summary.conflicts:
-        ctx.exit(1)
+    if summary.conflicts:  # status 1: the store contradicts a proof (the entries were kept)
+        raise click.ClickException(f"{len(summary.conflicts)} stored plans beat a proven optimum "
+                                   "of the reference file; those entries were kept")
