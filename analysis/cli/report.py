@@ -2,10 +2,19 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import secrets
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+
 import click
 
 from analysis.reference import available
 from analysis.report import write_report
+
+from .common import prepare_folder, quiet_progress
 
 
 @click.command(help="""Write a report of the results store --db into --out DIR.
@@ -34,7 +43,51 @@ library's best.csv files (by instance name and content hash) and any
 def command(db: str, out: str, no_plots: bool, by_size: bool, rerun: int,
             reference_files: tuple[str, ...]) -> None:
     refs = available(reference_files)
-    paths = write_report(db, out, plots=not no_plots, by_size=by_size, rerun=rerun,
-                         references=refs)
+    target = Path(out)
+    prepare_folder(str(target.parent) if str(target.parent) else ".", "--out")
+    if target.exists() and not target.is_dir():
+        raise click.BadParameter(f"{out}: exists and is not a folder", param_hint="--out")
+    with _staging(target) as tmp, _spinner(f"writing report {out}", not quiet_progress()):
+        paths = write_report(db, tmp, plots=not no_plots, by_size=by_size, rerun=rerun,
+                             references=refs)
     for name, p in paths.items():
+        p = target / Path(p).relative_to(tmp) if Path(p).is_relative_to(tmp) else p
         click.echo(f"wrote {p}" if name else str(p))
+
+
+@contextlib.contextmanager
+def _staging(target: Path) -> Iterator[Path]:
+    """Build the report in a temporary folder beside ``target``, then publish it.
+
+    Interrupted or failed, nothing of the new report reaches ``target`` (the
+    temporary folder is removed). Done, the files replace their namesakes in
+    ``target`` one by one with ``report.md`` last, so a folder holding a
+    ``report.md`` always holds the files it names.
+    """
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    tmp.mkdir(parents=True)
+    try:
+        yield tmp
+        if not target.exists():
+            os.replace(tmp, target)
+            return
+        files = sorted((p for p in tmp.rglob("*") if p.is_file()),
+                       key=lambda p: (p.name == "report.md", str(p)))
+        for f in files:
+            dest = target / f.relative_to(tmp)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(f, dest)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def _spinner(text: str, enabled: bool) -> Iterator[None]:
+    """A rich status spinner on stderr while the report is written (off when not a terminal)."""
+    if not enabled:
+        yield
+        return
+    from rich.console import Console
+
+    with Console(stderr=True).status(text):
+        yield
