@@ -13,10 +13,14 @@
 2. with a time limit ``L``, runs the backend in a forked child process
    (:func:`run_watched`) told the time that is left, and kills it if it is
    still running at ``L + KILL_SHARE * max(1 s, 5 % of L)`` after the call
-   started. The call then returns the best plan it knows, the best start
-   plan, re-scored by the evaluator, with status ``time_limit`` and the
-   trivial bound of :mod:`exact.common` (a valid one). So the whole call
-   returns within ``L + max(1 s, 5 %)`` (:data:`overrun_allowance`).
+   started. The call then returns the best plan it knows, re-scored by the
+   evaluator: the best of the start plans and of the incumbents the child
+   reported on the way (every plan the backend scores through
+   :func:`exact.common.plan_key` that beats the previous ones is sent to the
+   parent), with status ``time_limit`` and the trivial bound of
+   :mod:`exact.common` (a valid one; the backend's own bound is lost with
+   the child). So the whole call returns within ``L + max(1 s, 5 %)``
+   (:func:`overrun_allowance`).
 
 Without a time limit, or where ``os.fork`` is missing, the backend runs in
 this process. Ctrl-C kills the child and raises :class:`KeyboardInterrupt`
@@ -102,34 +106,74 @@ def _set_parent_death_signal() -> None:
         pass
 
 
+def _send(w: int, payload: tuple[str, Any]) -> None:
+    """Write one frame (8-byte length, then the pickle) to the pipe."""
+    try:
+        data = pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception as exc:  # noqa: BLE001 - an unpicklable answer
+        data = pickle.dumps(("error", RuntimeError(f"{type(exc).__name__}: {exc}")))
+    view = memoryview(len(data).to_bytes(8, "little") + data)
+    while view:
+        n = os.write(w, view)
+        view = view[n:]
+
+
+def _report_incumbents(w: int) -> None:
+    """In the child: send every plan the backend scores that beats the best sent so far.
+
+    The exact backends score each incumbent candidate with
+    :func:`exact.common.plan_key` (directly or through ``keep_better`` and
+    ``best_start``); wrapping it in this process only (a forked child) lets the
+    parent know the backend's best plan when it has to kill it. The parent
+    re-scores every plan it receives; a plan it cannot use is ignored.
+    """
+    try:
+        from exact import common
+    except ImportError:  # pragma: no cover - no exact package
+        return
+    original = common.plan_key
+    best: list[tuple[int, float]] = []
+
+    def plan_key(prep: Any, local_routes: Any) -> tuple[int, float]:
+        key = original(prep, local_routes)
+        if not best or key < best[0]:
+            best[:] = [key]
+            try:
+                _send(w, ("incumbent", prep.to_plan(local_routes)))
+            except Exception:  # noqa: BLE001 - reporting must never break the solve
+                pass
+        return key
+
+    for mod in list(sys.modules.values()):
+        name = getattr(mod, "__name__", "")
+        if (name == "exact" or name.startswith("exact.")) and getattr(mod, "plan_key", None) is original:
+            mod.plan_key = plan_key  # type: ignore[attr-defined]
+
+
 def _child(fn: Callable[[], Any], w: int) -> None:
-    """Body of the forked child: run ``fn``, send ``("ok", value)`` or ``("error", exc)``."""
+    """Body of the forked child: run ``fn``, send incumbents, then ``("ok", value)`` or ``("error", exc)``."""
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         _set_parent_death_signal()
+        _report_incumbents(w)
         try:
             payload: tuple[str, Any] = ("ok", fn())
         except BaseException as exc:  # noqa: BLE001 - everything goes back to the parent
             payload = ("error", exc)
-        try:
-            data = pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL)
-        except Exception as exc:  # noqa: BLE001 - an unpicklable answer
-            data = pickle.dumps(("error", RuntimeError(f"{type(exc).__name__}: {exc}")))
-        view = memoryview(data)
-        while view:
-            n = os.write(w, view)
-            view = view[n:]
+        _send(w, payload)
         os.close(w)
     finally:
         os._exit(0)
 
 
-def run_watched(fn: Callable[[], Any], deadline: float) -> Any:
+def run_watched(fn: Callable[[], Any], deadline: float,
+                incumbents: list[Any] | None = None) -> Any:
     """Run ``fn()`` in a forked child and return its value, or raise :class:`_Killed`.
 
     ``deadline`` is a :func:`time.perf_counter` reading: if the child has not
     answered by then it is killed (SIGKILL). An exception raised by ``fn`` in
-    the child is raised here.
+    the child is raised here. Plans the child reports on the way (see
+    :func:`_report_incumbents`) are appended to ``incumbents``.
     """
     r, w = os.pipe()
     sys.stdout.flush()
@@ -139,10 +183,11 @@ def run_watched(fn: Callable[[], Any], deadline: float) -> Any:
         os.close(r)
         _child(fn, w)
     os.close(w)
-    chunks: list[bytes] = []
-    done = False
+    buf = bytearray()
+    final: tuple[str, Any] | None = None
+    eof = False
     try:
-        while True:
+        while final is None and not eof:
             left = deadline - time.perf_counter()
             if left <= 0:
                 break
@@ -151,23 +196,32 @@ def run_watched(fn: Callable[[], Any], deadline: float) -> Any:
                 continue
             chunk = os.read(r, 1 << 20)
             if not chunk:
-                done = True
-                break
-            chunks.append(chunk)
+                eof = True
+            buf += chunk
+            while len(buf) >= 8:
+                size = int.from_bytes(buf[:8], "little")
+                if len(buf) < 8 + size:
+                    break
+                kind, value = pickle.loads(bytes(buf[8:8 + size]))
+                del buf[:8 + size]
+                if kind == "incumbent":
+                    if incumbents is not None:
+                        incumbents.append(value)
+                else:
+                    final = (kind, value)
     finally:
-        if not done:
+        if final is None:
             try:
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
         os.close(r)
         _reap(pid)
-    if not done or not chunks:
-        raise _Killed("killed at its deadline" if not done else "the child died without an answer")
-    status, value = pickle.loads(b"".join(chunks))
-    if status == "error":
-        raise value
-    return value
+    if final is None:
+        raise _Killed("the child died without an answer" if eof else "killed at its deadline")
+    if final[0] == "error":
+        raise final[1]
+    return final[1]
 
 
 def _reap(pid: int) -> None:
@@ -289,13 +343,15 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
         else:
             assert limit is not None
             deadline = started + limit + KILL_SHARE * overrun_allowance(limit)
+            seen: list[Plan] = []
             try:
-                res = run_watched(call, deadline)
+                res = run_watched(call, deadline, seen)
                 run["watchdog"] = "finished"
                 run["backend_runtime_s"] = float(res.runtime_s)
             except _Killed as exc:
                 run["watchdog"] = str(exc)
-                res = _fallback(name, instance, plans, objective=objective, state=state,
+                run["incumbents_reported"] = len(seen)
+                res = _fallback(name, instance, plans + seen[-1:], objective=objective, state=state,
                                 observed=observed, started=started, info={"runner": run})
         if plans and res.bound is not None and str(res.status) != "error":
             res = _not_worse(name, instance, res, plans, objective=objective, state=state,

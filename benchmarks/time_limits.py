@@ -1,0 +1,127 @@
+"""Whole-call overrun of the exact methods past their time limit.
+
+Every registered exact method must return within ``limit + max(1 s, 5 %)`` of
+its time limit, for the whole call: the heuristic start plans, model building,
+solver set-up and the solve (``analysis.runner``). This script calls each
+method through the registry, exactly as ``creds solve`` does, on paper-preset
+instances (``instances.generators.paper(n, n_uavs=m, run=r)``, spread
+``PAPER_SPREAD_RATE``) and measures the wall time of the call.
+
+For each method, size and limit it prints the runs, the largest overrun
+``wall - limit`` and the allowance, how many runs were within it, and the
+statuses; every run goes to the JSON file with the machine, the load average
+before and after it, and how the watchdog ended it (``info["runner"]``).
+
+Run::
+
+    .venv/bin/python benchmarks/time_limits.py                 # 3 methods x 3 sizes x 3 limits x 3 runs
+    .venv/bin/python benchmarks/time_limits.py --limits 2 --sizes 2x8 --runs 1
+
+The default plan takes about ``3 * 3 * 3 * (2 + 5 + 20)`` s, 12 minutes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+from typing import Any
+
+from analysis import registry
+from analysis.runner import overrun_allowance
+from instances import generators
+
+METHODS = ["routes", "cpsat", "milp"]
+SIZES = ["2x8", "4x16", "5x25"]
+LIMITS = [2.0, 5.0, 20.0]
+
+
+def _load() -> list[float]:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:  # pragma: no cover - not on this platform
+        return []
+
+
+def machine() -> str:
+    """Architecture, core count, Python version and CPU model."""
+    cpu = platform.processor() or ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{platform.machine()} {os.cpu_count()} cores, {cpu}, Python {platform.python_version()}"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--methods", nargs="*", default=METHODS)
+    ap.add_argument("--sizes", nargs="*", default=SIZES, help="UAVs x fires, e.g. 4x16")
+    ap.add_argument("--limits", nargs="*", type=float, default=LIMITS)
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "time_limits.json"))
+    args = ap.parse_args()
+    started = time.time()
+    load0 = _load()
+    print(f"# time_limits: machine {machine()}; runs {args.runs} per cell; "
+          f"load average at start {load0}", flush=True)
+    print(f"{'method':8} {'size':5} {'limit':>6} {'runs':>4} {'max over':>9} {'allow':>6} "
+          f"{'within':>6}  statuses / watchdog", flush=True)
+    rows: list[dict[str, Any]] = []
+    summary: list[dict[str, Any]] = []
+    for size in args.sizes:
+        m, n = (int(x) for x in size.split("x"))
+        insts = [generators.paper(n, n_uavs=m, run=r) for r in range(args.runs)]
+        for method in args.methods:
+            fn = registry.get(method)
+            for limit in args.limits:
+                allow = overrun_allowance(limit)
+                cell = []
+                for r, inst in enumerate(insts):
+                    la = _load()
+                    t = time.perf_counter()
+                    res = fn(inst, time_limit=limit)
+                    wall = time.perf_counter() - t
+                    run = dict(res.info.get("runner") or {})
+                    row = {"method": method, "size": size, "run": r, "limit": limit,
+                           "wall_s": wall, "overrun_s": wall - limit, "allowance_s": allow,
+                           "within": wall <= limit + allow, "status": str(res.status),
+                           "mitigated": int(res.figures["mitigated"]),
+                           "area": float(res.figures["area"]),
+                           "watchdog": run.get("watchdog"),
+                           "heuristics_s": run.get("heuristics_s"),
+                           "load_before": la, "load_after": _load()}
+                    rows.append(row)
+                    cell.append(row)
+                worst = max(c["overrun_s"] for c in cell)
+                ok = sum(c["within"] for c in cell)
+                sts = ",".join(sorted({c["status"] for c in cell}))
+                wd = ",".join(sorted({str(c["watchdog"]) for c in cell}))
+                summary.append({"method": method, "size": size, "limit": limit, "runs": len(cell),
+                                "max_overrun_s": worst, "allowance_s": allow, "within": ok})
+                print(f"{method:8} {size:5} {limit:>6.0f} {len(cell):>4} {worst:>+9.2f} "
+                      f"{allow:>6.2f} {ok:>3}/{len(cell):<2}  {sts} / {wd}", flush=True)
+    load1 = _load()
+    total = sum(r["within"] for r in rows)
+    print(f"# {total}/{len(rows)} calls within limit + max(1 s, 5 %); load average at end {load1}; "
+          f"{time.time() - started:.0f} s in all", flush=True)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    doc = {"script": "benchmarks/time_limits.py", "machine": machine(), "runs": args.runs,
+           "load_start": load0, "load_end": load1,
+           "finished_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+           "within": total, "calls": len(rows), "summary": summary, "rows": rows}
+    tmp = out.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(doc, indent=1) + "\n")
+    tmp.replace(out)
+    print(f"# wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
