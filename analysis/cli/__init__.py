@@ -56,6 +56,7 @@ _COMMANDS: tuple[str | tuple[str, str], ...] = (
     ("paper", "Rerun the CREDS paper's Monte-Carlo study into --out DIR."),
     ("library", "List the shipped library instances (use them as lib:NAME)."),
     ("methods", "List the solution methods and whether each is available here."),
+    ("schema", "Print the JSON Schema of creds-instance/1 or creds-solution/1."),
 )
 
 
