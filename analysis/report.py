@@ -170,13 +170,17 @@ def optimality_lines(df: pd.DataFrame) -> list[str]:
             parts.append(f"at the proven optimum in {k} of {no} runs with one ({100.0 * k / no:.1f}%), "
                          f"extra fires missed in {miss}, mean gap to the optimum "
                          f"{_pct(gs['gap_opt_mean_pct'])} over the {gs['gap_opt_tied']} runs with its count")
-        if gs["gap_bound_runs"]:
-            parts.append(f"{gs['gap_bound_runs']} runs have no proven optimum: mean gap to the proven bound "
-                         f"(an upper estimate) {_pct(gs['gap_bound_mean_pct'])}, max "
-                         f"{_pct(gs['gap_bound_max_pct'])}")
-        if gs["gap_best_runs"]:
-            parts.append(f"mean gap to the best-known value (a lower estimate) "
-                         f"{_pct(gs['gap_best_mean_pct'])} over {gs['gap_best_tied']} runs")
+        for k, what in (("bound", "the proven bound (an upper estimate)"),
+                        ("best", "the best-known value (a lower estimate)")):
+            nk = gs[f"gap_{k}_runs"]
+            if not nk:
+                continue
+            miss = int((g[f"gap_{k}_missed"] > 0).sum())
+            fewer = int((g[f"gap_{k}_missed"] < 0).sum())
+            parts.append(f"against {what}, in {nk} runs without a proven optimum: mean gap "
+                         f"{_pct(gs[f'gap_{k}_mean_pct'])} (max {_pct(gs[f'gap_{k}_max_pct'])}) over the "
+                         f"{gs[f'gap_{k}_tied']} runs with its count, extra fires missed in {miss}"
+                         + (f", more fires mitigated in {fewer}" if fewer else ""))
         if parts:
             lines.append(f"- **{m}** ({kind or 'method'}): " + "; ".join(parts) + ".")
     neg = df[df["negative"]]
