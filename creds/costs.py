@@ -19,7 +19,7 @@ positions of the path (eq. ``eq_local_reward``), and the position is kept.
 
 Times in the terms are relative to the planning clock (``state.time``, 0 for a
 fresh plan), so replanning mid-mission scores the remaining mission. The
-physics is the evaluator's (``instances.physics`` / ``DESIGN.md``): start =
+physics is the evaluator's (``instances.physics`` / ``docs/design.md``): start =
 max(previous completion + travel, ignition), radius ``r0 + s (ts - t0)``,
 quench time ``(r_c / s)(-ln(1 - rho) - rho)``. A start counts as feasible only
 if it is at least :data:`FEAS_TOL` seconds before the deadline, so that
@@ -252,7 +252,7 @@ class AgentView:
 
 
 def _quench_scalar(r: float, inv_rc: float, tq_coef: float, still_coef: float) -> float:
-    """Quench time from radius ``r < r_c`` (DESIGN.md closed form; ``pi r^2 / q`` if no spread)."""
+    """Quench time from radius ``r < r_c`` (docs/design.md closed form; ``pi r^2 / q`` if no spread)."""
     rho = r * inv_rc
     return tq_coef * (-math.log1p(-rho) - rho) + still_coef * r * r
 

@@ -21,7 +21,7 @@ Model
   sensing disc.
 * **Fires** grow by :mod:`instances.physics`; pop-up fires exist only from
   their ignition time (before it they can be neither sensed nor planned).
-* **Routes** are executed with the evaluator's semantics (``DESIGN.md``): on
+* **Routes** are executed with the evaluator's semantics (``docs/design.md``): on
   leaving for the next fire ``j`` of its route, UAV ``i`` computes its start
   ``max(t + d / v_i, t0_j)``; a start not strictly before ``tau_d_ij`` is a
   miss, and the UAV skips ``j`` (no travel, no time).

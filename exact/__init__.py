@@ -1,4 +1,4 @@
-"""Exact solvers of the static problem (DESIGN.md), behind the registry's ``solve`` signature.
+"""Exact solvers of the static problem (docs/design.md), behind the registry's ``solve`` signature.
 
 Backends
 --------

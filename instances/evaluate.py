@@ -1,4 +1,4 @@
-"""The one plan evaluator that scores every method (``DESIGN.md``, plan semantics)."""
+"""The one plan evaluator that scores every method (``docs/design.md``, plan semantics)."""
 
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ class Evaluation:
     ``fire_missed``. ``fire_done`` marks fires excluded by a mid-mission
     state (already quenched or being quenched).
 
-    Figures (``DESIGN.md``): ``mitigated`` (fires started strictly before
+    Figures (``docs/design.md``): ``mitigated`` (fires started strictly before
     their deadline), ``success`` (every fire not done is mitigated), ``area``
     (sum of areas at start, m^2), ``sum_start`` (s), ``makespan`` (last
     completion, absolute s; the state's clock if nothing is mitigated),
@@ -96,7 +96,7 @@ def _fin(x: float) -> float | None:
 def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) -> Evaluation:
     """Score ``plan`` on ``instance``, optionally from a mid-mission ``state``.
 
-    Semantics (``DESIGN.md``): UAV ``i`` leaves its position (start, or the
+    Semantics (``docs/design.md``): UAV ``i`` leaves its position (start, or the
     state's) at time 0 (or its ready time) and flies straight at ``v_i`` from
     fire centre to fire centre. The start of mitigation of the next fire is the
     completion of the previous one plus travel time, and no earlier than the

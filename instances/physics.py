@@ -3,7 +3,7 @@
 All functions broadcast with numpy, so a ``(m, 1)`` array of UAV quench rates
 against a ``(n,)`` array of fire parameters gives an ``(m, n)`` matrix.
 
-The model (``DESIGN.md``, from the CREDS paper):
+The model (``docs/design.md``, from the CREDS paper):
 
 * unquenched growth ``r(t) = r0 + s (t - t0)`` for ``t >= t0``;
 * quenched by a UAV with area rate ``q``: ``da/dt = 2 sqrt(pi) s sqrt(a) - q``;

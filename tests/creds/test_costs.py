@@ -24,7 +24,7 @@ from instances.library import load
 
 
 def _by_hand(inst, i, path, t_ready=0.0, pos=None):
-    """Start, radius and completion of each task of ``path`` from the DESIGN.md formulas."""
+    """Start, radius and completion of each task of ``path`` from the docs/design.md formulas."""
     x, y = inst.uav_xy[i] if pos is None else pos
     t, out = t_ready, []
     for j in path:

@@ -1,4 +1,4 @@
-"""The evaluator against hand computation and DESIGN.md's plan semantics."""
+"""The evaluator against hand computation and docs/design.md's plan semantics."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Physics against the reference values of DESIGN.md and numerical ODE integration."""
+"""Physics against the reference values of docs/design.md and numerical ODE integration."""
 
 from __future__ import annotations
 
