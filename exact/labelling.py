@@ -12,6 +12,7 @@ enumeration of :mod:`exact.branch_price`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -53,6 +54,8 @@ def _pareto(keys: list[npt.NDArray[Any]], t: npt.NDArray[np.float64],
     """Indices of the labels not dominated on ``(t, c)`` within equal ``keys`` groups."""
     if len(t) == 0:
         return np.zeros(0, dtype=np.int64)
+    if len(keys) == 2 and int(keys[1].max()) < 64 and int(keys[0].max()) < 2**56:
+        keys = [(keys[0] << 6) | keys[1]]  # one composite key: a cheaper sort
     order = np.lexsort((c, t, *reversed(keys)))
     ks = [k[order] for k in keys]
     new_group = np.ones(len(order), dtype=bool)
@@ -189,8 +192,11 @@ def _ng_neighbours(prep: Prepared, size: int) -> npt.NDArray[np.int64]:
 
 
 def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArray[np.int64],
-           budget: Budget, cap: int, count_only: bool
-           ) -> tuple[float, list[tuple[int, ...]]] | None:
+           budget: Budget, cap: int, count_only: bool,
+           completion: Callable[[npt.NDArray[np.int64], npt.NDArray[np.float64]],
+                                npt.NDArray[np.float64]] | None = None,
+           with_rc: bool = False,
+           ) -> tuple[float, list[Any]] | None:
     """Min reduced cost (without the UAV's own dual) over ng-routes of UAV ``i``.
 
     Labels ``(memory, last, t, rc)``; ``memory`` is the ng-memory bitmask. A
@@ -198,6 +204,13 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
     memory is ``(memory & ng[k]) | {k}``. Returns the minimum reduced cost
     and the elementary routes of negative reduced cost found (columns), or
     ``None`` when the caps are hit (no valid minimum).
+
+    ``completion(last, t)``, when given, is a lower bound on the reduced cost of
+    every continuation of a label (e.g.
+    :class:`exact.branch_price.CompletionBound`); a label whose reduced cost
+    plus that bound exceeds the least reduced cost found so far cannot lead to
+    a smaller one and is dropped (bounded pricing; the minimum stays exact).
+    With ``with_rc`` the routes come as ``(route, reduced cost)`` pairs.
     """
     cand = np.nonzero(prep.allowed[i])[0].astype(np.int64)
     mem = np.zeros(1, dtype=np.int64)
@@ -211,6 +224,9 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
     total = 0
     while len(mem):
         li, k, tn, cn = _extend(prep, i, mem, last, t, c, cand, price, count_only)
+        if completion is not None and len(k):
+            ok = cn + completion(k, tn) <= best + 1e-9
+            li, k, tn, cn = li[ok], k[ok], tn[ok], cn[ok]
         nm = (mem[li] & ng[k]) | (np.int64(1) << k)
         keep = _pareto([nm, k], tn, cn)
         total += len(keep)
@@ -232,7 +248,10 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
                 # ng-routes may repeat a fire: they are columns of the relaxed LP too (a fire row
                 # counts its visits), which makes the generation converge to the ng-route LP bound
                 found[tuple(reversed(seq))] = float(c[idx])
-    return best, sorted(found, key=lambda s: found[s])[:20]
+    routes = sorted(found, key=lambda s: found[s])[:20]
+    if with_rc:
+        return best, [(r, found[r]) for r in routes]  # type: ignore[list-item]
+    return best, routes
 
 
 def _route_cost(prep: Prepared, i: int, r: tuple[int, ...]) -> float:

@@ -31,7 +31,8 @@ def _bits(masks: npt.NDArray[np.int64], nf: int) -> tuple[npt.NDArray[np.int64],
 def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: npt.NDArray[np.float64],
                    cost: npt.NDArray[np.float64], integer: bool, time_limit: float,
                    seed: int, keep: npt.NDArray[np.bool_] | None = None,
-                   start: npt.NDArray[np.bool_] | None = None) -> dict[str, Any]:
+                   start: npt.NDArray[np.bool_] | None = None,
+                   cutoff: float | None = None) -> dict[str, Any]:
     """One HiGHS solve of ``min cost x, row_lo <= A x <= row_hi, 0 <= x <= 1`` (highspy).
 
     ``keep`` restricts the columns (others fixed to 0); ``start`` is a feasible
@@ -48,7 +49,8 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
         # passed, even fixed ones
         idx = np.flatnonzero(keep)
         sub = _highs_packing(A[:, idx], row_lo, row_hi, np.asarray(cost)[idx], True, time_limit,
-                             seed, start=None if start is None else np.asarray(start)[idx])
+                             seed, start=None if start is None else np.asarray(start)[idx],
+                             cutoff=cutoff)
         if sub["x"] is not None:
             x = np.zeros(A.shape[1])
             x[idx] = sub["x"]
@@ -59,7 +61,7 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
         time_limit = 0.0  # HiGHS would overrun the limit before it first checks it
     if time_limit <= 0.0:  # no time left: passing a large model alone can take a second
         skipped: dict[str, Any] = {"x": None, "value": math.inf, "optimal": False, "runtime": 0.0,
-                                   "bound": -math.inf}
+                                   "bound": -math.inf, "infeasible": False}
         if not integer:
             skipped["rc"] = None
         return skipped
@@ -71,6 +73,10 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
         h.setOptionValue(k, v)
     if math.isfinite(time_limit):
         h.setOptionValue("time_limit", max(0.05, float(time_limit)))
+    if integer and cutoff is not None and math.isfinite(cutoff):
+        # nodes whose bound reaches the cutoff are pruned: "infeasible" then proves that no
+        # solution is cheaper than the cutoff
+        h.setOptionValue("objective_bound", float(cutoff))
     lp = highspy.HighsLp()
     lp.num_col_, lp.num_row_ = N, A.shape[0]
     lp.col_cost_ = np.asarray(cost, dtype=float)
@@ -99,7 +105,8 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
     sol = h.getSolution()
     out: dict[str, Any] = {"x": np.asarray(sol.col_value) if has else None,
                            "value": float(info.objective_function_value) if has else math.inf,
-                           "optimal": optimal, "runtime": time.perf_counter() - t}
+                           "optimal": optimal, "runtime": time.perf_counter() - t,
+                           "infeasible": status == highspy.HighsModelStatus.kInfeasible}
     if integer:
         b = float(info.mip_dual_bound)
         out["bound"] = b if math.isfinite(b) else -math.inf

@@ -40,19 +40,21 @@ from __future__ import annotations
 
 import math
 import time
-import warnings
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
-from instances import Instance, MissionState, Result
+from instances import Instance, MissionState, Plan, Result
 
+from .branch_price import MAX_COLUMNS, solve_phases
 from .common import (
     Budget,
     Prepared,
+    best_start,
     check_common_args,
+    check_start_plans,
     finish,
     greedy_routes,
     improve_routes,
@@ -64,14 +66,14 @@ from .common import (
 from .labelling import (
     _columns,
     _Layers,
-    _ng_neighbours,
-    _price,
-    _route_cost,
     _TooLarge,
     enumerate_routes,
 )
-from .lns import pair_improve
 from .packing import _bits, _highs_packing
+
+#: Above this many free fires ``mode="auto"`` goes straight to branch-and-price (the full
+#: route enumeration of a 5x20 instance already exceeds the label cap).
+ENUMERATE_MAX_FIRES = 16
 
 #: Default cap on the number of labels kept over all UAVs before switching to
 #: column generation.
@@ -236,7 +238,6 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
     cost[n] = 1.0
     import highspy
 
-    from .common import quiet
 
     with quiet():
         h = highspy.Highs()
@@ -273,185 +274,22 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
     return {"x": x, "value": val, "bound": bound, "proven": optimal, "kept": n}
 
 
-def column_generation(prep: Prepared, budget: Budget, seed: int, k_min: int | None,
-                      ng_size: int = 8, cap: int = 2_000_000, max_iter: int = 200,
-                      seed_cols: list[tuple[int, tuple[int, ...]]] | None = None) -> dict[str, Any]:
-    """LP bound over ng-routes by column generation (see module docstring).
-
-    Phase ``k_min is None``: the count bound (maximise fires). Otherwise the
-    figure bound over plans with at least ``k_min`` free fires (``area`` and
-    ``sum_start``; for ``makespan`` no column-generation bound is attempted).
-    Returns ``{"bound", "columns", "iterations", "converged"}``.
-    """
-    import cvxpy as cp
-
-    nf, m = prep.nf, prep.m
-    ng = _ng_neighbours(prep, ng_size)
-    cols: list[tuple[int, tuple[int, ...]]] = []
-    seen: set[tuple[int, tuple[int, ...]]] = set()
-    # seed columns: single-fire routes and the greedy routes
-    for i in range(m):
-        for k in np.nonzero(prep.allowed[i])[0]:
-            cols.append((i, (int(k),)))
-    for i, r in enumerate(greedy_routes(prep)):
-        if r:
-            cols.append((i, tuple(r)))
-    for c in seed_cols or []:  # e.g. the incumbent's routes: makes "count >= k_min" feasible
-        if c not in set(cols):
-            cols.append(c)
-    seen.update(cols)
-    count_phase = k_min is None
-    cost_cache: dict[tuple[int, tuple[int, ...]], float] = {}
-    best_bound = -math.inf
-    it, converged = 0, False
-    while it < max_iter and not budget.expired(0.5):
-        it += 1
-        N = len(cols)
-        A_f = sp.lil_matrix((nf, N))
-        A_u = sp.lil_matrix((m, N))
-        cost = np.zeros(N)
-        cnt = np.zeros(N)
-        for n_, (ui, rt) in enumerate(cols):
-            for kf in rt:
-                A_f[kf, n_] += 1.0
-            A_u[ui, n_] = 1.0
-            cnt[n_] = len(rt)
-            if not count_phase:
-                key = (int(ui), tuple(rt))
-                if key not in cost_cache:
-                    cost_cache[key] = _route_cost(prep, key[0], key[1])
-                cost[n_] = cost_cache[key]
-        lam = cp.Variable(N, nonneg=True)
-        fire_rows = A_f.tocsr() @ lam <= 1
-        uav_rows = A_u.tocsr() @ lam <= 1
-        cons = [fire_rows, uav_rows]
-        if count_phase:
-            prob = cp.Problem(cp.Minimize(-cnt @ lam), cons)
-        else:
-            cnt_row = cnt @ lam >= float(k_min or 0)
-            cons.append(cnt_row)
-            prob = cp.Problem(cp.Minimize(cost @ lam), cons)
-        try:
-            with quiet(), warnings.catch_warnings():
-                warnings.simplefilter("ignore", UserWarning)
-                prob.solve(solver=cp.HIGHS)
-        except cp.SolverError:
-            break
-        if prob.status != "optimal":
-            if prob.status == "infeasible" and not count_phase:
-                # not enough columns yet to reach k_min: Phase-I style, add long greedy-like
-                # columns by pricing with a big fire reward
-                pass
-            break
-        y_f = np.maximum(np.asarray(fire_rows.dual_value, dtype=float).reshape(-1), 0.0)
-        sigma = 0.0 if count_phase else max(0.0, float(np.asarray(cons[2].dual_value).reshape(-1)[0]))
-        # reduced cost of a route r of UAV i: c_r - sigma |r| + sum_{k in r} y_f[k]
-        if count_phase:
-            price = 1.0 - y_f  # maximise sum (1 - y_k): price to subtract from cost 0
-        else:
-            price = sigma - y_f
-        lag = -y_f.sum() + (sigma * float(k_min or 0) if not count_phase else 0.0)
-        new = 0
-        ok = True
-        for i in range(m):
-            pr = _price(prep, i, price, ng, budget, cap, count_phase)
-            if pr is None:
-                ok = False
-                break
-            best_rc, new_routes = pr
-            lag += min(0.0, best_rc)
-            for nr in new_routes:
-                key = (i, nr)
-                if key not in seen:
-                    seen.add(key)
-                    cols.append(key)
-                    new += 1
-        if not ok:
-            break
-        best_bound = max(best_bound, lag)
-        if new == 0:
-            converged = True
-            break
-    return {"bound": best_bound, "columns": cols, "iterations": it, "converged": converged}
-
-
 def _cg_solve(prep: Prepared, budget: Budget, seed: int, started: float,
-              info: dict[str, Any]) -> Result:
-    """Column-generation mode: incumbent by price-and-branch, bounds by Lagrangian LP."""
+              info: dict[str, Any], start_plans: list[Plan] | None = None,
+              max_columns: int = MAX_COLUMNS) -> Result:
+    """Branch-and-price mode (:mod:`exact.branch_price`) for instances too large to enumerate."""
     greedy = greedy_routes(prep)
-    if budget.expired(0.5):  # no time left for anything but the greedy plan and trivial bounds
-        return finish(prep, prep.to_plan(greedy), "routes", started=started,
-                      count_ub=trivial_count_bound(prep), fig_lb=None, optimal_claim=True,
-                      timed_out=True, info=info)
-    cg1 = column_generation(prep, budget, seed, None)
-    count_ub_lp = -cg1["bound"] if math.isfinite(cg1["bound"]) else math.inf
-    count_ub = min(prep.base_count + int(math.floor(count_ub_lp + 1e-6)) if math.isfinite(count_ub_lp)
-                   else trivial_count_bound(prep), trivial_count_bound(prep))
-    info.update(cg_count_iterations=cg1["iterations"], cg_count_converged=cg1["converged"],
-                cg_count_lp=count_ub_lp + prep.base_count)
-    # incumbent first (packing of the count-phase columns, then pair-wise exact
-    # re-optimisation), so that the figure bound is computed at the incumbent's count
-    cols = list(cg1["columns"])
-    best_routes = greedy
-    inc_k = plan_key(prep, greedy)
-    sub = Budget(max(0.5, 0.25 * budget.remaining()))
-    routes_ = _pack_columns(prep, cols, sub, seed)
-    if routes_ is not None and plan_key(prep, routes_) < inc_k:
-        best_routes, inc_k = routes_, plan_key(prep, routes_)
-    lns = pair_improve(prep, best_routes, Budget(max(0.5, 0.3 * budget.remaining())))
-    if plan_key(prep, lns) < inc_k:
-        best_routes, inc_k = lns, plan_key(prep, lns)
-    cg2 = None
-    if not budget.expired(1.0) and prep.objective != "makespan":
-        k_goal = -inc_k[0] - prep.base_count
-        inc_cols = [(i, tuple(r)) for i, r in enumerate(best_routes) if r]
-        cg2 = column_generation(prep, Budget(budget.remaining() * 0.7), seed, k_goal,
-                                seed_cols=inc_cols + [c for c in cols if c not in set(inc_cols)])
-        seen_cols = set(cols)
-        cols += [c for c in cg2["columns"] if c not in seen_cols]
-        if not budget.expired(1.0):
-            routes_ = _pack_columns(prep, cols, Budget(max(0.5, 0.5 * budget.remaining())), seed)
-            if routes_ is not None and plan_key(prep, routes_) < inc_k:
-                best_routes, inc_k = routes_, plan_key(prep, routes_)
-                lns = pair_improve(prep, best_routes, budget)
-                if plan_key(prep, lns) < inc_k:
-                    best_routes, inc_k = lns, plan_key(prep, lns)
-    fig_lb = None
-    if cg2 is not None and math.isfinite(cg2["bound"]) and -inc_k[0] - prep.base_count >= 0:
-        # cg2 bounds plans with >= k_goal free fires; valid for >= the final count if it grew
-        base = prep.base_area if prep.objective == "area" else prep.base_sum_start
-        fig_lb = base + cg2["bound"]
-        info.update(cg_figure_iterations=cg2["iterations"], cg_figure_converged=cg2["converged"])
-    plan = prep.to_plan(best_routes)
-    # the bounds are valid Lagrangian bounds, so ``finish`` may call the plan optimal when the
-    # re-scored plan meets them (it checks the count and the figure itself)
-    return finish(prep, plan, "routes", started=started, count_ub=count_ub, fig_lb=fig_lb,
-                  optimal_claim=True, timed_out=budget.expired(1.0), info=info)
-
-
-def _pack_columns(prep: Prepared, cols: list[tuple[int, tuple[int, ...]]], budget: Budget,
-                  seed: int) -> list[list[int]] | None:
-    """Best plan from a column subset (elementary routes, true costs)."""
-    ok = [(i, r) for i, r in cols if len(set(r)) == len(r) and prep.route_schedule(i, r)[1]]
-    # add every prefix of every route (prefixes of feasible routes are feasible)
-    ext = set(ok)
-    for i, r in ok:
-        for L in range(1, len(r)):
-            ext.add((i, r[:L]))
-    cl = sorted(ext)
-    if not cl:
-        return None
-    uav = np.array([i for i, _ in cl], dtype=np.int64)
-    masks = np.array([sum(1 << k for k in r) for _, r in cl], dtype=np.int64)
-    cost = np.array([_route_cost(prep, i, r) for i, r in cl])
-    sub = Budget(max(0.5, budget.remaining() - 0.3))
-    res = set_packing(prep, uav, masks, cost, sub, seed, reserve=0.1)
-    if not res["chosen"]:
-        return None
-    routes: list[list[int]] = [[] for _ in range(prep.m)]
-    for c in res["chosen"]:
-        routes[int(uav[c])] = list(cl[c][1])
-    return routes
+    ls = improve_routes(prep, greedy, budget.fraction(0.05))
+    routes, _ = best_start(prep, start_plans, greedy, ls)
+    count_ub = trivial_count_bound(prep) - prep.base_count
+    routes, cub, fig_lb, proven, reason = solve_phases(prep, routes, budget, seed, count_ub, info,
+                                                       max_columns=max_columns)
+    base = prep.base_area if prep.objective == "area" else prep.base_sum_start
+    lb = base + fig_lb if fig_lb is not None and math.isfinite(fig_lb) else None
+    info["stop_reason"] = reason
+    return finish(prep, prep.to_plan(routes), "routes", started=started,
+                  count_ub=prep.base_count + cub, fig_lb=lb, optimal_claim=proven,
+                  timed_out=reason.endswith("time_limit") or budget.expired(0.5), info=info)
 
 
 def solve(
@@ -495,7 +333,11 @@ def solve(
         :mod:`exact.common`; ``info`` has label and column counts and timings.
     """
     started = time.perf_counter()
-    check_common_args(seed, options, ("max_labels", "force_cg"), "routes")
+    start_plans = check_start_plans(options.pop("start_plans", None))
+    check_common_args(seed, options, ("max_labels", "force_cg", "mode", "max_columns"), "routes")
+    mode_opt = str(options.get("mode", "cg" if options.get("force_cg") else "auto"))
+    if mode_opt not in ("auto", "enumerate", "cg"):
+        raise ValueError(f"routes: mode must be auto, enumerate or cg, got {mode_opt!r}")
     budget = Budget(time_limit, started)
     prep = prepare(instance, objective, state, observed)
     cap = float(options.get("max_labels", MAX_LABELS))
@@ -506,7 +348,7 @@ def solve(
     enum_budget = Budget(None if time_limit is None else 0.6 * time_limit, started)
     layers: list[_Layers] = []
     mode = "enumerate"
-    if options.get("force_cg") or prep.nf > 62:
+    if mode_opt == "cg" or prep.nf > 62 or (mode_opt == "auto" and prep.nf > ENUMERATE_MAX_FIRES):
         mode = "cg"
     else:
         try:
@@ -521,7 +363,8 @@ def solve(
     info["mode"] = mode
     info["enumerate_s"] = time.perf_counter() - started
     if mode == "cg":
-        return _cg_solve(prep, budget, seed, started, info)
+        return _cg_solve(prep, budget, seed, started, info, start_plans,
+                         int(options.get("max_columns", MAX_COLUMNS)))
     info["labels"] = int(sum(lay.n_labels() for lay in layers))
     cu, cm, cc, cl, ci = [], [], [], [], []
     for i, lay in enumerate(layers):
@@ -537,6 +380,7 @@ def solve(
     # a local-search plan as the packing's incumbent: each of its routes is (dominated by)
     # the column of its UAV and fire set, so the reduced-cost fixing starts from it
     ls = improve_routes(prep, greedy_routes(prep), budget.fraction(0.05))
+    ls, _ = best_start(prep, start_plans, ls)
     inc_cols: list[int] | None = []
     for i, r in enumerate(ls):
         if r and inc_cols is not None:
@@ -549,9 +393,8 @@ def solve(
     for c in res["chosen"]:
         i = int(col_uav[c])
         routes[i] = list(layers[i].sequence(int(col_layer[c]), int(col_idx[c])))
-    greedy = greedy_routes(prep)
-    if plan_key(prep, greedy) < plan_key(prep, routes):  # only possible on a time limit
-        routes = greedy
+    if plan_key(prep, ls) < plan_key(prep, routes):  # only possible on a time limit
+        routes = ls
     proven = res["count_proven"] and res["fig_proven"]
     return finish(prep, prep.to_plan(routes), "routes", started=started,
                   count_ub=prep.base_count + res["count_ub"], fig_lb=res["fig_lb"],

@@ -1,0 +1,662 @@
+"""Branch-and-price for the route set-packing model: exact at the paper's scale.
+
+The ``routes`` backend solves small instances by enumerating every route. At
+5 UAVs x 25 fires the routes number in the millions, so this module proves
+optimality the way modern branch-price-and-cut codes for routing do (root
+column generation, reduced-cost route enumeration, a MIP over the survivors;
+branching when the survivors are too many). For each phase of the
+lexicographic objective (the count, then the figure at the proven count):
+
+1. **Incumbent.** The best of the start plans (the registered heuristics'
+   plans passed as ``start_plans``), the earliest-deadline greedy plan and its
+   local search; after the root, a restricted-master MIP over the generated
+   columns and the exact pair re-optimisation (:func:`exact.lns.pair_improve`).
+2. **Root column generation** over ng-routes (:func:`exact.labelling._price`).
+   For any duals ``y >= 0`` of the fire rows (``<= 1``) and ``sigma >= 0`` of
+   the count row (``>= k``), every plan ``x`` satisfies
+
+   ``cost(x) >= D + sum_i rc_i(r_i)``, ``D = sigma k - sum_k y_k``,
+
+   where ``rc_i(r) = cost(r) + sum_{k in r} (y_k - sigma)`` is the reduced cost
+   without the UAV's own dual and ``r_i`` is UAV ``i``'s route (the empty
+   route has ``rc = 0``). With ``m_i = min(0, min_r rc_i(r))`` over ng-routes
+   (a superset of the elementary routes), ``LB = D + sum_i m_i`` is a valid
+   Lagrangian bound at every iteration; the generation stops early when it
+   reaches the incumbent (**early termination on the dual bound**).
+3. **Reduced-cost route enumeration** (reduced-cost fixing of labels). A plan
+   cheaper than the incumbent ``UB`` has ``rc_i(r_i) < UB - D - sum_{i' != i}
+   m_{i'} = (UB - LB) + m_i`` for every UAV, so only routes under that
+   threshold can be in it. They are enumerated exactly (elementary, exact
+   physics, the dominance of :mod:`exact.labelling`), and a label is dropped
+   as soon as its reduced cost plus a **completion bound** exceeds the
+   threshold. The completion bound ``H_i(j, g)`` is the least reduced cost of
+   any continuation (fires may repeat) after completing fire ``j`` at a time
+   ``>= g * delta``, computed by a backward dynamic program over a time grid:
+   starts are taken from the rounded-down completion, so every real
+   continuation costs at least ``H`` (the figure and the feasibility are
+   monotone in the start time).
+4. **MIP over the surviving columns** (HiGHS, the incumbent as start). Every
+   plan better than ``UB`` is made of surviving columns, so the MIP's optimum
+   (or ``UB`` when the MIP finds nothing better) is the global optimum and its
+   bound a global bound.
+5. **Branching.** When the survivors exceed ``max_columns``, the node is
+   split on the fractional fire-UAV assignment closest to 1/2 of the LP
+   (``fire j by UAV i`` / ``not by UAV i``: both children restrict the pricing
+   through the UAV's allowed fires, so each child is the same problem on a
+   smaller instance), depth first on the better bound, every node with the
+   same three steps; a node whose bound reaches ``UB`` is pruned. The bound
+   of the tree is the least bound of its open nodes.
+
+The count phase is the same with the figure replaced by ``-|r|`` and ``UB``
+by ``-(k + 1)`` (a plan better than the incumbent saves at least one more
+fire); it is skipped when the incumbent saves every startable fire.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import scipy.sparse as sp
+
+from .common import Budget, Prepared, keep_better, plan_key, quiet
+from .labelling import _extend, _ng_neighbours, _pareto, _price, _route_cost
+from .lns import pair_improve
+from .packing import _highs_packing
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Default cap on the columns surviving the reduced-cost enumeration of one
+#: node; above it the node is branched.
+MAX_COLUMNS = 400_000
+
+
+@dataclass
+class Node:
+    """A branch-and-bound node: per UAV the fires it may serve, and fires that must be served."""
+
+    allowed: npt.NDArray[np.bool_]
+    bound: float = -math.inf
+    depth: int = 0
+    fixed: list[tuple[int, int, bool]] = field(default_factory=list)
+
+
+# ----------------------------------------------------------------------------- master LP
+class Master:
+    """Restricted master LP over route columns (highspy, warm-started as columns arrive).
+
+    Rows: one per fire (``<= 1``), one per UAV (``<= 1``) and, in the figure
+    phase, the count row ``sum |r| x_r >= k``. The objective is the route
+    figure (figure phase) or ``-|r|`` (count phase).
+    """
+
+    def __init__(self, prep: Prepared, k_min: int | None):
+        import highspy
+
+        self.prep, self.k_min = prep, k_min
+        self.count_phase = k_min is None
+        with quiet():
+            self.h = highspy.Highs()
+        for key, val in (("output_flag", False), ("presolve", "off"), ("threads", 1),
+                         ("primal_feasibility_tolerance", 1e-9), ("dual_feasibility_tolerance", 1e-9)):
+            self.h.setOptionValue(key, val)
+        nf, m = prep.nf, prep.m
+        n_rows = nf + m + (0 if self.count_phase else 1)
+        lo = np.full(n_rows, -highspy.kHighsInf)
+        hi = np.ones(n_rows)
+        if not self.count_phase:
+            lo[-1], hi[-1] = float(k_min or 0), highspy.kHighsInf
+        self.h.addRows(n_rows, lo, hi, 0, np.zeros(0, dtype=np.int32), np.zeros(0, dtype=np.int32),
+                       np.zeros(0))
+        self.cols: list[tuple[int, tuple[int, ...]]] = []
+        self.cost: list[float] = []
+        self.index: dict[tuple[int, tuple[int, ...]], int] = {}
+        self.n_art = 0
+        if not self.count_phase and (k_min or 0) > 0:
+            # artificial column covering the count row at a prohibitive cost: the LP is
+            # feasible at every node before the right columns are generated; the
+            # Lagrangian bound is valid for any duals, so it is unaffected
+            self.big = 1e3 * (1.0 + float(np.sum(prep.area(np.arange(nf), prep.deadline.max(axis=0)))
+                                            if prep.objective == "area" else
+                                            float(nf * prep.deadline.max(initial=1.0))))
+            self.h.addCols(1, np.array([self.big]), np.zeros(1), np.array([highspy.kHighsInf]), 1,
+                           np.array([0], dtype=np.int32), np.array([nf + m], dtype=np.int32),
+                           np.array([float(k_min or 0)]))
+            self.n_art = 1
+
+    def add(self, columns: list[tuple[int, tuple[int, ...]]],
+            known: dict[tuple[int, tuple[int, ...]], float] | None = None) -> int:
+        """Add the new columns (UAV, route); returns how many were new.
+
+        ``known`` may give route costs already computed (by the pricing); they only
+        shape the LP's duals, and every bound is recomputed from the duals.
+        """
+        new = [c for c in dict.fromkeys(columns) if c not in self.index]
+        if not new:
+            return 0
+        nf = self.prep.nf
+        costs: list[float] = []
+        starts: list[int] = []
+        idx: list[int] = []
+        vals: list[float] = []
+        for i, r in new:
+            self.index[(i, r)] = len(self.cols)
+            self.cols.append((i, r))
+            if self.count_phase:
+                c = -float(len(r))
+            elif known is not None and (i, r) in known:
+                c = known[(i, r)]
+            else:
+                c = _route_cost(self.prep, i, r)
+            self.cost.append(c)
+            costs.append(c)
+            starts.append(len(idx))
+            visits: dict[int, int] = {}
+            for k in r:
+                visits[k] = visits.get(k, 0) + 1
+            for k, v in sorted(visits.items()):
+                idx.append(k)
+                vals.append(float(v))
+            idx.append(nf + i)
+            vals.append(1.0)
+            if not self.count_phase:
+                idx.append(nf + self.prep.m)
+                vals.append(float(len(r)))
+        n = len(new)
+        self.h.addCols(n, np.array(costs), np.zeros(n), np.ones(n), len(idx),
+                       np.array(starts, dtype=np.int32), np.array(idx, dtype=np.int32),
+                       np.array(vals))
+        return n
+
+    def solve(self, time_limit: float) -> dict[str, Any] | None:
+        """Solve the LP; ``None`` unless optimal. Duals as penalties ``y >= 0``, ``sigma >= 0``."""
+        import highspy
+
+        self.h.setOptionValue("time_limit", max(0.05, float(time_limit)))
+        self.h.run()
+        if self.h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            return None
+        sol = self.h.getSolution()
+        dual = np.asarray(sol.row_dual)
+        nf = self.prep.nf
+        y = np.maximum(-dual[:nf], 0.0)
+        sigma = 0.0 if self.count_phase else max(0.0, float(dual[-1]))
+        x = np.asarray(sol.col_value)
+        return {"value": float(self.h.getInfo().objective_function_value), "y": y, "sigma": sigma,
+                "x": x[self.n_art:], "artificial": float(x[: self.n_art].sum())}
+
+
+# ----------------------------------------------------------------------------- bounds
+class CompletionBound:
+    """Least reduced cost of any continuation after a fire, on a time grid (see module docstring).
+
+    ``H[g, j]`` bounds from below the reduced cost of every continuation
+    (possibly empty, fires may repeat) of a route whose last fire ``j``
+    completes at a time ``t >= g * delta``. Built once per UAV (the physics);
+    :meth:`table` evaluates it for given per-fire reduced-cost offsets.
+    """
+
+    def __init__(self, prep: Prepared, i: int, allowed: npt.NDArray[np.bool_], count_only: bool,
+                 max_points: int = 1000):
+        nf = prep.nf
+        dl = prep.deadline[i]
+        horizon = float(np.max(np.where(allowed, dl, 0.0), initial=0.0))
+        starts0 = np.where(allowed, prep.earliest[i], np.inf)
+        tq_min = np.inf
+        if allowed.any():
+            tq_min = float(np.min(prep.quench(i, np.flatnonzero(allowed), starts0[allowed])))
+        delta = max(horizon / max_points, 1e-3)
+        if math.isfinite(tq_min):
+            delta = min(delta, 0.5 * tq_min)  # a completion index is then always > its start index
+        self.delta = delta
+        self.G = G = int(math.floor(horizon / delta)) + 1
+        g = np.arange(G + 1, dtype=float)[:, None, None] * delta
+        ts = np.maximum(g + prep.travel[i][None, :, :], prep.t0[None, None, :])
+        feas = (ts < dl[None, None, :]) & allowed[None, None, :]
+        feas &= ~np.eye(nf, dtype=bool)[None, :, :]
+        kk = np.broadcast_to(np.arange(nf)[None, None, :], ts.shape)
+        tss = np.where(feas, ts, 0.0)
+        comp = tss + prep.quench(i, kk, tss)
+        self.nxt = np.where(feas, np.minimum(np.floor(comp / delta), G + 1), G + 1).astype(np.int64)
+        if count_only:
+            self.fig = np.zeros(ts.shape)
+        elif prep.objective == "area":
+            self.fig = np.where(feas, prep.area(kk, tss), 0.0)
+        else:
+            self.fig = tss
+        self.feas = feas
+        ahead = np.where(feas, self.nxt - np.arange(G + 1)[:, None, None], G + 2)
+        self.step = max(1, int(ahead.min(initial=G + 2)))
+
+    def table(self, offset: FloatArray) -> FloatArray:
+        """``H`` (shape ``(G + 2, nf)``) for per-fire reduced-cost offsets ``offset``.
+
+        Rows are filled from the last grid point down, ``step`` rows at a time:
+        every successor index is at least ``step`` rows ahead of its start
+        index, so a block only reads rows already filled.
+        """
+        nf = len(offset)
+        H = np.zeros((self.G + 2, nf))
+        cols = np.arange(nf)[None, None, :]
+        base = self.fig + offset[None, None, :]
+        g = self.G
+        while g >= 0:
+            lo = max(0, g - self.step + 1)
+            cand = base[lo:g + 1] + H[self.nxt[lo:g + 1], cols]
+            cand = np.where(self.feas[lo:g + 1], cand, np.inf)
+            H[lo:g + 1] = np.minimum(0.0, cand.min(axis=2))
+            g = lo - 1
+        return H
+
+    def lookup(self, H: FloatArray, last: npt.NDArray[np.int64], t: FloatArray) -> FloatArray:
+        """``H`` at the labels' last fires and completion times (0 past the grid)."""
+        g = np.minimum(np.floor(t / self.delta), self.G + 1).astype(np.int64)
+        return np.asarray(H[g, last])
+
+
+def enumerate_rc(prep: Prepared, i: int, allowed: npt.NDArray[np.bool_], price: FloatArray,
+                 count_only: bool, threshold: float, cb: CompletionBound | None,
+                 H: FloatArray | None, budget: Budget, cap: int
+                 ) -> list[tuple[tuple[int, ...], float]] | None:
+    """Every elementary route of UAV ``i`` with reduced cost ``<= threshold``, best order per set.
+
+    Returns ``[(route, reduced cost)]`` (one per fire set), or ``None`` when
+    more than ``cap`` labels survive or the budget runs out.
+    """
+    cand = np.flatnonzero(allowed).astype(np.int64)
+    mask = np.zeros(1, dtype=np.int64)
+    last = np.full(1, -1, dtype=np.int64)
+    t = np.full(1, float(prep.origin_t[i]))
+    c = np.zeros(1)
+    lasts: list[npt.NDArray[np.int64]] = [last]
+    parents: list[npt.NDArray[np.int64]] = [np.full(1, -1, dtype=np.int64)]
+    best: dict[int, tuple[float, int, int]] = {}
+    total = 0
+    while len(mask):
+        li, k, tn, cn = _extend(prep, i, mask, last, t, c, cand, price, count_only)
+        ok = cn <= threshold if cb is None or H is None else cn + cb.lookup(H, k, tn) <= threshold
+        li, k, tn, cn = li[ok], k[ok], tn[ok], cn[ok]
+        nm = mask[li] | (np.int64(1) << k)
+        keep = _pareto([nm, k], tn, cn)
+        total += len(keep)
+        if total > cap or budget.expired(0.2):
+            return None
+        mask, last, t, c = nm[keep], k[keep], tn[keep], cn[keep]
+        lasts.append(last)
+        parents.append(li[keep])
+        layer = len(lasts) - 1
+        sel = np.flatnonzero(c <= threshold)
+        if sel.size:
+            order = sel[np.lexsort((c[sel], mask[sel]))]
+            first = np.ones(len(order), dtype=bool)
+            first[1:] = mask[order][1:] != mask[order][:-1]
+            for x in order[first]:
+                mk = int(mask[x])
+                if mk not in best or c[x] < best[mk][0]:
+                    best[mk] = (float(c[x]), layer, int(x))
+    out = []
+    for rc, layer, x in best.values():
+        seq, L = [], layer
+        while L > 0:
+            seq.append(int(lasts[L][x]))
+            x = int(parents[L][x])
+            L -= 1
+        out.append((tuple(reversed(seq)), rc))
+    return out
+
+
+# ----------------------------------------------------------------------------- one phase
+@dataclass
+class PhaseResult:
+    """Outcome of one phase: best local routes, its cost, the proven bound and how it ended."""
+
+    routes: list[list[int]]
+    value: float
+    bound: float
+    proven: bool
+    reason: str
+    stats: dict[str, Any]
+
+
+class Phase:
+    """One lexicographic phase solved by branch-and-price (see the module docstring)."""
+
+    def __init__(self, prep: Prepared, k_min: int | None, incumbent: list[list[int]],
+                 budget: Budget, seed: int, ng_size: int = 8, max_columns: int = MAX_COLUMNS):
+        self.prep, self.k_min, self.budget, self.seed = prep, k_min, budget, seed
+        self.count_phase = k_min is None
+        self.ng = _ng_neighbours(prep, ng_size)
+        self.max_columns = max_columns
+        self.routes = [list(r) for r in incumbent]
+        self.ub = self._cost(self.routes)
+        self.stats: dict[str, Any] = {"nodes": 0, "cg_iterations": 0, "enumerated": [], "mip_s": 0.0}
+        self._cb: dict[tuple[int, bytes], CompletionBound] = {}
+
+    # -- helpers
+    def _cost(self, routes: list[list[int]]) -> float:
+        if self.count_phase:
+            return -float(sum(len(r) for r in routes))
+        return float(sum(_route_cost(self.prep, i, tuple(r)) for i, r in enumerate(routes) if r))
+
+    def _tol(self) -> float:
+        return 1e-9 * max(1.0, abs(self.ub))
+
+    def _target(self) -> float:
+        """Cost a plan must reach to beat the incumbent (count phase: one more fire)."""
+        return self.ub - 1.0 + 1e-6 if self.count_phase else self.ub - self._tol()
+
+    def _offer(self, routes: list[list[int]] | None) -> None:
+        """Take ``routes`` as the incumbent if it is feasible for the phase and cheaper."""
+        if routes is None:
+            return
+        for i, r in enumerate(routes):
+            starts, ok = self.prep.route_schedule(i, r)
+            if not ok or len(set(r)) != len(r):
+                return
+        if len({k for r in routes for k in r}) != sum(len(r) for r in routes):
+            return
+        n = sum(len(r) for r in routes)
+        if not self.count_phase and n < (self.k_min or 0):
+            return
+        c = self._cost(routes)
+        if c < self.ub - self._tol():
+            self.routes, self.ub = [list(r) for r in routes], c
+
+    def _price_offsets(self, y: FloatArray, sigma: float) -> FloatArray:
+        """``price[k]`` such that a route's reduced cost is ``cost - sum price``."""
+        return (1.0 - y) if self.count_phase else (sigma - y)
+
+    # -- the node solve
+    def column_generation(self, master: Master, node: Node, max_iter: int = 300) -> dict[str, Any]:
+        """Root/node column generation; returns the best Lagrangian bound and its duals."""
+        prep = self.prep
+        best: dict[str, Any] = {"lb": -math.inf, "y": None, "sigma": 0.0, "m": None, "lp": None,
+                                "converged": False}
+        sub = dataclasses.replace(prep, allowed=node.allowed)
+        for _ in range(max_iter):
+            if self.budget.expired(0.5):
+                break
+            lp = master.solve(self.budget.remaining())
+            if lp is None:
+                break
+            self.stats["cg_iterations"] += 1
+            y, sigma = lp["y"], lp["sigma"]
+            price = self._price_offsets(y, sigma)
+            D = -float(y.sum()) + (0.0 if self.count_phase else sigma * float(self.k_min or 0))
+            m_i = np.zeros(prep.m)
+            new: list[tuple[int, tuple[int, ...]]] = []
+            known: dict[tuple[int, tuple[int, ...]], float] = {}
+            ok = True
+            for i in range(prep.m):
+                cb = self._completion(i, node.allowed[i])
+                H = cb.table(-price)
+                pr = _price(sub, i, price, self.ng, self.budget, 2_000_000, self.count_phase,
+                            functools.partial(cb.lookup, H), with_rc=True)
+                if pr is None:
+                    ok = False
+                    break
+                m_i[i] = min(0.0, pr[0])
+                for r, rc in pr[1]:
+                    new.append((i, r))
+                    known[(i, r)] = rc + float(sum(price[k] for k in r))
+            if not ok:
+                break
+            lb = D + float(m_i.sum())
+            if lb > best["lb"]:
+                best.update(lb=lb, y=y, sigma=sigma, m=m_i.copy(), lp=lp)
+            best["lp_value"] = lp["value"]
+            best["x"] = lp["x"]
+            if best["lb"] >= self._target():
+                break  # early termination: the node cannot hold a better plan
+            added = master.add(new, known)
+            if added == 0 or lp["value"] - lb <= 1e-9 * max(1.0, abs(lp["value"])):
+                best["converged"] = True
+                break
+        return best
+
+    def _completion(self, i: int, allowed: npt.NDArray[np.bool_]) -> CompletionBound:
+        key = (i, allowed.tobytes())
+        if key not in self._cb:
+            self._cb[key] = CompletionBound(self.prep, i, allowed, self.count_phase)
+        return self._cb[key]
+
+    def enumerate_and_pack(self, node: Node, cg: dict[str, Any]) -> tuple[str, float]:
+        """Reduced-cost enumeration then the MIP; returns (outcome, bound of the node)."""
+        prep = self.prep
+        y, sigma, m_i, lb = cg["y"], cg["sigma"], cg["m"], cg["lb"]
+        if self.count_phase:
+            # the count LP is degenerate (integer costs, many routes tie at the threshold):
+            # the enumeration would keep almost every route, so the count is branched
+            return "too_many", lb
+        price = self._price_offsets(y, sigma)
+        gap = self._target() - lb
+        cols: list[tuple[int, tuple[int, ...]]] = []
+        t0 = time.perf_counter()
+        for i in range(prep.m):
+            thr = gap + float(m_i[i]) + 1e-7 * max(1.0, abs(self.ub))
+            cb = self._completion(i, node.allowed[i])
+            H = cb.table(-price)
+            rc = enumerate_rc(prep, i, node.allowed[i], price, self.count_phase, thr, cb, H,
+                              self.budget, self.max_columns - len(cols))
+            if rc is None:
+                self.stats["enumerated"].append(None)
+                return ("too_many" if not self.budget.expired(0.5) else "time"), lb
+            cols += [(i, r) for r, _ in rc]
+        self.stats["enumerated"].append(len(cols))
+        self.stats["enumerate_s"] = self.stats.get("enumerate_s", 0.0) + time.perf_counter() - t0
+        # the incumbent's routes (restricted to the node) as the MIP's start
+        inc = [(i, tuple(r)) for i, r in enumerate(self.routes) if r and
+               all(node.allowed[i, k] for k in r)]
+        if len(inc) == sum(1 for r in self.routes if r):
+            cols += inc
+        cols = list(dict.fromkeys(cols))
+        if not cols:
+            return "proven", self.ub
+        res = self._pack(cols, inc if len(inc) == sum(1 for r in self.routes if r) else None,
+                         cutoff=self._target() + self._tol())
+        if res is None:
+            return "time", lb
+        routes, value, bound, optimal = res
+        self._offer(routes)
+        if optimal:
+            return "proven", self.ub
+        return "time", max(lb, min(bound, self.ub))
+
+    def _pack(self, cols: list[tuple[int, tuple[int, ...]]],
+              start: list[tuple[int, tuple[int, ...]]] | None, cutoff: float | None = None
+              ) -> tuple[list[list[int]] | None, float, float, bool] | None:
+        """MIP over the columns: ``(routes or None, value, bound, optimal)``, ``None`` on a
+        time-out without a proof. With a ``cutoff``, infeasibility proves that no plan of
+        these columns is cheaper than the cutoff (``optimal`` with no routes)."""
+        prep = self.prep
+        nf, m, N = prep.nf, prep.m, len(cols)
+        rows, cidx, vals = [], [], []
+        cost = np.zeros(N)
+        for n, (i, r) in enumerate(cols):
+            for k in r:
+                rows.append(k)
+                cidx.append(n)
+                vals.append(1.0)
+            rows.append(nf + i)
+            cidx.append(n)
+            vals.append(1.0)
+            if not self.count_phase:
+                rows.append(nf + m)
+                cidx.append(n)
+                vals.append(float(len(r)))
+            cost[n] = -float(len(r)) if self.count_phase else _route_cost(prep, i, r)
+        n_rows = nf + m + (0 if self.count_phase else 1)
+        A = sp.csc_matrix((vals, (rows, cidx)), shape=(n_rows, N))
+        lo = np.full(n_rows, -np.inf)
+        hi = np.ones(n_rows)
+        if not self.count_phase:
+            lo[-1], hi[-1] = float(self.k_min or 0), np.inf
+        x0 = None
+        if start is not None:
+            pos = {c: n for n, c in enumerate(cols)}
+            x0 = np.zeros(N, dtype=bool)
+            for c in start:
+                x0[pos[c]] = True
+        t = time.perf_counter()
+        out = _highs_packing(A, lo, hi, cost, True, self.budget.remaining() - 0.3, self.seed,
+                             start=x0, cutoff=None if x0 is not None else cutoff)
+        self.stats["mip_s"] += time.perf_counter() - t
+        if out["x"] is None:
+            if out.get("infeasible"):
+                return None, math.inf, math.inf if cutoff is None else cutoff, True
+            return None
+        routes: list[list[int]] = [[] for _ in range(m)]
+        for pos_ in np.flatnonzero(out["x"] > 0.5).tolist():
+            ui, r = cols[pos_]
+            routes[ui] = list(r)
+        return routes, float(out["value"]), float(out["bound"]), bool(out["optimal"])
+
+    def heuristics(self, master: Master, deep: bool = False) -> None:
+        """Restricted-master MIP over the generated elementary columns; with ``deep``, also
+        the exact pair re-optimisation (used when the gap is too wide to enumerate)."""
+        prep = self.prep
+        cols = [(i, r) for i, r in master.cols if len(set(r)) == len(r)]
+        if cols and not self.budget.expired(1.0):
+            inc = [(i, tuple(r)) for i, r in enumerate(self.routes) if r]
+            res = self._pack(list(dict.fromkeys(cols + inc)), inc)
+            if res is not None and res[0] is not None:
+                self._offer(res[0])
+        if deep and not self.budget.expired(1.0):
+            sub = Budget(max(0.5, min(0.2 * self.budget.remaining(), 10.0)))
+            self._offer(pair_improve(prep, self.routes, sub))
+
+    def _branch_pair(self, master: Master, cg: dict[str, Any], node: Node) -> tuple[int, int] | None:
+        x = cg.get("x")
+        if x is None:
+            return None
+        frac = np.zeros((self.prep.m, self.prep.nf))
+        for n, v in enumerate(x[: len(master.cols)]):
+            if v > 1e-9:
+                i, r = master.cols[n]
+                for k in set(r):
+                    frac[i, k] += v
+        score = np.where(node.allowed, np.abs(frac - 0.5), np.inf)
+        score[(frac < 1e-6) | (frac > 1 - 1e-6)] = np.inf
+        if not np.isfinite(score).any():
+            return None
+        flat = int(np.argmin(score))
+        return flat // self.prep.nf, flat % self.prep.nf
+
+    def run(self) -> PhaseResult:
+        """Branch-and-price over the phase (depth first on the better child)."""
+        prep = self.prep
+        root = Node(prep.allowed.copy())
+        stack = [root]
+        open_bounds: list[float] = []
+        reason = "proven"
+        root_done = False
+        while stack:
+            if self.budget.expired(0.5):
+                reason = "time_limit"
+                break
+            node = stack.pop()
+            if node.bound >= self._target():
+                continue
+            self.stats["nodes"] += 1
+            master = Master(prep, self.k_min)
+            seed_cols: list[tuple[int, tuple[int, ...]]] = []
+            for i in range(prep.m):
+                seed_cols += [(i, (int(k),)) for k in np.flatnonzero(node.allowed[i])]
+            seed_cols += [(i, tuple(r)) for i, r in enumerate(self.routes)
+                          if r and all(node.allowed[i, k] for k in r)]
+            master.add(seed_cols)
+            cg = self.column_generation(master, node)
+            if cg["y"] is None:
+                # no LP (infeasible node, e.g. the count cannot be reached, or out of time)
+                if self.budget.expired(0.5):
+                    reason = "time_limit"
+                    open_bounds.append(node.bound)
+                    break
+                continue
+            node.bound = max(node.bound, cg["lb"])
+            if not root_done:
+                self.stats["root_lb"] = cg["lb"]
+                self.stats["root_converged"] = cg["converged"]
+                if node.bound < self._target():
+                    self.heuristics(master)
+                root_done = True
+                self.stats["root_ub"] = self.ub
+            if node.bound >= self._target():
+                continue
+            outcome, nb = self.enumerate_and_pack(node, cg)
+            if outcome == "too_many" and node.depth == 0:
+                # a wide gap: improve the incumbent harder, then enumerate again
+                self.heuristics(master, deep=True)
+                self.stats["root_ub_deep"] = self.ub
+                if node.bound >= self._target():
+                    continue
+                outcome, nb = self.enumerate_and_pack(node, cg)
+            if outcome == "proven":
+                continue
+            if outcome == "time":
+                reason = "time_limit"
+                open_bounds.append(max(node.bound, nb))
+                break
+            pair = self._branch_pair(master, cg, node)
+            if pair is None:
+                # integral LP yet too many columns: split on the largest fire set's UAV arbitrarily
+                pair = next(((i, k) for i in range(prep.m) for k in range(prep.nf)
+                             if node.allowed[i, k] and node.allowed[:, k].sum() > 1), None)
+                if pair is None:
+                    reason = "stalled"
+                    open_bounds.append(node.bound)
+                    break
+            i, k = pair
+            yes = node.allowed.copy()
+            yes[:, k] = False
+            yes[i, k] = True
+            no = node.allowed.copy()
+            no[i, k] = False
+            stack.append(Node(no, node.bound, node.depth + 1, node.fixed + [(i, k, False)]))
+            stack.append(Node(yes, node.bound, node.depth + 1, node.fixed + [(i, k, True)]))
+        open_bounds += [n.bound for n in stack]
+        bound = min([self.ub] + open_bounds)
+        if self.count_phase:
+            # a count plan better than the incumbent must save one more fire
+            bound = min([self.ub] + [b for b in open_bounds]) if open_bounds else self.ub
+        proven = not open_bounds and reason == "proven"
+        return PhaseResult(self.routes, self.ub, bound, proven, reason if not proven else "proven",
+                           self.stats)
+
+
+def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, seed: int,
+                 count_ub: int, info: dict[str, Any], max_columns: int = MAX_COLUMNS,
+                 ng_size: int = 8) -> tuple[list[list[int]], int, float | None, bool, str]:
+    """Both phases; returns ``(routes, count upper bound (free fires), figure lower bound
+    (free part), proven, reason)``."""
+    routes = [list(r) for r in incumbent]
+    key = plan_key(prep, routes)
+    k_inc = -key[0] - prep.base_count
+    count_proven = k_inc >= count_ub
+    if not count_proven and prep.objective in ("area", "sum_start"):
+        ph = Phase(prep, None, routes, budget, seed, ng_size, max_columns)
+        res = ph.run()
+        info["bp_count"] = {k: v for k, v in res.stats.items() if k != "enumerated"} | {
+            "enumerated": res.stats["enumerated"], "reason": res.reason}
+        routes, _, _ = keep_better(prep, routes, key, res.routes)
+        key = plan_key(prep, routes)
+        k_inc = -key[0] - prep.base_count
+        # the count bound: a better plan needs cost <= -(k+1); bound on -count is res.bound
+        cub = int(math.floor(-res.bound + 1e-6)) if math.isfinite(res.bound) else count_ub
+        count_ub = max(k_inc, min(count_ub, cub if not res.proven else k_inc))
+        count_proven = count_ub <= k_inc
+        if not count_proven:
+            return routes, count_ub, None, False, "count: " + res.reason
+    if prep.objective not in ("area", "sum_start"):
+        return routes, count_ub, None, False, "objective"
+    ph = Phase(prep, k_inc, routes, budget, seed, ng_size, max_columns)
+    res = ph.run()
+    info["bp_figure"] = dict(res.stats) | {"reason": res.reason}
+    better, _, _ = keep_better(prep, routes, key, res.routes)
+    return better, count_ub, res.bound, res.proven and count_proven, res.reason
