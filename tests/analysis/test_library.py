@@ -74,6 +74,6 @@ def test_report_on_tiny_set_says_how_often_creds_is_optimal(tmp_path: Path) -> N
         s = run_campaign(tasks, st, jobs=2)
     assert s.failed == 0
     text = write_report(tmp_path / "tiny.db", tmp_path / "rep", plots=False)["report.md"].read_text()
-    line = next(ln for ln in text.splitlines() if ln.startswith("- **creds** is optimal in"))
-    assert f"of {len(insts)} runs with a proven optimum" in line
-    assert "runs below the optimum: 0" in line
+    line = next(ln for ln in text.splitlines() if ln.startswith("- **creds** (heuristic): at the proven optimum in"))
+    assert f"of {len(insts)} runs with one" in line
+    assert "WARNING" not in text  # no run below a proven optimum
