@@ -331,7 +331,7 @@ def to_record(ref: Reference, *, legacy: bool = False) -> dict[str, Any]:
                 bval: "" if ref.bound_value is None else repr(float(ref.bound_value)),
                 "bound_method": ref.bound_method})
     for k, v in ref.extra.items():
-        rec.setdefault(k, v)
+        rec.setdefault(k, json.dumps(v, sort_keys=True) if isinstance(v, (list, dict)) else v)
     for k in ("best_runtime_s", "found_at", "toolkit_version", "best_routes"):
         rec.setdefault(k, "")
     return rec
