@@ -12,4 +12,7 @@ def command() -> None:
     for name in registry.names():
         spec = registry.METHODS[name]
         mark = "yes" if registry.available(name) else "no "
-        click.echo(f"{name:<10} {spec.kind:<9} available: {mark}  {spec.description}")
+        origin = "" if spec.origin == "built-in" else f"  [plug-in: {spec.origin}]"
+        why = registry.problem(name)
+        note = f"  ({why})" if why and spec.origin != "built-in" else ""
+        click.echo(f"{name:<10} {spec.kind:<9} available: {mark}  {spec.description}{origin}{note}")
