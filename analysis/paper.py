@@ -115,9 +115,19 @@ def scalability_tasks(runs: int, *, spread_rate: float | None = None, set_seed: 
 
 def run_study(db: str | os.PathLike[str], *, runs: int, scal_runs: int, jobs: int = 1,
               scheduler: Any = None, resume: bool = True, progress: bool | None = None,
-              spread_rate: float | None = None) -> dict[str, Any]:
-    """Run (or resume) every mission of the study into ``db``; returns counts and timing."""
+              spread_rate: float | None = None, exact: str | None = None,
+              exact_time_limit: float = 60.0) -> dict[str, Any]:
+    """Run (or resume) every mission of the study into ``db``; returns counts and timing.
+
+    With ``exact`` (an exact method, e.g. ``routes``), every FO study instance is
+    also solved exactly with ``exact_time_limit`` seconds, beside the static CREDS
+    and baseline plans (:mod:`analysis.ceiling`): the optimal ceiling.
+    """
     tasks = study_tasks(runs, spread_rate=spread_rate)
+    if exact:
+        from .ceiling import ceiling_tasks
+
+        tasks += ceiling_tasks(runs, exact, exact_time_limit, spread_rate=spread_rate)
     if scal_runs > 0:
         tasks += scalability_tasks(scal_runs, spread_rate=spread_rate)
     t0 = time.perf_counter()
@@ -485,6 +495,8 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
     if len(tabs["success"]):
         lines += ["## Success rate (%) — paper Table `tab_SRresults`", "",
                   to_markdown(_fmt_succ(tabs["success"]), 1), ""]
+    if df["instance_group"].astype(str).str.contains(r"-exact-\d+$").any():
+        lines += _ceiling_section(df, outp, paths)
     if len(tabs["indices"]):
         lines += ["## Mean performance indices — paper Tables `tab_HOMOresults`, `tab_HETEROresults`",
                   "", to_markdown(_fmt_ind(tabs["indices"])), ""]
@@ -518,6 +530,40 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
     page.write_text("\n".join(lines), encoding="utf-8")
     paths[name] = page
     return paths
+
+
+def _ceiling_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+    """The optimal ceiling table (:mod:`analysis.ceiling`) beside the missions' success."""
+    from .ceiling import ceiling_table
+
+    st = _split_group(df).rename(columns={"nf": "n_fires_cell"})
+    missions = pd.DataFrame({"team": st["team"], "obs": st["obs"], "n_fires": st["n_fires_cell"],
+                             "method": st["method"], "success": st["success"].astype(float)})
+    tab = ceiling_table(df, missions)
+    p = outp / "paper_ceiling.csv"
+    tab.to_csv(p, index=False)
+    paths[p.name] = p
+    ex = df[df["instance_group"].astype(str).str.contains(r"-exact-\d+$")]
+    methods = ", ".join(sorted(ex["method"].unique()))
+    limits = sorted({json.loads(x).get("time_limit") if isinstance(x, str) else x.get("time_limit")
+                     for x in ex["params"]} - {None})
+    cols = ["team", "fires", "instances", "optimal success %", "proven", "unknown",
+            "creds FO mission success %", "baseline FO mission success %",
+            "creds PO mission success %", "baseline PO mission success %",
+            "creds gap to optimum % (mean)", "creds gap n", "creds worse count",
+            "baseline gap to optimum % (mean)", "baseline gap n", "exact median s"]
+    cols = [c for c in cols if c in tab.columns]
+    return ["## The optimal ceiling (FO static optimum)", "",
+            f"Every FO study instance solved exactly by `{methods}` "
+            f"(time limit {', '.join(f'{t:g}' for t in limits)} s per instance; `analysis/ceiling.py`). "
+            "Under FO a mission is one plan made at t = 0, so the static optimum is the best any "
+            "planner can do: `optimal success %` counts instances where a plan saving every fire "
+            "exists (found), `proven` those whose exact run ended `optimal`, `unknown` those "
+            "where no saving plan was found but the count bound still allows one. PO columns are "
+            "set against the same FO optimum (a clairvoyant ceiling). The gap is "
+            "(area - optimum) / optimum of the static plan (t = 0), over the `gap n` instances "
+            "with a proven optimum where the heuristic saves as many fires; `worse count` "
+            "counts instances where it saves fewer.", "", to_markdown(tab[cols], 2), ""]
 
 
 def _span(desc: pd.Series) -> str:

@@ -39,9 +39,15 @@ rerunning the command only runs what is missing.""")
 @click.option("--verify", type=click.IntRange(min=0), default=20, show_default=True,
               help="Rerun this many random stored missions and compare (reproducibility).")
 @click.option("--progress/--no-progress", default=None, help="Progress bar on stderr.")
+@click.option("--exact", "exact", default=None, metavar="METHOD",
+              help="Also solve every FO study instance with this exact method (e.g. routes): "
+                   "the optimal ceiling table.")
+@click.option("--exact-time-limit", type=click.FloatRange(min=0, min_open=True, max=1e6),
+              default=60.0, show_default=True, help="Seconds per exact solve.")
 def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: int | None,
             scheduler: str | None, spread_rate: float | None, name: str, notes: str | None,
-            no_run: bool, verify: int, progress: bool | None) -> None:
+            no_run: bool, verify: int, progress: bool | None, exact: str | None,
+            exact_time_limit: float) -> None:
     from analysis.paper import run_study, write_outputs
 
     scal = runs // 2 if scal_runs is None else scal_runs
@@ -57,11 +63,19 @@ def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: in
         cmd += f" --spread-rate {spread_rate:g}"
     if notes:
         cmd += f" --notes {notes}"
+    if exact:
+        from analysis import registry
+
+        if exact not in registry.names("exact"):
+            raise ValueError(f"--exact: {exact!r} is not an exact method; choose one of "
+                             f"{', '.join(registry.names('exact'))}")
+        cmd += f" --exact {exact} --exact-time-limit {exact_time_limit:g}"
     info = None
     if not no_run:
         Path(out).mkdir(parents=True, exist_ok=True)
         info = run_study(dbp, runs=runs, scal_runs=scal, jobs=jobs or os.cpu_count() or 1,
-                         scheduler=scheduler, progress=progress, spread_rate=spread_rate)
+                         scheduler=scheduler, progress=progress, spread_rate=spread_rate,
+                         exact=exact, exact_time_limit=exact_time_limit)
         click.echo(f"study: {info['run_now']} runs now, {info['already_stored']} already stored, "
                    f"{info['failed']} failed, {info['elapsed_s']:.0f} s", err=True)
     paths = write_outputs(dbp, out, name=name, command=cmd, run_info=info, notes=notes,
