@@ -620,33 +620,6 @@ def solve_highs(prob: Any, time_limit: float, *, integral_objective: bool = Fals
     return MilpOutcome(has, proven, value, bound, status, time.perf_counter() - t)
 
 
-def warm_start_routes(prep: Prepared, time_limit: float | None, seed: int,
-                      observed: BoolArray | None) -> list[list[int]] | None:
-    """An incumbent (local routes) from the ``routes`` backend, or ``None``.
-
-    Used by ``milp`` and ``cpsat`` as a warm start and objective cutoff. Only
-    the *plan* is taken (it is re-scored by the caller through
-    :func:`plan_key`); the ``routes`` bound is never used, so every proof those
-    backends report still comes from their own model.
-    """
-    from . import routes  # lazy: routes imports this module
-
-    res = routes.solve(prep.instance, objective=prep.objective, time_limit=time_limit,
-                       seed=seed, state=prep.state, observed=observed)
-    local = {g: k for k, g in enumerate(prep.free)}
-    out: list[list[int]] = []
-    for i, r in enumerate(res.plan.routes):
-        pre = tuple(prep.prefix[i])
-        if tuple(r[: len(pre)]) != pre:
-            return None
-        rest = r[len(pre):]
-        if any(g not in local or not prep.allowed[i, local[g]] for g in rest):
-            return None
-        out.append([local[g] for g in rest])
-    return out if len(out) == prep.m else None
-
-
-
 def improve_routes(prep: Prepared, routes: Sequence[Sequence[int]],
                    time_limit: float | None = None) -> list[list[int]]:
     """Local search on an incumbent: insert unrouted fires, relocate and swap fires.

@@ -34,27 +34,29 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from instances import Instance, MissionState, Result
+from instances import Instance, MissionState, Plan, Result
 
 from .common import (
     Budget,
     Prepared,
+    best_start,
     check_common_args,
+    check_start_plans,
     finish,
     greedy_routes,
     improve_routes,
     keep_better,
-    plan_key,
     prepare,
     trivial_count_bound,
-    warm_start_routes,
 )
 from .time_network import TimeNetwork, lagrangian_prune, pruned_network
+from .warm_start import warm_start_routes
 
 RESOLUTION = 0.01  # s per tick
 AREA_UNIT = 0.01  # m^2 per area unit
@@ -63,6 +65,9 @@ LINEARIZATION: int | None = None  # CP-SAT linearization_level (None: the solver
 NETWORK_RESOLUTION = 0.1  # s per tick of the time-expanded network (exact.time_network)
 NETWORK_MAX_ARCS = 150_000  # beyond, the network is not used
 NETWORK_GUESS = 0.002  # first guessed cutoff: the Lagrangian bound plus this relative margin
+#: guessed cutoffs of the middle and fine levels of a large network, relative to the bound of
+#: the level before (exact.time_network.pruned_network)
+NETWORK_MARGINS = (0.08, 0.015)
 
 
 def _tangent_row(c: float, beta: float) -> tuple[int, int]:
@@ -357,6 +362,7 @@ def solve(
     seed: int = 0,
     state: MissionState | None = None,
     observed: npt.NDArray[np.bool_] | None = None,
+    start_plans: Sequence[Plan] | None = None,
     **options: Any,
 ) -> Result:
     """Solve with CP-SAT (see the module docstring).
@@ -377,6 +383,10 @@ def solve(
         locked first tasks (fixed before modelling).
     observed
         Optional ``(m, n)`` mask; ``x_ij = 0`` where False.
+    start_plans
+        Plans (e.g. the heuristics') of which the lexicographically best,
+        re-scored, is the first incumbent: the returned plan is never worse
+        than any of them. Only their plans are used, never a bound.
     **options
         ``resolution`` (s per tick, default 0.01), ``tolerance`` (relative
         gap under which the plan is called optimal, default 1e-3),
@@ -393,7 +403,11 @@ def solve(
         10 times the resolution, and dropped if still too large, which
         ``info["network"]`` says), ``network_guess`` (first guessed
         cutoff above the Lagrangian bound, relative, default
-        :data:`NETWORK_GUESS`; multiplied by 4 after every infeasible guess).
+        :data:`NETWORK_GUESS`; multiplied by 4 after every infeasible guess),
+        ``network_margins`` (pair, default :data:`NETWORK_MARGINS`: the guessed
+        cutoffs of the finer levels of a large network,
+        :func:`exact.time_network.pruned_network`; multiplied by 4 when no plan
+        lies within the network's cutoff).
 
     Returns
     -------
@@ -408,7 +422,8 @@ def solve(
     check_common_args(seed, options, ("resolution", "tolerance", "workers", "max_rounds",
                                             "warm_start", "linearization_level", "network",
                                             "network_resolution", "network_max_arcs",
-                                            "network_guess"), "cpsat")
+                                            "network_guess", "network_margins"), "cpsat")
+    plans = check_start_plans(start_plans)
     budget = Budget(time_limit, started)
     prep = prepare(instance, objective, state, observed)
     h = float(options.get("resolution", RESOLUTION))
@@ -432,15 +447,14 @@ def solve(
         return res
     model = _Model(prep, h)
     t_start = time.perf_counter()
-    best = improve_routes(prep, greedy_routes(prep), budget.fraction(0.05))
-    best_key = plan_key(prep, best)
+    greedy = greedy_routes(prep)
     times = info["time_s"] = {"incumbent": 0.0, "count": 0.0, "network": 0.0, "figure": 0.0}
+    ws = None
     if options.get("warm_start", False):
         # the routes backend's plan (not its bound): hint and area cutoff of the figure phase
         ws = warm_start_routes(prep, budget.fraction(0.25), seed, observed)
-        best, best_key, took = keep_better(prep, best, best_key, ws)
-        if took:
-            info["warm_start"] = "routes"
+    best, best_key = best_start(prep, plans, greedy, ws,
+                                improve_routes(prep, greedy, budget.fraction(0.05)))
     times["incumbent"] = time.perf_counter() - t_start
     t_start = time.perf_counter()
     count_ub = trivial_count_bound(prep)
@@ -472,11 +486,13 @@ def solve(
     base = {"area": prep.base_area, "sum_start": prep.base_sum_start, "makespan": 0.0}[objective]
     model.refine(best, None)
     use_net = bool(options.get("network", True)) and objective in ("area", "sum_start")
-    # every plan within the incumbent, with its Lagrangian bound; then pruned to the guess
+    # every plan within the network's cutoff (at most the incumbent), with its Lagrangian
+    # bound; then pruned to the guess
     net_all: TimeNetwork | None = None
     net: TimeNetwork | None = None
     net_cut: float | None = None
     guess = float(options.get("network_guess", NETWORK_GUESS))  # margin of the guessed cutoff
+    margins = tuple(float(x) for x in options.get("network_margins", NETWORK_MARGINS))
 
     def raise_lb(value: float) -> None:
         nonlocal fig_lb
@@ -493,7 +509,8 @@ def solve(
             t_net = time.perf_counter()
             for res_try in (net_res, 5.0 * net_res, 10.0 * net_res):  # coarser when too large
                 net_all = pruned_network(prep, res_try, incumbent, k_goal, net_max,
-                                         time_limit=budget.remaining() * 0.5)
+                                         time_limit=budget.remaining() * 0.5,
+                                         margins=(margins[0], margins[1]))
                 if net_all is not None or budget.expired(0.2):
                     break
             if net_all is None or net_all.lagrangian_bound is None:
@@ -502,11 +519,14 @@ def solve(
                                    "reason": "too large, too slow or not acyclic"}
             else:
                 L = net_all.lagrangian_bound
+                held = incumbent if net_all.cutoff is None else net_all.cutoff
                 info["network"] = {"used": True, "resolution_s": net_all.resolution,
                                    "arcs_built": net_all.built_arcs, "arcs_kept": net_all.n_arcs,
-                                   "lagrangian_bound": base + L}
-                # a bound on every plan within the incumbent (the others are worse)
-                raise_lb(base + min(L, incumbent))
+                                   "lagrangian_bound": base + L, "holds_within": base + held,
+                                   "builds": info.get("network", {}).get("builds", 0) + 1}
+                # a bound on every plan within the network's cutoff (the others exceed it)
+                raise_lb(base + min(L, held))
+                net_cut = None
             times["network"] += time.perf_counter() - t_net
         if fig_lb is not None and best_key[1] - fig_lb <= tol * abs(best_key[1]) + 1e-9:
             fig_proven = True
@@ -515,7 +535,8 @@ def solve(
             # a guessed cutoff: if no plan lies within it, it is a proven bound, else the
             # optimum lies within it (every plan below the cutoff stays in the network)
             L = net_all.lagrangian_bound
-            cut = min(incumbent, L + guess * max(abs(L), 1.0))
+            held = incumbent if net_all.cutoff is None else net_all.cutoff
+            cut = min(incumbent, held, L + guess * max(abs(L), 1.0))
             if cut != net_cut:
                 t_net = time.perf_counter()
                 net, net_cut = lagrangian_prune(net_all, prep, cut, k_goal), cut
@@ -530,6 +551,10 @@ def solve(
                 fig_lb = best_key[1]
                 fig_proven = True
                 break
+            if net_all is not None and net_all.cutoff is not None and cut >= net_all.cutoff:
+                # nothing within the network's own guessed cutoff: rebuild it for more plans
+                margins = tuple(4.0 * x for x in margins)
+                net_all = None
             guess *= 4.0
             continue
         if math.isfinite(r["bound"]):

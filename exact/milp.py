@@ -61,9 +61,9 @@ from .common import (
     prepare,
     solve_highs,
     trivial_count_bound,
-    warm_start_routes,
 )
 from .time_network import PlanWindows, TimeNetwork, lagrangian_prune, plan_windows, pruned_network
+from .warm_start import warm_start_routes
 
 NETWORK_RESOLUTION = 0.1  # s per tick of the time-expanded network that prunes the model
 NETWORK_MAX_ARCS = 300_000  # beyond, coarser networks are tried, then none
