@@ -98,14 +98,16 @@ MILP = MethodSpec("milp", "exact.milp:solve", "exact",
 CPSAT = MethodSpec("cpsat", "exact.cpsat:solve", "exact",
                    "OR-Tools CP-SAT with one circuit per UAV and tangent envelopes")
 ROUTES = MethodSpec("routes", "exact.routes:solve", "exact",
-                    "route enumeration by labelling + set-partitioning MILP")
+                    "route enumeration + set packing; branch-and-price beyond 16 fires")
 ENUMERATE = MethodSpec("enumerate", "exact.enumeration:solve", "exact",
                        "brute force over assignments and orders (at most 8 fires)")
 
 BUILTINS: tuple[MethodSpec, ...] = (EDF, CREDS, BASELINE, GREEDY, MILP, CPSAT, ROUTES, ENUMERATE)
 
-#: Heuristics whose plans start every exact method (those registered here).
-START_HEURISTICS = ("greedy", "creds")
+#: Heuristics whose plans start every exact method (those registered here): every built-in
+#: heuristic (milliseconds each at the paper's size), so that an exact method's plan is
+#: never lexicographically worse than any of theirs.
+START_HEURISTICS = ("greedy", "creds", "baseline", "edf")
 
 _specs: dict[str, MethodSpec] | None = None
 _problems: dict[str, str] = {}

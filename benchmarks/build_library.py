@@ -21,6 +21,10 @@ Sets (each a folder with the instance files, ``index.csv`` in the format of
     (60 instances), spread rate ``PAPER_SPREAD_RATE``; best known values from
     the heuristics and from ``routes`` and ``cpsat`` with ``--exact-time-limit``
     (the shipped set: 30 s; the MILP is hopeless at 15 fires and not run).
+``paper-large``
+    10 UAVs x 50 fires at the paper's density (a square of side 1000 sqrt(2) m),
+    both teams, runs 0-4 each (10 instances); best values from the heuristics
+    and ``routes`` (run with ``--exact-time-limit``; the shipped set: 300 s).
 ``scale``
     Large instances for runtime studies: 5x50, 10x100, 20x200 and 50x500
     (UAVs x fires), 3 seeds each, the area growing with the team so that the
@@ -76,6 +80,17 @@ def paper() -> list[Instance]:
             for team in ("homogeneous", "heterogeneous") for n in (15, 20, 25) for r in range(10)]
 
 
+def paper_large() -> list[Instance]:
+    """10 UAVs x 50 fires at the paper's density (twice the team, twice the area), 5 runs per team."""
+    side = 1000.0 * math.sqrt(2.0)
+    out = []
+    for team in ("homogeneous", "heterogeneous"):
+        for r in range(5):
+            out.append(generators.paper(50, team, run=r, set_seed=0, n_uavs=10, width=side,
+                                        height=side))
+    return out
+
+
 def scale() -> list[Instance]:
     out = []
     for m, n in ((5, 50), (10, 100), (20, 200), (50, 500)):
@@ -90,6 +105,7 @@ def scale() -> list[Instance]:
 SETS: dict[str, tuple[Callable[[], list[Instance]], tuple[str, ...], tuple[str, ...], str]] = {
     "tiny": (tiny, HEURISTICS, EXACT, "Tiny instances, 2-3 UAVs x 4-6 fires, every optimum certified by enumeration"),
     "paper": (paper, HEURISTICS, ("routes", "cpsat"), f"The CREDS paper's Monte-Carlo settings, spread rate {generators.PAPER_SPREAD_RATE:g} m/s (PAPER_SPREAD_RATE at build time)"),
+    "paper-large": (paper_large, HEURISTICS, ("routes",), f"The paper's settings at twice the size: 10 UAVs x 50 fires in a {1000 * math.sqrt(2):.0f} m square (the paper's density), both teams, spread rate {generators.PAPER_SPREAD_RATE:g} m/s; best known values from the heuristics and `routes` (branch-and-price)"),
     "scale": (scale, ("edf", "greedy", "creds"), (), "Scale set, 5x50 up to 50x500 (UAVs x fires), best known values from heuristics only"),
 }
 
@@ -177,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"build_library: unknown set {name!r}; choose from {', '.join(SETS)}", file=sys.stderr)
             return 2
         make, heur, exact, desc = SETS[name]
-        if name == "paper" and args.exact is not None:
+        if name in ("paper", "paper-large") and args.exact is not None:
             exact = () if args.exact == "none" else tuple(args.exact.split(","))
         insts = make()
         folder = write_set(name, insts)

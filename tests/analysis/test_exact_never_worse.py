@@ -1,0 +1,35 @@
+"""Exact methods never return a plan worse than a registered heuristic's (issue 10 item 2).
+
+On ``lib:paper`` (the paper's settings, 5 UAVs x 15-25 fires), each exact
+method is run through the registry with a short time limit, so that most
+runs end without a proof; the plan returned must still be at least as good,
+lexicographically (count, then area), as that of every registered heuristic.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from analysis import registry
+from instances.io import read_instance
+from instances.library import ROOT
+
+PAPER = sorted((ROOT / "paper").glob("*.json"))
+
+
+def _key(res):
+    return (-res.figures["mitigated"], res.figures["area"])
+
+
+@pytest.mark.parametrize("method, every, limit", [("routes", 6, 1.5), ("cpsat", 20, 2.0),
+                                                  ("milp", 20, 2.0)])
+def test_exact_plan_not_worse_than_any_heuristic(method, every, limit):
+    assert len(PAPER) == 60
+    heuristics = registry.names("heuristic")
+    assert {"creds", "greedy"} <= set(heuristics)
+    for path in PAPER[::every]:
+        inst = read_instance(path)
+        res = registry.get(method)(inst, time_limit=limit)
+        for h in heuristics:
+            ref = registry.get(h)(inst)
+            assert _key(res) <= _key(ref), (path.name, method, h, _key(res), _key(ref))
