@@ -90,6 +90,9 @@ class TimeNetwork:
         the locked fires' contribution), or ``None`` if the LP was not solved.
     multipliers
         ``(lambda, mu)`` behind ``lagrangian_bound`` (reused by later prunings).
+    cutoff
+        The cutoff the network holds every plan within (``None``: the one it was
+        built for; :func:`pruned_network` may build for a lower, guessed one).
     """
 
     resolution: float
@@ -104,6 +107,7 @@ class TimeNetwork:
     built_arcs: int
     lagrangian_bound: float | None
     multipliers: tuple[FloatArray, float] | None = None
+    cutoff: float | None = None
 
     @property
     def n_arcs(self) -> int:
@@ -122,14 +126,98 @@ class TimeNetwork:
         return out
 
 
+def _suffix(guide: Guide, uav: int, fires: IntArray, ticks: IntArray, res: float) -> FloatArray:
+    """:meth:`Guide.suffix_bound` for arrays of (fire, fine tick) of one UAV."""
+    out = np.empty(fires.shape, dtype=float)
+    for b in np.unique(fires).tolist():
+        sel = fires == b
+        out[sel] = guide.suffix_bound(uav, int(b), ticks[sel], res)
+    return out
+
+
 def _costs(prep: Prepared, fires: IntArray, starts: FloatArray) -> FloatArray:
     if prep.objective == "area":
         return np.asarray(prep.area(fires, starts), dtype=float)
     return np.asarray(starts, dtype=float)  # sum_start
 
 
+@dataclass(frozen=True)
+class Guide:
+    """Lagrangian information of a coarser network that prunes a finer one while it is built.
+
+    Attributes
+    ----------
+    resolution
+        Seconds per tick ``D_c`` of the coarse network.
+    lam, mu
+        Its multipliers (reused by the fine network's reduced costs).
+    bound
+        ``L_c = mu k - sum lam + sum_i sp_i`` with those multipliers.
+    sp
+        Per UAV the least reduced cost of a coarse walk (the empty one included).
+    ticks, gmin
+        Per ``(uav, fire)``: the sorted ticks of the coarse nodes of that fire and
+        the running minimum, over those ticks, of the least reduced cost of a
+        coarse walk *after* the node (``g``).
+    cutoff
+        The cutoff the coarse network was built and pruned for; a guide is only
+        valid for finer networks of cutoffs at most this one.
+    """
+
+    resolution: float
+    lam: FloatArray
+    mu: float
+    bound: float
+    sp: FloatArray
+    ticks: dict[tuple[int, int], IntArray]
+    gmin: dict[tuple[int, int], FloatArray]
+    cutoff: float
+
+    def suffix_bound(self, uav: int, fire: int, fine_ticks: IntArray, fine_res: float) -> FloatArray:
+        """A lower bound on the reduced cost of the rest of a walk after fine nodes.
+
+        A plan's coarse walk reaches ``fire`` at a coarse tick at most
+        ``floor(st / D_c)``, ``st < (t + 1) D`` its fine relaxed start (the
+        coarse transitions start from earlier times), and its coarse suffix
+        costs at most its fine one; so the least ``g`` over the coarse nodes of
+        the fire up to that tick is a lower bound (``inf``: no coarse node, no
+        plan within the cutoff reaches the fine node).
+        """
+        key = (uav, fire)
+        out = np.full(fine_ticks.shape, np.inf)
+        if key not in self.ticks:
+            return out
+        top = np.floor((fine_ticks + 1) * fine_res / self.resolution + 1e-9).astype(np.int64)
+        pos = np.searchsorted(self.ticks[key], top, side="right") - 1
+        ok = pos >= 0
+        out[ok] = self.gmin[key][pos[ok]]
+        return out
+
+
+def make_guide(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int) -> Guide | None:
+    """The :class:`Guide` of a network with multipliers, built and pruned for ``cutoff``."""
+    if net.multipliers is None:
+        return None
+    lam, mu = net.multipliers
+    L, sp_i, g = _reduced_paths(net, prep, lam, mu, k_goal, want_g=True)
+    ticks: dict[tuple[int, int], IntArray] = {}
+    gmin: dict[tuple[int, int], FloatArray] = {}
+    order = np.lexsort((net.node_tick, net.node_fire, net.node_uav))
+    u, f, t, gv = net.node_uav[order], net.node_fire[order], net.node_tick[order], g[order]
+    cuts = np.flatnonzero(np.diff(u * (prep.nf + 1) + f)) + 1
+    for lo, hi in zip(np.r_[0, cuts], np.r_[cuts, order.size], strict=True):
+        if hi <= lo:
+            continue
+        key = (int(u[lo]), int(f[lo]))
+        ticks[key] = t[lo:hi].copy()
+        gmin[key] = np.minimum.accumulate(gv[lo:hi])
+    return Guide(resolution=net.resolution, lam=lam, mu=float(mu), bound=L, sp=sp_i,
+                 ticks=ticks, gmin=gmin, cutoff=cutoff)
+
+
 def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
-                  max_arcs: int, time_limit: float | None = None) -> TimeNetwork | None:
+                  max_arcs: int, time_limit: float | None = None,
+                  guide: Guide | None = None) -> TimeNetwork | None:
     """Build the network pruned by the cutoff (see the module docstring).
 
     Parameters
@@ -146,6 +234,14 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
         Give up (return ``None``) beyond this many arcs.
     time_limit
         Give up (return ``None``) after this many seconds.
+    guide
+        Optional coarser network's Lagrangian information (:func:`make_guide`,
+        built for a cutoff at least ``cutoff``): an arc is also dropped when
+        ``L_c - sp_i + f + rc + G > cutoff``, ``f`` the least reduced cost of
+        a fine prefix to its tail, ``rc`` its own and ``G`` the guide's lower
+        bound on the rest of the walk (:meth:`Guide.suffix_bound`): by the
+        argument of the module docstring every plan within the cutoff then
+        satisfies the opposite inequality on its walk's arcs.
 
     Returns
     -------
@@ -167,6 +263,13 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
     if k_goal > finite.size:
         k_goal = finite.size
     slack = cutoff - float(finite[:k_goal].sum()) + ABS_MARGIN + REL_MARGIN * abs(cutoff)
+    if guide is not None:
+        if cutoff > guide.cutoff + ABS_MARGIN + REL_MARGIN * abs(cutoff):
+            raise ValueError("a guide only prunes for cutoffs up to its own")
+        # a walk of UAV i within the cutoff has reduced cost <= cutoff - L_c + sp_i
+        room = cutoff - guide.bound + guide.sp + ABS_MARGIN + REL_MARGIN * abs(cutoff)
+    else:
+        room = np.full(m, np.inf)
     n_uav: list[IntArray] = []
     n_fire: list[IntArray] = []
     n_tick: list[IntArray] = []
@@ -190,15 +293,22 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
         fire_l: list[int] = []
         tick_l: list[int] = []
         best_l: list[float] = []
+        rcf_l: list[float] = []  # least reduced cost of a prefix reaching the node (guide)
         bs = fires[ok_i]
         ex0 = first_cost[i, bs] - cmin[bs]
         sel = ex0 <= slack
-        bs, ex0 = bs[sel], ex0[sel]
-        for b, ex in zip(bs.tolist(), ex0.tolist(), strict=True):
+        if guide is not None:
+            rc0 = first_cost[i, bs] - (guide.mu - guide.lam[bs])
+            sel &= rc0 + _suffix(guide, i, bs, first_tick[i, bs], D) <= room[i]
+        else:
+            rc0 = np.zeros(bs.size)
+        bs, ex0, rc0 = bs[sel], ex0[sel], rc0[sel]
+        for b, ex, rf in zip(bs.tolist(), ex0.tolist(), rc0.tolist(), strict=True):
             index[(b, int(first_tick[i, b]))] = n_nodes + len(fire_l)
             fire_l.append(b)
             tick_l.append(int(first_tick[i, b]))
             best_l.append(ex)
+            rcf_l.append(rf)
         a_uav.append(np.full(bs.size, i, dtype=np.int64))
         a_tail.append(np.full(bs.size, -1, dtype=np.int64))
         a_head.append(np.arange(n_nodes, n_nodes + bs.size, dtype=np.int64))
@@ -215,6 +325,7 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
             ta = ticks[now]
             a = np.asarray([fire_l[v] for v in batch])
             fu = np.asarray([best_l[v] for v in batch])
+            ru = np.asarray([rcf_l[v] for v in batch])
             s0 = np.maximum(ta * D, prep.t0[a])
             fin = s0 + np.asarray(prep.quench(i, a, s0), dtype=float)
             st = np.maximum(fin[:, None] + prep.travel[i, a], prep.t0[None, :])
@@ -228,19 +339,31 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
             keep = eb <= slack
             rows, bcol, stb, cb, eb = rows[keep], bcol[keep], stb[keep], cb[keep], eb[keep]
             tb = np.floor(stb / D - 1e-9).astype(np.int64)
+            if guide is not None:
+                rb = ru[rows] + cb - (guide.mu - guide.lam[bcol])
+                keep = rb + _suffix(guide, i, bcol, tb, D) <= room[i]
+                rows, bcol, stb, cb, eb, tb, rb = (rows[keep], bcol[keep], stb[keep], cb[keep],
+                                                   eb[keep], tb[keep], rb[keep])
+            else:
+                rb = np.zeros(rows.size)
             if (tb - ta[rows] < w).any():
                 return None  # float rounding broke the batch argument: do not trust the pruning
             heads = np.empty(rows.size, dtype=np.int64)
-            for e, (b, t, x) in enumerate(zip(bcol.tolist(), tb.tolist(), eb.tolist(), strict=True)):
+            for e, (b, t, x, rf) in enumerate(zip(bcol.tolist(), tb.tolist(), eb.tolist(),
+                                                  rb.tolist(), strict=True)):
                 v = index.get((b, t))
                 if v is None:
                     v = index[(b, t)] = n_nodes + len(fire_l)
                     fire_l.append(b)
                     tick_l.append(t)
                     best_l.append(x)
+                    rcf_l.append(rf)
                     pending.append(v - n_nodes)
-                elif x < best_l[v - n_nodes]:
-                    best_l[v - n_nodes] = x
+                else:
+                    if x < best_l[v - n_nodes]:
+                        best_l[v - n_nodes] = x
+                    if rf < rcf_l[v - n_nodes]:
+                        rcf_l[v - n_nodes] = rf
                 heads[e] = v
             a_uav.append(np.full(rows.size, i, dtype=np.int64))
             a_tail.append(n_nodes + batch[rows])
@@ -268,7 +391,7 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
 
 
 def _multipliers(net: TimeNetwork, prep: Prepared, k_goal: int,
-                 time_limit: float | None) -> tuple[FloatArray, float] | None:
+                 time_limit: float | None, method: str = "highs") -> tuple[FloatArray, float] | None:
     """``(lambda, mu)`` from the duals of the network's LP relaxation (``None`` if it fails)."""
     import scipy.sparse as sp
     from scipy.optimize import linprog
@@ -286,7 +409,7 @@ def _multipliers(net: TimeNetwork, prep: Prepared, k_goal: int,
     A = sp.vstack([a_cover, a_count, flow, source]).tocsr()
     b = np.r_[np.ones(nf), -float(k_goal), np.zeros(N), np.ones(m)]
     opts = {} if time_limit is None else {"time_limit": max(0.05, float(time_limit))}
-    res = linprog(net.arc_cost, A_ub=A, b_ub=b, bounds=(0, 1), method="highs", options=opts)
+    res = linprog(net.arc_cost, A_ub=A, b_ub=b, bounds=(0, 1), method=method, options=opts)
     if res.status != 0 or res.ineqlin is None:
         return None
     y = np.asarray(res.ineqlin.marginals, dtype=float)
@@ -296,9 +419,10 @@ def _multipliers(net: TimeNetwork, prep: Prepared, k_goal: int,
 
 
 def _reduced_paths(net: TimeNetwork, prep: Prepared, lam: FloatArray, mu: float,
-                   k_goal: int) -> tuple[float, FloatArray, FloatArray]:
+                   k_goal: int, want_g: bool = False) -> tuple[float, FloatArray, FloatArray]:
     """Lagrangian bound ``L``, per-UAV least walk reduced cost ``sp_i`` and, per arc,
-    the least reduced cost ``f(u) + rc + g(v)`` of a walk through it (module docstring)."""
+    the least reduced cost ``f(u) + rc + g(v)`` of a walk through it (module docstring);
+    with ``want_g`` the per-node ``g`` (least reduced cost after the node) instead."""
     N = int(net.node_uav.size)
     fire = net.arc_fire()
     rc = net.arc_cost - (mu - lam[fire])
@@ -337,6 +461,8 @@ def _reduced_paths(net: TimeNetwork, prep: Prepared, lam: FloatArray, mu: float,
     src = ~real
     np.minimum.at(sp_i, net.arc_uav[src], rc[src] + g[net.arc_head[src]])
     L = mu * k_goal - float(lam.sum()) + float(sp_i.sum())
+    if want_g:
+        return L, sp_i, g
     through = np.where(real, f[tail], 0.0) + rc + g[net.arc_head]
     return L, sp_i, through
 
@@ -378,50 +504,132 @@ def lagrangian_prune(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: in
     )
 
 
-#: Above this many arcs the LP multipliers come from a network ten times coarser.
+#: Up to this many arcs the network is bounded by its own LP; beyond, it is built in levels.
 DIRECT_LP_ARCS = 20_000
+
+#: Resolutions (multiples of the fine one) tried for the first, coarsest level of the
+#: hierarchical build (the first that can be built starts; every arc must advance a tick),
+#: and the intermediate level between it and the fine network.
+FIRST_LEVELS = (30.0, 20.0, 10.0)
+MIDDLE_LEVEL = 5.0
+
+#: Arcs a level of the hierarchical build may have before it is pruned (``max_arcs`` of
+#: :func:`pruned_network` limits the pruned network; a guided build is pruned at once,
+#: so it may be larger: about 1 s and 100 MB per million arcs).
+BUILD_MAX_ARCS = 3_000_000
+
+
+def _bound_level(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
+                 guide: Guide | None, time_limit: float | None) -> TimeNetwork | None:
+    """Prune a level by the guide's multipliers, then by those of its own LP (the better)."""
+    best: TimeNetwork | None = None
+    if guide is not None:
+        best = lagrangian_prune(net, prep, cutoff, k_goal, multipliers=(guide.lam, guide.mu))
+        net = best
+    method = "highs" if net.n_arcs <= DIRECT_LP_ARCS else "highs-ipm"
+    mult = _multipliers(net, prep, k_goal, time_limit, method=method) if net.n_arcs else None
+    if mult is not None:
+        own = lagrangian_prune(net, prep, cutoff, k_goal, multipliers=mult)
+        if best is None or (own.lagrangian_bound or -math.inf) > (best.lagrangian_bound or -math.inf):
+            best = own
+    return best
 
 
 def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
-                   max_arcs: int, time_limit: float | None = None) -> TimeNetwork | None:
+                   max_arcs: int, time_limit: float | None = None,
+                   margins: tuple[float, float] | None = None) -> TimeNetwork | None:
     """Build, bound and prune the network for every plan within ``cutoff``.
 
-    The LP of a large network is slow (HiGHS needs ~13 s on 9e4 arcs), so its
-    multipliers are then taken from the LP of the same network at ten times the
-    resolution (any multipliers are valid, coarse ones are nearly as good);
-    after the pruning, the LP of the few surviving arcs gives the final
-    multipliers and bound (every plan within the cutoff still lies in the
-    pruned network, so its LP bounds those plans, and the others exceed the
-    cutoff). ``None`` when the network cannot be built (see
-    :func:`build_network`) or no LP could be solved in time.
+    A network of at most :data:`DIRECT_LP_ARCS` arcs (after the excess pruning)
+    is bounded by its own LP. A larger one is never built whole: its LP would be
+    slow (HiGHS needs ~13 s on 9e4 arcs) and at 5x20 it has over a million arcs.
+    Instead a coarse network (:data:`FIRST_LEVELS` times the resolution) is
+    built and bounded by its LP; its multipliers and suffix bounds
+    (:class:`Guide`) prune the next, finer level (:data:`MIDDLE_LEVEL` times
+    the resolution) *while it is built*, which is bounded by the LP of its
+    surviving arcs in turn, and guides the fine network. Each level keeps every
+    plan within its cutoff (the guide's argument, :func:`build_network`), so
+    each LP bounds those plans, and the others exceed the cutoff.
+
+    With ``margins = (m1, m2)`` the finer levels are built for *guessed*
+    cutoffs, ``min(cutoff, L (1 + m))`` with ``L`` the previous level's
+    bound: a level's LP is typically a few per cent below the optimum at 30x the
+    resolution and about one per cent at 5x, so the fine network only has to
+    hold plans near the optimum. The result's ``cutoff`` says which plans it
+    holds; if none of them exists, every plan exceeds that cutoff (a proven
+    bound) and the caller retries with larger margins. On the fine network the
+    LP of the surviving arcs is re-solved while it is small and helps. ``None``
+    when a level cannot be built (see :func:`build_network`), exceeds
+    ``max_arcs`` after pruning, or no LP could be solved in time.
     """
     stop = math.inf if time_limit is None else time.perf_counter() + max(0.0, time_limit)
 
     def left() -> float | None:
         return None if time_limit is None else max(0.05, stop - time.perf_counter())
 
-    raw = build_network(prep, resolution, cutoff, k_goal, max_arcs, time_limit=left())
-    if raw is None:
-        return None
-    mult = None
-    if raw.n_arcs > DIRECT_LP_ARCS:
-        coarse = build_network(prep, 10.0 * resolution, cutoff, k_goal, max_arcs, time_limit=left())
-        if coarse is not None and coarse.n_arcs:
-            mult = _multipliers(coarse, prep, k_goal, left())
-    net = lagrangian_prune(raw, prep, cutoff, k_goal, left(), multipliers=mult)
-    if net.lagrangian_bound is None:
-        return None
+    def guess(net: TimeNetwork, cut: float, m: float | None) -> float:
+        L = net.lagrangian_bound
+        if m is None or L is None:
+            return cut
+        return min(cut, L + m * max(abs(L), 1.0))
+
+    raw = build_network(prep, resolution, cutoff, k_goal, min(max_arcs, DIRECT_LP_ARCS),
+                        time_limit=left())
+    net: TimeNetwork | None
+    cut = cutoff
+    if raw is not None:
+        net = lagrangian_prune(raw, prep, cutoff, k_goal, left())
+        if net.lagrangian_bound is None:
+            return None
+        built = raw.n_arcs
+    else:
+        coarse = None
+        for f in FIRST_LEVELS:
+            coarse = build_network(prep, f * resolution, cutoff, k_goal, BUILD_MAX_ARCS,
+                                   time_limit=left())
+            if coarse is not None or time.perf_counter() > stop:
+                break
+        if coarse is None:
+            return None
+        net = _bound_level(coarse, prep, cutoff, k_goal, None, left())
+        if net is None:
+            return None
+        steps = [(MIDDLE_LEVEL * resolution, None if margins is None else margins[0])]
+        if coarse.resolution <= MIDDLE_LEVEL * resolution:
+            steps = []
+        steps.append((resolution, None if margins is None else margins[-1]))
+        for d, m in steps:
+            new_cut = guess(net, cut, m)
+            if new_cut < cut:  # the plans within the lower cutoff keep their walks
+                net = lagrangian_prune(net, prep, new_cut, k_goal)
+                cut = new_cut
+            guide = make_guide(net, prep, cut, k_goal)
+            if guide is None:
+                return None
+            lvl = build_network(prep, d, cut, k_goal, BUILD_MAX_ARCS, time_limit=left(),
+                                guide=guide)
+            if lvl is None:
+                return None
+            built = lvl.n_arcs
+            if d == resolution:
+                net = lagrangian_prune(lvl, prep, cut, k_goal, multipliers=(guide.lam, guide.mu))
+            else:
+                net = _bound_level(lvl, prep, cut, k_goal, guide, left())
+            if net is None or time.perf_counter() > stop:
+                return None
+        if net.n_arcs > max_arcs:
+            return None
     for _ in range(3):  # re-solve the LP on the surviving arcs while it is small and helps
         if net.n_arcs > DIRECT_LP_ARCS or time.perf_counter() > stop:
             break
         sub = _multipliers(net, prep, k_goal, left()) if net.n_arcs else None
         if sub is None:
             break
-        better = lagrangian_prune(net, prep, cutoff, k_goal, multipliers=sub)
-        if better.lagrangian_bound is None or better.lagrangian_bound <= net.lagrangian_bound + 1e-9:
+        better = lagrangian_prune(net, prep, cut, k_goal, multipliers=sub)
+        if better.lagrangian_bound is None or better.lagrangian_bound <= (net.lagrangian_bound or -math.inf) + 1e-9:
             break
         net = better
-    return replace(net, built_arcs=raw.n_arcs)
+    return replace(net, built_arcs=built, cutoff=cut)
 
 
 @dataclass(frozen=True)
