@@ -107,10 +107,13 @@ def _store_refs(g: pd.DataFrame, obj: str) -> dict[str, Ref | None]:
     if len(opt):
         k = min(range(len(opt)), key=lambda i: (-float(opt["mitigated"].iloc[i]), float(opt[obj].iloc[i])))
         out["opt"] = (float(opt["mitigated"].iloc[k]), float(opt[obj].iloc[k]), str(opt["method"].iloc[k]))
+    proof = _full(g) & (g["status"] == "optimal")
+    # best-known candidates: exact incumbents that are not proofs (a partial-observability
+    # "optimal" plan is optimal for a smaller problem, but still a plan of this one)
     if "method_kind" in g.columns:
-        exact = g[(g["method_kind"] == "exact") & (g["status"] != "optimal")]
+        exact = g[(g["method_kind"] == "exact") & ~proof]
     else:
-        exact = g[g["bound_mitigated"].notna() & (g["status"] != "optimal")]
+        exact = g[g["bound_mitigated"].notna() & ~proof]
     if len(exact):
         k = min(range(len(exact)), key=lambda i: (-float(exact["mitigated"].iloc[i]), float(exact[obj].iloc[i])))
         out["best"] = (float(exact["mitigated"].iloc[k]), float(exact[obj].iloc[k]), str(exact["method"].iloc[k]))
