@@ -7,6 +7,10 @@ method through the registry, exactly as ``creds solve`` does, on paper-preset
 instances (``instances.generators.paper(n, n_uavs=m, run=r)``, spread
 ``PAPER_SPREAD_RATE``) and measures the wall time of the call.
 
+With ``--cli`` each call is instead a whole ``creds solve FILE --method M
+--time-limit L --json`` process (start-up, reading the instance and printing
+included), timed from outside.
+
 For each method, size and limit it prints the runs, the largest overrun
 ``wall - limit`` and the allowance, how many runs were within it, and the
 statuses; every run goes to the JSON file with the machine, the load average
@@ -16,6 +20,8 @@ Run::
 
     .venv/bin/python benchmarks/time_limits.py                 # 3 methods x 3 sizes x 3 limits x 3 runs
     .venv/bin/python benchmarks/time_limits.py --limits 2 --sizes 2x8 --runs 1
+    .venv/bin/python benchmarks/time_limits.py --cli --runs 1 --limits 2 5 \
+        --out benchmarks/results/time_limits_cli.json
 
 The default plan takes about ``3 * 3 * 3 * (2 + 5 + 20)`` s, 12 minutes.
 """
@@ -26,13 +32,16 @@ import argparse
 import json
 import os
 import platform
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
 from analysis import registry
 from analysis.runner import overrun_allowance
-from instances import generators
+from instances import generators, write_instance
 
 METHODS = ["routes", "cpsat", "milp"]
 SIZES = ["2x8", "4x16", "5x25"]
@@ -65,11 +74,16 @@ def main() -> None:
     ap.add_argument("--sizes", nargs="*", default=SIZES, help="UAVs x fires, e.g. 4x16")
     ap.add_argument("--limits", nargs="*", type=float, default=LIMITS)
     ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--cli", action="store_true",
+                    help="time whole `creds solve` processes instead of registry calls")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "time_limits.json"))
     args = ap.parse_args()
+    tmpdir = Path(tempfile.mkdtemp(prefix="time_limits_"))
+    creds_cmd = [sys.executable, "-c", "from analysis.cli import run; run()"]
     started = time.time()
     load0 = _load()
-    print(f"# time_limits: machine {machine()}; runs {args.runs} per cell; "
+    what = "whole `creds solve` processes" if args.cli else "registry calls (in process)"
+    print(f"# time_limits: {what}; machine {machine()}; runs {args.runs} per cell; "
           f"load average at start {load0}", flush=True)
     print(f"{'method':8} {'size':5} {'limit':>6} {'runs':>4} {'max over':>9} {'allow':>6} "
           f"{'within':>6}  statuses / watchdog", flush=True)
@@ -85,15 +99,28 @@ def main() -> None:
                 cell = []
                 for r, inst in enumerate(insts):
                     la = _load()
-                    t = time.perf_counter()
-                    res = fn(inst, time_limit=limit)
-                    wall = time.perf_counter() - t
-                    run = dict(res.info.get("runner") or {})
+                    if args.cli:
+                        path = tmpdir / f"{size}-{r}.json"
+                        if not path.exists():
+                            write_instance(inst, path)
+                        t = time.perf_counter()
+                        proc = subprocess.run(creds_cmd + ["solve", str(path), "--method", method,
+                                                           "--time-limit", str(limit), "--json"],
+                                              capture_output=True, text=True, check=True)
+                        wall = time.perf_counter() - t
+                        doc = json.loads(proc.stdout)
+                        status, fig, info = doc["status"], doc["objective"], doc.get("info") or {}
+                    else:
+                        t = time.perf_counter()
+                        res = fn(inst, time_limit=limit)
+                        wall = time.perf_counter() - t
+                        status, fig, info = str(res.status), res.figures, res.info
+                    run = dict(info.get("runner") or {})
                     row = {"method": method, "size": size, "run": r, "limit": limit,
                            "wall_s": wall, "overrun_s": wall - limit, "allowance_s": allow,
-                           "within": wall <= limit + allow, "status": str(res.status),
-                           "mitigated": int(res.figures["mitigated"]),
-                           "area": float(res.figures["area"]),
+                           "within": wall <= limit + allow, "status": status,
+                           "mitigated": int(fig["mitigated"]),
+                           "area": fig["area"],
                            "watchdog": run.get("watchdog"),
                            "heuristics_s": run.get("heuristics_s"),
                            "load_before": la, "load_after": _load()}
@@ -113,7 +140,8 @@ def main() -> None:
           f"{time.time() - started:.0f} s in all", flush=True)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"script": "benchmarks/time_limits.py", "machine": machine(), "runs": args.runs,
+    doc = {"script": "benchmarks/time_limits.py", "mode": "cli" if args.cli else "registry",
+           "machine": machine(), "runs": args.runs,
            "load_start": load0, "load_end": load1,
            "finished_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
            "within": total, "calls": len(rows), "summary": summary, "rows": rows}
