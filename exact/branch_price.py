@@ -336,7 +336,7 @@ class Phase:
         self.routes = [list(r) for r in incumbent]
         self.ub = self._cost(self.routes)
         self.stats: dict[str, Any] = {"nodes": 0, "cg_iterations": 0, "enumerated": [], "mip_s": 0.0}
-        self._cb: dict[tuple[int, bytes], CompletionBound] = {}
+        self._cb: dict[int, CompletionBound] = {}
 
     # -- helpers
     def _cost(self, routes: list[list[int]]) -> float:
@@ -421,10 +421,15 @@ class Phase:
         return best
 
     def _completion(self, i: int, allowed: npt.NDArray[np.bool_]) -> CompletionBound:
-        key = (i, allowed.tobytes())
-        if key not in self._cb:
-            self._cb[key] = CompletionBound(self.prep, i, allowed, self.count_phase)
-        return self._cb[key]
+        """The completion bound of UAV ``i``, built once over the root's allowed fires.
+
+        A node only removes fires, so the root's bound (over more continuations)
+        is still a lower bound at every node; one table per UAV keeps the memory
+        flat however deep the tree grows.
+        """
+        if i not in self._cb:
+            self._cb[i] = CompletionBound(self.prep, i, self.prep.allowed[i], self.count_phase)
+        return self._cb[i]
 
     def enumerate_and_pack(self, node: Node, cg: dict[str, Any]) -> tuple[str, float]:
         """Reduced-cost enumeration then the MIP; returns (outcome, bound of the node)."""
@@ -639,7 +644,7 @@ def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, see
     key = plan_key(prep, routes)
     k_inc = -key[0] - prep.base_count
     count_proven = k_inc >= count_ub
-    if not count_proven and prep.objective in ("area", "sum_start"):
+    if not count_proven:
         ph = Phase(prep, None, routes, budget, seed, ng_size, max_columns)
         res = ph.run()
         info["bp_count"] = {k: v for k, v in res.stats.items() if k != "enumerated"} | {
@@ -654,6 +659,10 @@ def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, see
         if not count_proven:
             return routes, count_ub, None, False, "count: " + res.reason
     if prep.objective not in ("area", "sum_start"):
+        # the makespan is not priced: only the incumbent is improved (exact pair moves)
+        sub = Budget(max(0.5, min(0.5 * budget.remaining(), 10.0)))
+        routes, _, _ = keep_better(prep, routes, plan_key(prep, routes),
+                                   pair_improve(prep, routes, sub))
         return routes, count_ub, None, False, "objective"
     ph = Phase(prep, k_inc, routes, budget, seed, ng_size, max_columns)
     res = ph.run()
