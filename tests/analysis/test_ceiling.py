@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 
-from analysis.ceiling import ceiling_table, ceiling_tasks
 from analysis.campaign import run_campaign
+from analysis.ceiling import ceiling_table, ceiling_tasks
 from analysis.store import ResultsStore
 from exact import enumeration
 from instances import generators
