@@ -41,9 +41,10 @@ import importlib
 import inspect
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from instances import Result
+if TYPE_CHECKING:  # importing the registry stays cheap (creds --help lists method names)
+    from instances import Result
 
 #: The entry-point group through which methods are registered.
 GROUP = "creds_toolkit.methods"
