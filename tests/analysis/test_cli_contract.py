@@ -334,6 +334,42 @@ def _strict(text: str) -> Any:
     return doc
 
 
+def unbounded(instance: Any, **kwargs: Any) -> Any:
+    """A method whose statistics hold infinities (as ``routes``' ``cg_count_lp`` can)."""
+    from instances import Plan, make_result
+
+    return make_result(instance, Plan.from_ids(instance, {}), "unbounded", "time_limit",
+                       runtime_s=0.0, bound={"mitigated": instance.n_fires, "area": float("-inf")},
+                       info={"cg_count_lp": float("inf"), "gap": float("nan")})
+
+
+@pytest.fixture
+def unbounded_method(monkeypatch: pytest.MonkeyPatch) -> str:
+    try:
+        from analysis import registry
+
+        registry.register("unbounded", unbounded, kind="heuristic")
+        yield "unbounded"
+        registry.unregister("unbounded")
+    except ImportError:  # the registry before it moved
+        from creds import registry as old
+
+        spec = old.MethodSpec("unbounded", f"{__name__}:unbounded", "heuristic", "test")
+        monkeypatch.setitem(old.METHODS, "unbounded", spec)
+        yield "unbounded"
+
+
+def test_infinite_statistics_give_strict_json(tmp_path: Path, capsys, unbounded_method: str) -> None:
+    """``creds solve --json`` failed with 'Out of range float values are not JSON compliant'."""
+    out_file = tmp_path / "s.json"
+    code, out, err = run_cli(["solve", EXAMPLE, "-m", unbounded_method, "--json", "-o",
+                              str(out_file)], capsys)
+    assert code == 0, err
+    doc = _strict(out)
+    assert doc["info"]["cg_count_lp"] is None and doc["bound"]["area"] is None
+    assert _strict(out_file.read_text())["info"]["gap"] is None
+
+
 def test_every_json_output_is_strict(tmp_path: Path, capsys) -> None:
     sol = solve_json(capsys, EXAMPLE, tmp_path)
     commands = [
