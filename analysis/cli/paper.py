@@ -78,7 +78,12 @@ def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: in
                          exact=exact, exact_time_limit=exact_time_limit)
         click.echo(f"study: {info['run_now']} runs now, {info['already_stored']} already stored, "
                    f"{info['failed']} failed, {info['elapsed_s']:.0f} s", err=True)
-    paths = write_outputs(dbp, out, name=name, command=cmd, run_info=info, notes=notes,
-                          verify=verify)
+    from .common import quiet_progress
+    from .report import _spinner
+
+    show = (not quiet_progress()) if progress is None else progress
+    with _spinner(f"writing {out}/{name} (verifying {verify} stored missions)", show):
+        paths = write_outputs(dbp, out, name=name, command=cmd, run_info=info, notes=notes,
+                              verify=verify)
     for p in paths.values():
         click.echo(f"wrote {p}")
