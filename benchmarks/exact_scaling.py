@@ -14,6 +14,12 @@ Run::
 
     .venv/bin/python benchmarks/exact_scaling.py            # default plan (~15 min)
     .venv/bin/python benchmarks/exact_scaling.py --runs 1 --limit 20 --sizes 2x6 3x10
+    .venv/bin/python benchmarks/exact_scaling.py --sizes 5x20 --backends cpsat --runs 10 \
+        --teams heterogeneous homogeneous        # 20 instances, as lib:paper's 5x20 members
+
+``--teams`` runs every size for each team (the paper's two); the load average
+(``os.getloadavg``) is printed and recorded before and after every run, since
+the machine is shared.
 
 Results are also written as JSON lines to ``benchmarks/results/exact_scaling.jsonl``.
 The machine is shared and noisy (2 cores); medians over few runs are indicative.
@@ -35,7 +41,7 @@ from instances import generators
 
 #: backend -> largest number of fires it is run on by default (beyond, it is hopeless
 #: within the limit and would only burn shared CPU)
-DEFAULT_MAX_FIRES = {"routes": 25, "cpsat": 16, "milp": 8, "enumerate": 8}
+DEFAULT_MAX_FIRES = {"routes": 25, "cpsat": 25, "milp": 12, "enumerate": 8}
 SIZES = ["2x6", "2x7", "2x8", "3x10", "3x12", "4x16", "5x25"]
 
 
@@ -52,35 +58,45 @@ def main() -> None:
     ap.add_argument("--limit", type=float, default=60.0)
     ap.add_argument("--sizes", nargs="*", default=SIZES)
     ap.add_argument("--backends", nargs="*", default=["routes", "cpsat", "milp", "enumerate"])
+    ap.add_argument("--teams", nargs="*", default=["heterogeneous"],
+                    help="paper teams (heterogeneous, homogeneous); each size is run for each")
+    ap.add_argument("--max-fires", type=int, default=None,
+                    help="override the per-backend size cap (DEFAULT_MAX_FIRES)")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "exact_scaling.jsonl"))
     args = ap.parse_args()
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     machine = f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}"
-    print(f"# exact_scaling: runs={args.runs} limit={args.limit}s "
-          f"spread_rate={generators.PAPER_SPREAD_RATE} machine: {machine}")
+    print(f"# exact_scaling: runs={args.runs} limit={args.limit}s teams={','.join(args.teams)} "
+          f"spread_rate={generators.PAPER_SPREAD_RATE} machine: {machine}; "
+          f"load average at start {os.getloadavg()[0]:.2f}")
     print(f"{'backend':10} {'size':6} {'proven':>7} {'median_s':>9} {'median_gap':>11} {'counts':>10}")
     rows = []
     with open(args.out, "a") as fh:
-        for size in args.sizes:
+        for size, team in ((sz, t) for sz in args.sizes for t in args.teams):
             m, n = (int(x) for x in size.split("x"))
-            insts = [generators.paper(n, n_uavs=m, run=r) for r in range(args.runs)]
+            insts = [generators.paper(n, team=team, n_uavs=m, run=r) for r in range(args.runs)]
             best: dict[int, dict] = {}
             for backend in args.backends:
-                if n > DEFAULT_MAX_FIRES[backend]:
+                if n > (DEFAULT_MAX_FIRES[backend] if args.max_fires is None else args.max_fires):
                     continue
                 fn = registry.get(backend)
                 times, gaps, proven, counts = [], [], 0, []
+                loads = []
                 for r, inst in enumerate(insts):
+                    load0 = os.getloadavg()[0]
                     t = time.perf_counter()
                     res = fn(inst, time_limit=args.limit)
                     wall = time.perf_counter() - t
+                    loads.append(load0)
                     ok = str(res.status) == "optimal"
                     proven += ok
                     times.append(wall)
                     g = _gap(res)
                     gaps.append(g)
                     counts.append(f"{res.figures['mitigated']}/{res.bound['mitigated']}")
-                    rec = {"backend": backend, "size": size, "run": r, "status": str(res.status),
+                    rec = {"backend": backend, "size": size, "team": team, "run": r,
+                           "status": str(res.status), "load_before": load0,
+                           "load_after": os.getloadavg()[0],
                            "wall_s": wall, "mitigated": res.figures["mitigated"],
                            "area": res.figures["area"], "bound": res.bound, "gap": g,
                            "limit": args.limit, "machine": machine, "info_mode": res.info.get("mode")}
@@ -96,7 +112,9 @@ def main() -> None:
                 finite = [g for g in gaps if math.isfinite(g)]
                 mg = statistics.median(finite) if finite else math.nan
                 line = (f"{backend:10} {size:6} {proven:>3}/{len(insts):<3} "
-                        f"{statistics.median(times):>9.2f} {mg:>11.2e} {','.join(counts):>10}")
+                        f"{statistics.median(times):>9.2f} {mg:>11.2e} {','.join(counts):>10}"
+                        f"  {team} times {','.join(f'{x:.1f}' for x in times)}"
+                        f" load {min(loads):.1f}-{max(loads):.1f}")
                 print(line, flush=True)
                 rows.append(line)
             if size == args.sizes[-1] and m * n >= 100:

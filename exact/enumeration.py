@@ -15,14 +15,23 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from instances import Instance, MissionState, Result, physics
+from instances import Instance, MissionState, Plan, Result, physics
 
-from .common import Budget, check_common_args, finish, greedy_routes, prepare
+from .common import (
+    Budget,
+    best_start,
+    check_common_args,
+    check_start_plans,
+    finish,
+    greedy_routes,
+    prepare,
+)
 
 MAX_FIRES = 8
 
@@ -75,6 +84,7 @@ def solve(
     seed: int = 0,
     state: MissionState | None = None,
     observed: npt.NDArray[np.bool_] | None = None,
+    start_plans: Sequence[Plan] | None = None,
     **options: Any,
 ) -> Result:
     """Solve exactly by brute force; at most ``max_fires`` (default 8) free fires.
@@ -96,6 +106,9 @@ def solve(
         locked first tasks.
     observed
         Optional ``(m, n)`` mask; UAV ``i`` may only serve fires it observes.
+    start_plans
+        Plans of which the best (re-scored) is returned on a time-out instead of
+        the greedy one, if better; the enumeration itself does not need them.
     **options
         ``max_fires`` (int): raise the size guard (the run time grows
         factorially).
@@ -107,6 +120,7 @@ def solve(
     """
     started = time.perf_counter()
     check_common_args(seed, options, ("max_fires",), "enumerate")
+    plans = check_start_plans(start_plans)
     budget = Budget(time_limit, started)
     prep = prepare(instance, objective, state, observed)
     max_fires = int(options.get("max_fires", MAX_FIRES))
@@ -117,7 +131,7 @@ def solve(
     for i in range(prep.m):
         r = _uav_routes(prep, i, budget)
         if r is None:
-            plan = prep.to_plan(greedy_routes(prep))
+            plan = prep.to_plan(best_start(prep, plans, greedy_routes(prep))[0])
             return finish(prep, plan, "enumerate", started=started, count_ub=prep.base_count + prep.nf,
                           fig_lb=None, optimal_claim=False, timed_out=True,
                           info={"reason": "time limit during enumeration"})

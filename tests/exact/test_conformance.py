@@ -85,11 +85,80 @@ def test_backends_reach_the_enumeration_optimum(backend, oracle):
 
 @pytest.mark.parametrize("backend", ["milp", "cpsat"])
 def test_warm_started_backends_still_prove_with_their_own_model(backend, oracle):
-    # the default warm start takes the routes plan only; the bound and status must still
+    # the warm start takes the routes plan only; the bound and status must still
     # be the model's own and right against the oracle
     for name, inst, mask in INSTANCES[::2]:
-        res = BACKENDS[backend](inst, time_limit=30, observed=mask)
+        res = BACKENDS[backend](inst, time_limit=30, observed=mask, warm_start=True)
         _check(res, oracle[name], inst, mask, "area", name, backend)
+
+
+def _late_instances() -> list[tuple[str, object, np.ndarray | None]]:
+    """Fires igniting after 0 (half of them, within 40 s), close to the UAVs: some are
+    reached before they ignite (the UAV waits), fast spread makes some unsavable."""
+    out = []
+    for k in range(12):
+        m = 1 + k % 3
+        n = 4 + k % 3
+        inst = generators.popup(m, n, 2000 + k, popup_fraction=0.5, horizon=40.0,
+                                width=500.0, height=500.0, spread_rate=(0.06, 0.3),
+                                speed=20.0,
+                                quench_rate=(16.0, 26.0, 20.0)[:m] if m > 1 else 20.0)
+        mask = None
+        if k % 4 == 3:
+            mask = np.random.default_rng(50 + k).random((m, n)) < 0.75
+        out.append((f"late{k}-{m}x{n}{'-masked' if mask is not None else ''}", inst, mask))
+    return out
+
+
+LATE = _late_instances()
+
+
+@pytest.fixture(scope="module")
+def late_oracle():
+    return {name: enumeration.solve(inst, observed=mask) for name, inst, mask in LATE}
+
+
+def test_late_suite_has_waits_late_ignitions_and_unsavable_fires(late_oracle):
+    waits = late = unsaved = 0
+    for name, inst, _ in LATE:
+        ev = evaluate(inst, late_oracle[name].plan)
+        served = [j for r in late_oracle[name].plan.routes for j in r if not ev.fire_missed[j]]
+        late += sum(inst.ignition_time[j] > 0 for j in served)
+        # started exactly at ignition (> 0): the UAV was there first and waited
+        waits += sum(inst.ignition_time[j] > 0 and ev.fire_start[j] == inst.ignition_time[j]
+                     for j in served)
+        unsaved += late_oracle[name].figures["mitigated"] < inst.n_fires
+    assert late >= 10 and waits >= 3 and unsaved >= 3, (late, waits, unsaved)
+
+
+@pytest.mark.parametrize("objective", ["area", "sum_start"])
+@pytest.mark.parametrize("backend", sorted(BACKENDS))
+def test_late_ignitions_and_waits(backend, objective, late_oracle):
+    # every backend reaches the oracle's optimum where fires ignite late, UAVs wait for
+    # them and some fires cannot be saved; every plan is re-scored by the evaluator
+    for name, inst, mask in LATE if objective == "area" else LATE[::2]:
+        ref = (late_oracle[name] if objective == "area"
+               else enumeration.solve(inst, objective=objective, observed=mask))
+        res = BACKENDS[backend](inst, objective=objective, time_limit=30, observed=mask)
+        _check(res, ref, inst, mask, objective, name, backend)
+
+
+@pytest.mark.parametrize("backend", ["enumerate", *sorted(BACKENDS)])
+def test_start_plans_are_never_beaten_by_the_result(backend):
+    # with a budget too small to search, the result is still at least the best start plan
+    # (re-scored); a start plan that does not fit (wrong UAV count) is ignored
+    from instances import Plan
+
+    fns = {"enumerate": enumeration.solve, **BACKENDS}
+    for name, inst, mask in LATE[:6]:
+        ref = enumeration.solve(inst, observed=mask)
+        bad = Plan([()] * (inst.n_uavs + 1))
+        res = fns[backend](inst, observed=mask, time_limit=0.05, start_plans=[bad, ref.plan])
+        assert evaluate(inst, res.plan).figures() == res.figures
+        assert res.figures["mitigated"] == ref.figures["mitigated"], (name, backend)
+        assert res.figures["area"] <= ref.figures["area"] * (1 + 1e-9) + 1e-9, (name, backend)
+        with pytest.raises(ValueError):
+            fns[backend](inst, start_plans=["not a plan"])
 
 
 @pytest.mark.parametrize("objective", ["sum_start", "makespan"])
