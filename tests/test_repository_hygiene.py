@@ -61,13 +61,23 @@ ALLOWED = {
 
 
 def test_layering() -> None:
+    """Imports, and "module:function" strings (lazy imports), go only downwards."""
     import ast
+    import re
 
+    target = re.compile(r"^(instances|creds|exact|analysis)[.:]\w")
     bad = []
     for pkg, allowed in ALLOWED.items():
         for path in sorted((ROOT / pkg).rglob("*.py")):
             tree = ast.parse(path.read_text(encoding="utf-8"))
             for node in ast.walk(tree):
+                if isinstance(node, ast.Constant) and isinstance(node.value, str):
+                    m = target.match(node.value)
+                    top = m.group(1) if m else None
+                    if top and top != pkg and top not in allowed:
+                        bad.append(f"{path.relative_to(ROOT)}:{node.lineno}: {pkg} names "
+                                   f"{node.value[:40]!r}")
+                    continue
                 if isinstance(node, ast.Import):
                     mods = [a.name for a in node.names]
                 elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
