@@ -159,3 +159,19 @@ def test_register_in_process(capsys) -> None:
     finally:
         registry.unregister("nothing")
     assert "nothing" not in registry.names()
+
+
+def test_plugin_method_in_a_benchmark_on_worker_processes(site: Path, tmp_path: Path,
+                                                          capsys) -> None:
+    install_plugin(site)
+    registry.refresh()
+    db = tmp_path / "plug.db"
+    code, _out, err = run_cli(["benchmark", "lib:paper-example", "--methods", "firstuav,edf",
+                               "--seeds", "0-1", "--jobs", "2", "--db", str(db), "--no-progress"],
+                              capsys)
+    assert code == 0, err
+    from analysis.store import ResultsStore
+
+    with ResultsStore(db) as st:
+        rows = [r for r in st.rows() if r["method"] == "firstuav"]
+    assert len(rows) == 2 and all(r["status"] == "feasible" for r in rows)
