@@ -195,3 +195,16 @@ def test_bad_time_limits_are_refused() -> None:
             runner.check_time_limit(bad)
     assert runner.overrun_allowance(2) == 1.0
     assert runner.overrun_allowance(100) == 5.0
+
+
+@needs_fork
+@pytest.mark.parametrize("method", ["enumerate", "routes"])
+def test_same_answer_with_and_without_the_watchdog(method: str, monkeypatch) -> None:
+    inst = load("paper-example")
+    fn = registry.get(method)
+    a = fn(inst, time_limit=30.0, seed=1)
+    monkeypatch.setenv("CREDS_NO_WATCHDOG", "1")
+    b = fn(inst, time_limit=30.0, seed=1)
+    assert a.info["runner"]["watchdog"] == "finished" and b.info["runner"]["watchdog"] == "off"
+    assert (a.plan, str(a.status), a.bound) == (b.plan, str(b.status), b.bound)
+    assert a.figures == b.figures
