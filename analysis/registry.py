@@ -29,8 +29,8 @@ plug-in cannot replace a built-in method (it is listed as unavailable, with the
 reason, by :func:`problem`).
 
 :func:`get` returns the method ready to call. For an ``exact`` method it is
-wrapped (see :mod:`analysis.runner`): the registered heuristics ``greedy`` and
-``creds`` run first and their plans are handed to the backend as
+wrapped (see :mod:`analysis.runner`): the heuristics of :data:`START_HEURISTICS`
+run first and their plans are handed to the backend as
 ``start_plans``, and the backend runs under a watchdog that returns within the
 time limit plus ``max(1 s, 5 %)``.
 """
