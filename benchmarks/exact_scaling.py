@@ -5,7 +5,7 @@ radii 5-15 m, spread ``PAPER_SPREAD_RATE`` (printed), the heterogeneous 26/26 + 
 ``m`` UAVs), runs ``0..RUNS-1`` per size. For every backend and size the script
 prints the number of proven runs, the median wall time over the runs (the
 limit counts for unproven runs), and the median relative gap
-``(figure - bound) / figure`` of the canonical objective (count first; a run
+``(figure - bound) / bound`` of the canonical objective (count first; a run
 whose count is not proven is reported as such). On the largest size it also
 compares the best exact incumbent and bound with CREDS (``creds`` from the
 registry, falling back to ``edf``).
@@ -17,6 +17,8 @@ Run::
     .venv/bin/python benchmarks/exact_scaling.py --sizes 5x20 --backends cpsat --runs 10 \
         --teams heterogeneous homogeneous        # 20 instances, as lib:paper's 5x20 members
 
+``--paper-density`` scales the square with the team (the paper's density at
+``m`` UAVs: ``--sizes 10x50 --paper-density`` is ``lib:paper-large``'s setting).
 ``--teams`` runs every size for each team (the paper's two); the load average
 (``os.getloadavg``) is printed and recorded before and after every run, since
 the machine is shared.
@@ -37,7 +39,7 @@ import time
 from pathlib import Path
 
 from analysis import registry
-from instances import generators
+from instances import generators, objectives
 
 #: backend -> largest number of fires it is run on by default (beyond, it is hopeless
 #: within the limit and would only burn shared CPU)
@@ -46,10 +48,10 @@ SIZES = ["2x6", "2x7", "2x8", "3x10", "3x12", "4x16", "5x25"]
 
 
 def _gap(res) -> float:
-    fig = res.figures["area"]
+    """``(figure - bound) / bound`` at the proven count (:func:`instances.objectives.rel_gap`)."""
     if not res.bound["count_proven"]:
         return math.nan
-    return (fig - res.bound["area"]) / fig if fig else 0.0
+    return objectives.rel_gap(res.figures["area"], res.bound["area"])
 
 
 def main() -> None:
@@ -60,6 +62,9 @@ def main() -> None:
     ap.add_argument("--backends", nargs="*", default=["routes", "cpsat", "milp", "enumerate"])
     ap.add_argument("--teams", nargs="*", default=["heterogeneous"],
                     help="paper teams (heterogeneous, homogeneous); each size is run for each")
+    ap.add_argument("--paper-density", action="store_true",
+                    help="scale the square with the team (side 1000 sqrt(m/5) m), so that an "
+                         "m-UAV instance has the paper's density of UAVs and fires (e.g. 10x50)")
     ap.add_argument("--max-fires", type=int, default=None,
                     help="override the per-backend size cap (DEFAULT_MAX_FIRES)")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "exact_scaling.jsonl"))
@@ -74,7 +79,9 @@ def main() -> None:
     with open(args.out, "a") as fh:
         for size, team in ((sz, t) for sz in args.sizes for t in args.teams):
             m, n = (int(x) for x in size.split("x"))
-            insts = [generators.paper(n, team=team, n_uavs=m, run=r) for r in range(args.runs)]
+            side = 1000.0 * math.sqrt(m / 5.0) if args.paper_density else 1000.0
+            insts = [generators.paper(n, team=team, n_uavs=m, run=r, width=side, height=side)
+                     for r in range(args.runs)]
             best: dict[int, dict] = {}
             for backend in args.backends:
                 if n > (DEFAULT_MAX_FIRES[backend] if args.max_fires is None else args.max_fires):
