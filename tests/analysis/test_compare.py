@@ -77,30 +77,37 @@ def test_benchmark_option_reaches_the_method(tmp_path, capsys: pytest.CaptureFix
     from analysis.store import ResultsStore
 
     db = tmp_path / "o.db"
-    assert main(["benchmark", "lib:paper-example", "--methods", "edf", "--db", str(db),
-                 "--jobs", "1", "--option", "edf.bogus=1"]) == 0
+    assert main(["benchmark", "lib:paper-example", "--methods", "creds", "--db", str(db),
+                 "--jobs", "1", "--kind", "both", "--option", "creds.w1=3"]) == 0
     with ResultsStore(db) as st:
-        (row,) = st.rows()
-    assert row["params"]["options"] == {"bogus": 1}
-    assert row["status"] == "error" and "bogus" in row["error"]  # stored with its error
+        rows = st.rows()
+    assert len(rows) == 2 and {r["kind"] for r in rows} == {"solve", "mission"}
+    assert all(r["params"]["options"] == {"w1": 3} and r["status"] != "error" for r in rows)
+    # an option the method does not take fails before any run (issue 11), nothing is stored
+    bad = tmp_path / "bad.db"
+    assert main(["benchmark", "lib:paper-example", "--methods", "edf", "--db", str(bad),
+                 "--jobs", "1", "--option", "edf.bogus=1"]) == 2
+    assert not bad.exists()
     assert main(["benchmark", "lib:paper-example", "--methods", "edf", "--db", str(db),
                  "--option", "creds.w1=3"]) == 2
 
 
 def test_benchmark_retry_failed_and_export(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
     from analysis.store import ResultsStore
+    from instances import generators, write_instance
 
+    inst = tmp_path / "nine.json"  # enumerate refuses more than 8 fires: its runs fail
+    write_instance(generators.uniform(2, 9, 1), inst)
     db = tmp_path / "r.db"
-    base = ["benchmark", "lib:paper-example", "--methods", "edf", "--db", str(db), "--jobs", "1",
-            "--kind", "both", "--observability", "both"]
-    assert main(base + ["--option", "edf.bogus=1", "--no-progress"]) == 0
-    assert main(base + ["--option", "edf.bogus=1", "--resume", "--retry-failed",
-                        "--export", str(tmp_path / "r.parquet")]) == 0
+    base = ["benchmark", str(inst), "--methods", "edf,enumerate", "--db", str(db), "--jobs", "1",
+            "--seeds", "0-1"]
+    assert main(base + ["--no-progress"]) == 1  # failed runs: exit status 1
+    assert main(base + ["--resume", "--retry-failed", "--export", str(tmp_path / "r.parquet")]) == 1
     err = capsys.readouterr().err
-    assert "deleted 4 failed runs" in err  # missions pass the option to the planner too
-    assert "4 runs stored now (4 failed)" in err
+    assert "deleted 2 failed runs" in err
+    assert "2 runs stored now (2 failed)" in err
     df = pd.read_parquet(tmp_path / "r.parquet")
-    assert len(df) == 4 and set(df["kind"]) == {"solve", "mission"}
+    assert len(df) == 4 and set(df["method"]) == {"edf", "enumerate"}
     with ResultsStore(db) as st:
         assert len(st) == 4
     assert main(base + ["--retry-failed"]) == 2  # needs --resume
