@@ -55,7 +55,7 @@ unless --force. At most 100,000 fires, 10,000 UAVs and 100,000 instances.""")
               show_default=True, help="Side of the square area (m).")
 @click.option("--clusters", type=click.IntRange(min=1), default=3, show_default=True,
               help="clustered kind: number of ignition points.")
-@click.option("--popup-fraction", type=click.FloatRange(0, 1), default=0.3, show_default=True,
+@click.option("--popup-fraction", type=FiniteFloat(0, 1), default=0.3, show_default=True,
               help="popup kind: fraction of fires igniting later.")
 @click.option("--horizon", type=FiniteFloat(min=0, min_open=True), default=600.0,
               show_default=True, help="popup kind: latest ignition time (s).")

@@ -9,6 +9,8 @@ import click
 
 from instances import generators
 
+from .common import FiniteFloat
+
 
 @click.command(help="""Rerun the CREDS paper's Monte-Carlo study into --out DIR.
 
@@ -30,7 +32,7 @@ rerunning the command only runs what is missing.""")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
               help="Local worker processes [default: number of CPUs].")
 @click.option("--scheduler", default=None, metavar="tcp://HOST:PORT", help="Dask scheduler.")
-@click.option("--spread-rate", type=click.FloatRange(min=0, min_open=True), default=None,
+@click.option("--spread-rate", type=FiniteFloat(min=0, min_open=True), default=None,
               help=f"Fire spread rate, m/s [default: PAPER_SPREAD_RATE = {generators.PAPER_SPREAD_RATE:g}].")
 @click.option("--name", default="paper.md", show_default=True, help="File name of the page.")
 @click.option("--notes", default=None, type=click.Path(exists=True, dir_okay=False),
@@ -42,7 +44,7 @@ rerunning the command only runs what is missing.""")
 @click.option("--exact", "exact", default=None, metavar="METHOD",
               help="Also solve every FO study instance with this exact method (e.g. routes): "
                    "the optimal ceiling table.")
-@click.option("--exact-time-limit", type=click.FloatRange(min=0, min_open=True, max=1e6),
+@click.option("--exact-time-limit", type=FiniteFloat(min=0, min_open=True, max=1e6),
               default=60.0, show_default=True, help="Seconds per exact solve.")
 def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: int | None,
             scheduler: str | None, spread_rate: float | None, name: str, notes: str | None,
