@@ -68,6 +68,7 @@ from .warm_start import warm_start_routes
 NETWORK_RESOLUTION = 0.1  # s per tick of the time-expanded network that prunes the model
 NETWORK_MAX_ARCS = 300_000  # beyond, coarser networks are tried, then none
 NETWORK_GUESS = 0.002  # first guessed cutoff: the network's Lagrangian bound plus this margin
+NETWORK_FLOW_ARCS = 20_000  # up to this many pruned arcs the network's flow joins the model
 
 
 class _Rows:
@@ -105,9 +106,11 @@ class _Rows:
 class _Model:
     """The arc-flow model's index maps, static rows and the growing set of cuts."""
 
-    def __init__(self, prep: Prepared, windows: PlanWindows | None = None):
+    def __init__(self, prep: Prepared, windows: PlanWindows | None = None,
+                 net: TimeNetwork | None = None):
         self.prep = prep
         self.windows = windows
+        self.net = net
         m, nf = prep.m, prep.nf
         # per pair the start window [lo, tmax]: from the deadlines, or tightened by the
         # windows of every plan within the cutoff (exact.time_network.plan_windows)
@@ -151,7 +154,8 @@ class _Model:
         self.Q = {p: len(self.pairs) + k for k, p in enumerate(self.pairs)}
         self.A = {j: 2 * len(self.pairs) + j for j in range(nf)}
         self.z = 2 * len(self.pairs) + nf
-        self.nc = self.z + 1
+        self.zn = self.z + 1  # first network-arc flow column (continuous, in [0, 1])
+        self.nc = self.zn + (net.n_arcs if net is not None else 0)
         self.tmax = tmax
         self.qmax = {p: float(prep.quench(p[0], p[1], self.tmax[p])) for p in self.pairs}
         self.static = self._static_rows()
@@ -169,6 +173,11 @@ class _Model:
                 t_hi = max(self.tmax[p] for p in ps)
                 for f in np.linspace(0.0, 1.0, 9):
                     self.add_a_point(j, t_lo + f * (t_hi - t_lo))
+
+    def reserve(self) -> float:
+        """Seconds kept back from HiGHS's limit: cvxpy's compilation and the model set-up
+        run outside it (about 0.1 s per 1,000 binaries measured, plus a margin)."""
+        return 0.2 + 1e-4 * self.nb
 
     def _latest_start(self, j: int, cap: float) -> float:
         """The latest start at which fire ``j``'s figure is at most ``cap``."""
@@ -247,7 +256,64 @@ class _Model:
             R.add(row, {self.T[p]: -1.0}, 0.0)
         for p in self.pairs:  # makespan
             R.add({}, {self.T[p]: 1.0, self.Q[p]: 1.0, self.z: -1.0}, 0.0)
+        if self.net is not None:
+            self._network_rows(R)
         return R
+
+    def _network_rows(self, R: _Rows) -> None:
+        """The time-expanded network as a flow that strengthens the LP relaxation.
+
+        Flow ``z_e`` on every network arc: each leg's binary is the sum of its
+        network arcs' flows, a node is left at most as often as it is entered,
+        and a fire's start and figure are at least the flow-weighted relaxed
+        start and figure of the arcs entering it. A plan within the cutoff
+        satisfies all of it with ``z`` = its canonical walk (one arc per leg,
+        relaxed starts and figures at most the true ones:
+        :mod:`exact.time_network`), so the model stays a relaxation of those
+        plans; its LP, however, is about as tight as the network's (within about
+        one per cent on the paper instances) instead of the big-M one's.
+        """
+        net = self.net
+        assert net is not None
+        fire_to, fire_from = net.arc_fire(), net.arc_from_fire()
+        legs: dict[tuple[int, int, int], dict[int, float]] = {}
+        into_pair: dict[tuple[int, int], list[int]] = {}
+        outs: dict[int, list[int]] = {}
+        ins: dict[int, list[int]] = {}
+        for e in range(net.n_arcs):
+            i, a, b = int(net.arc_uav[e]), int(fire_from[e]), int(fire_to[e])
+            col = self.zn + e
+            if (i, a, b) not in self.arcs:
+                R.add({}, {col: 1.0}, 0.0)  # a leg the windows ruled out: no flow
+                continue
+            legs.setdefault((i, a, b), {})[col] = -1.0
+            into_pair.setdefault((i, b), []).append(e)
+            ins.setdefault(int(net.arc_head[e]), []).append(col)
+            if net.arc_tail[e] >= 0:
+                outs.setdefault(int(net.arc_tail[e]), []).append(col)
+        for key, row in legs.items():  # x_leg = sum of its arcs' flows
+            k = self.arcs[key]
+            R.add({k: 1.0}, row, 0.0)
+            R.add({k: -1.0}, {c: -v for c, v in row.items()}, 0.0)
+        for (i, a, b), k in self.arcs.items():
+            if b >= 0 and (i, a, b) not in legs:
+                R.add({k: 1.0}, {}, 0.0)  # a leg without a network arc is used by no plan
+        for v, cols in outs.items():
+            row = {c: 1.0 for c in cols}
+            for c in ins.get(v, []):
+                row[c] = row.get(c, 0.0) - 1.0
+            R.add({}, row, 0.0)
+        area = self.prep.objective == "area"
+        for p, es in into_pair.items():
+            if p not in self.T:
+                continue
+            R.add({}, {**{self.zn + e: float(net.arc_start[e]) for e in es}, self.T[p]: -1.0}, 0.0)
+        if area:
+            per_fire: dict[int, list[int]] = {}
+            for (_, b), es in into_pair.items():
+                per_fire.setdefault(b, []).extend(es)
+            for b, es in per_fire.items():
+                R.add({}, {**{self.zn + e: float(net.arc_cost[e]) for e in es}, self.A[b]: -1.0}, 0.0)
 
     # ---------------------------------------------------------------- cuts
     def add_q_point(self, p: tuple[int, int], t: float) -> bool:
@@ -458,11 +524,11 @@ def solve(
     stalled = False
     # ---------------- phase 1: count
     for _ in range(0 if count_proven else max_rounds):
-        if budget.expired(0.2):
+        if budget.expired(model.reserve()):
             timed_out = True
             break
         info["rounds"][0] += 1
-        res = model.solve(1, 0, budget.remaining() - 0.2, seed)
+        res = model.solve(1, 0, budget.remaining() - model.reserve(), seed)
         out = res["outcome"]
         if out.proven or math.isfinite(out.bound):
             count_ub = min(count_ub, prep.base_count + res["ub"])
@@ -520,19 +586,20 @@ def solve(
             cut = min(incumbent, L + guess * max(abs(L), 1.0))
             if cut != net_cut:
                 net = lagrangian_prune(net_all, prep, cut, k_goal)
-                active = _Model(prep, plan_windows(net, prep, cut, k_goal))
+                active = _Model(prep, plan_windows(net, prep, cut, k_goal),
+                                net if net.n_arcs <= NETWORK_FLOW_ARCS else None)
                 active.refine(best, None)
                 net_cut = cut
                 info["network"].update(cutoff=base + cut, legs=len(active.arcs),
                                        binaries=active.nb)
         retry = False
         for _ in range(max_rounds):
-            if budget.expired(0.2):
+            if budget.expired(active.reserve()):
                 timed_out = True
                 break
             info["rounds"][1] += 1
             hcut = cut + max(1e-6, 1e-7 * abs(cut))
-            res = active.solve(2, k_goal, budget.remaining() - 0.2, seed, cutoff=hcut)
+            res = active.solve(2, k_goal, budget.remaining() - active.reserve(), seed, cutoff=hcut)
             out = res["outcome"]
             # HiGHS prunes every node at the cutoff but may still keep a solution above it:
             # proven optimal above the cutoff means, like infeasible, none within it
