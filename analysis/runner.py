@@ -32,6 +32,8 @@ process (debugging).
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import inspect
 import math
@@ -41,17 +43,37 @@ import select
 import signal
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from instances import Instance, MissionState, Plan, Result
 
 #: Share of the allowance ``max(1 s, 5 %)`` after the limit at which the child is killed;
 #: the rest is left for killing it and building the result.
-KILL_SHARE = 0.5
+KILL_SHARE = 0.25
 
 #: Below this many seconds left after the heuristics, the backend is not started.
 MIN_BACKEND_S = 0.05
+
+
+_ORIGIN: contextvars.ContextVar[float | None] = contextvars.ContextVar("creds_budget_origin",
+                                                                      default=None)
+
+
+@contextlib.contextmanager
+def budget_from(started: float) -> Iterator[None]:
+    """Count the time limits of exact methods called inside from ``started``.
+
+    ``started`` is a :func:`time.perf_counter` reading taken before the call,
+    e.g. when ``creds solve`` began (before reading the instance and importing
+    the solver), so that the whole command, not only the method call, keeps
+    within the limit plus :func:`overrun_allowance`.
+    """
+    token = _ORIGIN.set(started)
+    try:
+        yield
+    finally:
+        _ORIGIN.reset(token)
 
 
 def overrun_allowance(limit: float) -> float:
@@ -316,8 +338,12 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
                seed: int = 0, state: MissionState | None = None, observed: Any = None,
                **options: Any) -> Result:
         started = time.perf_counter()
+        origin = _ORIGIN.get()
+        origin = started if origin is None or origin > started else origin
         limit = check_time_limit(time_limit)
         run: dict[str, Any] = {}
+        if origin < started:
+            run["budget_spent_before_call_s"] = started - origin
         if "start_plans" in options:
             plans: list[Plan] = list(options["start_plans"] or [])
         else:
@@ -327,7 +353,7 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
             if takes_starts:
                 options["start_plans"] = plans
         run["heuristics_s"] = time.perf_counter() - started
-        left = None if limit is None else limit - (time.perf_counter() - started)
+        left = None if limit is None else limit - (time.perf_counter() - origin)
 
         def call() -> Result:
             return backend(instance, objective=objective, time_limit=left, seed=seed,
@@ -342,7 +368,7 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
                             observed=observed, started=started, info={"runner": run})
         else:
             assert limit is not None
-            deadline = started + limit + KILL_SHARE * overrun_allowance(limit)
+            deadline = origin + limit + KILL_SHARE * overrun_allowance(limit)
             seen: list[Plan] = []
             try:
                 res = run_watched(call, deadline, seen)

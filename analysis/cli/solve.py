@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import click
 
 from analysis import registry
@@ -42,6 +44,7 @@ JSON when they parse as JSON), e.g. --option max_fires=10 for enumerate.""")
 def command(instance: str, method: str, objective: str, time_limit: float | None, seed: int,
             option: tuple[str, ...], log: bool, as_json: bool, schedule: bool,
             output: str | None) -> None:
+    started = time.perf_counter()  # an exact method's time limit counts from here (imports, reading)
     try:
         fn = registry.get(method)
     except KeyError as exc:
@@ -51,7 +54,10 @@ def command(instance: str, method: str, objective: str, time_limit: float | None
     inst = load_instance(instance)
     check_method_options(method, opts)
     add_log_handler(log)
-    result = fn(inst, objective=objective, time_limit=time_limit, seed=seed, **opts)
+    from analysis.runner import budget_from
+
+    with budget_from(started):
+        result = fn(inst, objective=objective, time_limit=time_limit, seed=seed, **opts)
     if output:
         from instances import write_solution
 
