@@ -208,3 +208,22 @@ def test_same_answer_with_and_without_the_watchdog(method: str, monkeypatch) -> 
     assert a.info["runner"]["watchdog"] == "finished" and b.info["runner"]["watchdog"] == "off"
     assert (a.plan, str(a.status), a.bound) == (b.plan, str(b.status), b.bound)
     assert a.figures == b.figures
+
+
+@needs_fork
+def test_budget_counts_from_the_given_origin(exact_fake) -> None:
+    inst = load("paper-example")
+
+    def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
+                observed=None, start_plans=None):
+        time.sleep(60)
+        raise AssertionError("not reached")
+
+    fn = exact_fake("fake_budget", backend)
+    origin = time.perf_counter()
+    time.sleep(0.6)  # as creds solve spends importing the solver and reading the instance
+    with runner.budget_from(origin):
+        res = fn(inst, time_limit=1.0)
+    assert time.perf_counter() - origin <= 1.0 + runner.overrun_allowance(1.0)
+    assert res.info["runner"]["budget_spent_before_call_s"] >= 0.6
+    assert str(res.status) == "time_limit"
