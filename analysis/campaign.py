@@ -135,7 +135,9 @@ def build_tasks(instances: Iterable[tuple[Instance, str]], methods: Sequence[str
 
 
 def expand_instances(specs: Sequence[str], group: str | None = None) -> list[tuple[Instance, str]]:
-    """Instances from files, folders of ``*.json`` (sets) and ``lib:NAME`` (instance or set).
+    """Instances from files, folders of ``*.json`` (sets), ``lib:NAME`` (instance or set) and ``-``.
+
+    ``-`` reads one instance from standard input.
 
     The group of an instance is ``group`` if given, else the name of the set
     folder it was found in (or of the file's folder).
@@ -143,7 +145,14 @@ def expand_instances(specs: Sequence[str], group: str | None = None) -> list[tup
     from instances import library
 
     out: list[tuple[Instance, str]] = []
+    if list(specs).count("-") > 1:
+        raise ValueError("standard input ('-') can be read only once")
     for spec in specs:
+        if spec == "-":
+            from instances import read_instance_stream
+
+            out.append((read_instance_stream(source="<stdin>"), group or "stdin"))
+            continue
         if spec.startswith("lib:"):
             name = spec[4:].rstrip("/")
             cand = library.ROOT / name

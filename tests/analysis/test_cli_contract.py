@@ -502,3 +502,24 @@ def test_help_lists_every_command(capsys) -> None:
         assert name in out
         c, o, _ = run_cli([name, "--help"], capsys)
         assert c == 0 and "Usage:" in o
+
+
+def test_compare_and_benchmark_read_standard_input(tmp_path: Path) -> None:
+    text = Path(EXAMPLE).read_text()
+    proc = subprocess.run([*CREDS, "compare", "-", "--methods", "edf", "--json"], input=text,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert [r["instance"] for r in _strict(proc.stdout)] == ["paper-example"]
+    db = tmp_path / "s.db"
+    proc = subprocess.run([*CREDS, "benchmark", "-", "--methods", "edf", "--jobs", "1", "--db",
+                           str(db)], input=text, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "campaign summary" in proc.stderr
+
+
+def test_instances_import_is_light() -> None:
+    code = ("import sys, instances; instances.Instance; "
+            "print([m for m in ('pandas', 'scipy', 'matplotlib', 'networkx', 'click', 'rich') "
+            "if m in sys.modules])")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.strip() == "[]", proc.stderr
