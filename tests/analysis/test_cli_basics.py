@@ -151,7 +151,7 @@ def test_show_writes_png(tmp_path: Path, capsys) -> None:
 def test_help_on_every_command(capsys) -> None:
     from analysis.cli import cli
 
-    for name in cli.commands:
+    for name in cli.list_commands(None):  # type: ignore[arg-type]  # lazy: not all loaded yet
         code, out, _ = run_cli([name, "--help"], capsys)
         assert code == 0 and "Usage:" in out
 
