@@ -347,8 +347,10 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
         if "start_plans" in options:
             plans: list[Plan] = list(options["start_plans"] or [])
         else:
+            h_limit = (None if limit is None
+                       else max(MIN_BACKEND_S, limit - (time.perf_counter() - origin)))
             got, run["start_plans"] = start_plans(instance, objective=objective, seed=seed,
-                                                  state=state, observed=observed, time_limit=limit)
+                                                  state=state, observed=observed, time_limit=h_limit)
             plans = [p for _, p in got]
             if takes_starts:
                 options["start_plans"] = plans
