@@ -7,7 +7,9 @@ import click
 from analysis import registry
 
 
-@click.command(help="List the solution methods and whether each is available here.")
+@click.command(help="List the solution methods and whether each is available here.",
+               epilog="A package of your own adds a method through the entry-point group "
+                      "creds_toolkit.methods (docs/design.md, 'Adding a method').")
 def command() -> None:
     for name in registry.names():
         spec = registry.METHODS[name]
