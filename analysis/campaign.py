@@ -342,13 +342,16 @@ def pending(tasks: Sequence[Task], store: ResultsStore, *, resume: bool) -> list
 
 
 def check_version(store: ResultsStore) -> None:
-    """Refuse a store with runs of another toolkit version (``ValueError``, one line)."""
+    """Refuse a store with runs of another toolkit version, or keyed without it (``ValueError``)."""
     mine = _version()
     other = {v: n for v, n in store.versions().items() if v != mine}
     if other:
         text = ", ".join(f"{n} of version {v}" for v, n in other.items())
         raise ValueError(f"{store.path}: holds runs made by another creds-toolkit version ({text}; "
                          f"this is {mine}); use another --db")
+    if store.keys_carry_version() is False:
+        raise ValueError(f"{store.path}: written before run keys carried the toolkit version; "
+                         "resuming it would run every run again: use another --db")
 
 
 def failure_groups(errors: Iterable[tuple[str, str, str]]) -> list[tuple[str, str, list[str]]]:

@@ -244,6 +244,21 @@ class ResultsStore:
                                 "GROUP BY 1 ORDER BY 1")
         return {str(v): int(n) for v, n in cur}
 
+    def keys_carry_version(self) -> bool | None:
+        """Whether the stored run keys include the toolkit version (``None``: no run to tell).
+
+        Stores written before the version entered the key hold keys of
+        ``(instance, method, kind, params, seed)`` only; resuming one would run
+        every run again under a new key. One stored run is re-keyed to tell.
+        """
+        rec = self._con.execute(
+            "SELECT run_key, instance_hash, method, kind, params, seed, toolkit_version FROM runs "
+            "WHERE toolkit_version IS NOT NULL ORDER BY id LIMIT 1").fetchone()
+        if rec is None:
+            return None
+        key, h, method, kind, params, seed, version = rec
+        return bool(run_key(h, method, kind, json.loads(params), seed, version) == key)
+
     def errors(self, keys: Iterable[str] | None = None) -> list[tuple[str, str, str]]:
         """``(method, instance_name, error)`` of the failed runs (of ``keys`` if given)."""
         cur = self._con.execute("SELECT run_key, method, COALESCE(instance_name, instance_hash), "

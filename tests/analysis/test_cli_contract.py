@@ -523,3 +523,26 @@ def test_instances_import_is_light() -> None:
             "if m in sys.modules])")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0 and proc.stdout.strip() == "[]", proc.stderr
+
+
+def test_resume_refuses_a_store_keyed_without_the_version(tmp_path: Path, capsys) -> None:
+    """A store of before the version entered the key would have every run rerun, twice stored."""
+    db = tmp_path / "b.db"
+    args = ["benchmark", EXAMPLE, "--methods", "edf", "--jobs", "1", "--db", str(db)]
+    assert run_cli(args, capsys)[0] == 0
+    assert run_cli([*args, "--resume"], capsys)[0] == 0  # same version: nothing to do
+    import hashlib
+
+    from analysis.store import canonical_json
+
+    con = sqlite3.connect(db)
+    h, method, kind, params, seed = con.execute(
+        "SELECT instance_hash, method, kind, params, seed FROM runs").fetchone()
+    old = hashlib.sha256(canonical_json({"instance": h, "method": method, "kind": kind,
+                                         "params": json.loads(params), "seed": seed})
+                         .encode()).hexdigest()
+    con.execute("UPDATE runs SET run_key=?", (old,))
+    con.commit()
+    con.close()
+    code, _, err = run_cli([*args, "--resume"], capsys)
+    assert code == 2 and one_error_line(err) and "run keys" in err
