@@ -188,9 +188,11 @@ def check_method_options(method: str, options: Mapping[str, Any], option: str = 
 def add_log_handler(verbose: bool) -> None:
     """Show the toolkit's and the backends' progress logs on stderr (``--log``/``--verbose``).
 
-    Sets ``CREDS_SOLVER_LOG=1``, which the exact backends read to switch on
-    their own solver output (HiGHS, CP-SAT) and send it to stderr, and routes
-    Python logging at INFO level to stderr.
+    Routes Python logging at INFO level to stderr and sets
+    ``CREDS_SOLVER_LOG=1`` (inherited by worker and watchdog processes): the
+    switch for a backend to turn on its own solver output (HiGHS, CP-SAT) and
+    send it to stderr, so that ``--json`` output on stdout stays clean. (The
+    exact backends do not read it yet.)
     """
     if not verbose:
         return

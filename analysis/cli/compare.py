@@ -110,7 +110,8 @@ Example: creds compare lib:tiny/tiny-2x4-u0.json --methods creds,baseline""")
 @click.option("--option", "option", multiple=True, metavar="METHOD.KEY=VALUE",
               help="A method option (repeatable), e.g. enumerate.max_fires=10.")
 @click.option("--log", "--verbose", "log", is_flag=True,
-              help="Show the backends' own progress logs (HiGHS, CP-SAT) on stderr.")
+              help="Log progress on stderr; sets CREDS_SOLVER_LOG=1, the switch for the "
+                   "backends' own solver logs (HiGHS, CP-SAT).")
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON list of rows.")
 @click.option("--csv", "as_csv", is_flag=True, help="Print CSV.")
 def command(instances: tuple[str, ...], methods: str, objective: str, time_limit: float | None,

@@ -36,7 +36,8 @@ JSON when they parse as JSON), e.g. --option max_fires=10 for enumerate.""")
 @click.option("--option", "option", multiple=True, metavar="KEY=VALUE",
               help="A method option (repeatable), e.g. max_fires=10.")
 @click.option("--log", "--verbose", "log", is_flag=True,
-              help="Show the backend's own progress log (HiGHS, CP-SAT) on stderr.")
+              help="Log progress on stderr; sets CREDS_SOLVER_LOG=1, the switch for the "
+                   "backends' own solver logs (HiGHS, CP-SAT).")
 @click.option("--json", "as_json", is_flag=True, help="Print exactly a creds-solution/1 object.")
 @click.option("--schedule", is_flag=True, help="With --json, add the per-fire schedule under `fires`.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
