@@ -16,6 +16,8 @@ from .common import FiniteFloat, prepare_folder, prepare_output
 MAX_FIRES = 100_000
 MAX_UAVS = 10_000
 MAX_COUNT = 100_000
+#: Largest number of fires over all the instances of a set (about 1.5 GB of files).
+MAX_SET_FIRES = 10_000_000
 
 
 def _floats(text: str | None) -> list[float] | None:
@@ -38,7 +40,8 @@ paper's Monte-Carlo settings: --fires 15|20|25, --team, run = --seed).
 A set is a folder of instance files plus index.csv; the same --seed gives
 byte-identical files. With --out-dir and no --count, one file is written into
 the folder, named after the instance. -o refuses to replace an existing file
-unless --force. At most 100,000 fires, 10,000 UAVs and 100,000 instances.""")
+unless --force. At most 100,000 fires, 10,000 UAVs, 100,000 instances and
+10,000,000 fires in a set.""")
 @click.option("--kind", type=click.Choice(["uniform", "clustered", "popup", "paper"]),
               default="uniform", show_default=True)
 @click.option("--uavs", type=click.IntRange(min=1, max=MAX_UAVS), default=5, show_default=True)
@@ -73,6 +76,9 @@ def command(kind: str, uavs: int, fires: int, seed: int, team: str, spread_rate:
         raise click.BadParameter("give either -o FILE or --out-dir DIR", param_hint="--out-dir")
     if count is not None and out_dir is None:
         raise click.BadParameter("a set needs --out-dir", param_hint="--count")
+    if count is not None and count * max(fires, 1) > MAX_SET_FIRES:
+        raise click.BadParameter(f"{count} instances of {fires} fires exceed the "
+                                 f"{MAX_SET_FIRES:,} fires a set may hold", param_hint="--count")
     prepare_output(output, "--output", force=force)
     if out_dir is not None:
         prepare_folder(out_dir, "--out-dir")

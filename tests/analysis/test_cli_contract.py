@@ -203,6 +203,9 @@ def test_generate_size_limit_fails_at_once(tmp_path: Path, capsys) -> None:
     assert time.perf_counter() - t0 < 5 and not (tmp_path / "x.json").exists()
     code, _, err = run_cli(["generate", "--uavs", "20000", "-o", str(tmp_path / "x.json")], capsys)
     assert code == 2 and one_error_line(err)
+    code, _, err = run_cli(["generate", "--fires", "100000", "--count", "1000", "--out-dir",
+                            str(tmp_path / "set")], capsys)
+    assert code == 2 and one_error_line(err) and not (tmp_path / "set").exists()
 
 
 def test_generate_out_dir_without_count_writes_one_file(tmp_path: Path, capsys) -> None:
