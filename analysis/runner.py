@@ -55,6 +55,11 @@ KILL_SHARE = 0.25
 #: Below this many seconds left after the heuristics, the backend is not started.
 MIN_BACKEND_S = 0.05
 
+#: Share of the time left at the call that the start heuristics may use (they run in
+#: order and the next one is skipped once it is spent: on the largest instances the time
+#: limit wins over the start plans).
+HEURISTICS_SHARE = 0.5
+
 
 _ORIGIN: contextvars.ContextVar[float | None] = contextvars.ContextVar("creds_budget_origin",
                                                                       default=None)
@@ -266,18 +271,25 @@ def start_plans(instance: Instance, *, objective: str, seed: int, state: Mission
                 heuristics: Sequence[str] | None = None) -> tuple[list[tuple[str, Plan]], dict[str, Any]]:
     """The plans of the registered start heuristics, and what happened (for ``info``).
 
-    A heuristic that is not registered or fails is skipped (its error is in
-    the returned info).
+    They run in order while ``time_limit`` seconds (from this call) are not
+    spent; the others are skipped (on the largest instances the time limit
+    wins over the start plans). A heuristic that is not registered or fails
+    is skipped too (its error is in the returned info).
     """
     from . import registry
 
     out: list[tuple[str, Plan]] = []
     info: dict[str, Any] = {}
+    began = time.perf_counter()
     for h in registry.START_HEURISTICS if heuristics is None else heuristics:
         t = time.perf_counter()
+        left = None if time_limit is None else time_limit - (t - began)
+        if left is not None and left < MIN_BACKEND_S:
+            info[h] = {"skipped": "no time left"}
+            continue
         try:
             fn = registry.get(h)
-            res = fn(instance, objective=objective, time_limit=time_limit, seed=seed,
+            res = fn(instance, objective=objective, time_limit=left, seed=seed,
                      state=state, observed=observed)
         except Exception as exc:  # noqa: BLE001 - a start plan is optional
             info[h] = {"error": f"{type(exc).__name__}: {' '.join(str(exc).split())}"}
@@ -347,8 +359,9 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
         if "start_plans" in options:
             plans: list[Plan] = list(options["start_plans"] or [])
         else:
+            # at most half of what is left: the backend (and a fallback) need the rest
             h_limit = (None if limit is None
-                       else max(MIN_BACKEND_S, limit - (time.perf_counter() - origin)))
+                       else HEURISTICS_SHARE * (limit - (time.perf_counter() - origin)))
             got, run["start_plans"] = start_plans(instance, objective=objective, seed=seed,
                                                   state=state, observed=observed, time_limit=h_limit)
             plans = [p for _, p in got]
@@ -366,6 +379,7 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
             res = call()
         elif left < MIN_BACKEND_S:
             run["watchdog"] = "no time left for the backend"
+            run["fallback"] = True
             res = _fallback(name, instance, plans, objective=objective, state=state,
                             observed=observed, started=started, info={"runner": run})
         else:
@@ -379,9 +393,10 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
             except _Killed as exc:
                 run["watchdog"] = str(exc)
                 run["incumbents_reported"] = len(seen)
+                run["fallback"] = True
                 res = _fallback(name, instance, plans + seen[-1:], objective=objective, state=state,
                                 observed=observed, started=started, info={"runner": run})
-        if plans and res.bound is not None and str(res.status) != "error":
+        if plans and res.bound is not None and "fallback" not in run:
             res = _not_worse(name, instance, res, plans, objective=objective, state=state,
                              observed=observed, started=started, run=run)
         info = dict(res.info or {})
