@@ -22,6 +22,7 @@ Run::
     .venv/bin/python benchmarks/time_limits.py --limits 2 --sizes 2x8 --runs 1
     .venv/bin/python benchmarks/time_limits.py --cli --runs 1 --limits 2 5 \
         --out benchmarks/results/time_limits_cli.json
+    .venv/bin/python benchmarks/time_limits.py --table benchmarks/results/time_limits.json
 
 The default plan takes about ``3 * 3 * 3 * (2 + 5 + 20)`` s, 12 minutes.
 """
@@ -68,6 +69,35 @@ def machine() -> str:
     return f"{platform.machine()} {os.cpu_count()} cores, {cpu}, Python {platform.python_version()}"
 
 
+def markdown(doc: dict[str, Any]) -> str:
+    """Max overrun per method (rows) and size x limit (columns), and the calls within."""
+    cells = {(c["method"], c["size"], c["limit"]): c for c in doc["summary"]}
+    methods = list(dict.fromkeys(c["method"] for c in doc["summary"]))
+    cols = list(dict.fromkeys((c["size"], c["limit"]) for c in doc["summary"]))
+    head = "| method | " + " | ".join(f"{s} {lim:g} s" for s, lim in cols) + " |"
+    lines = [head, "|---|" + "---|" * len(cols)]
+    for m in methods:
+        row = []
+        for s, lim in cols:
+            c = cells.get((m, s, lim))
+            killed = sum(1 for r in doc["rows"] if (r["method"], r["size"], r["limit"]) == (m, s, lim)
+                         and str(r.get("watchdog", "")).startswith("killed"))
+            proven = sum(1 for r in doc["rows"] if (r["method"], r["size"], r["limit"]) == (m, s, lim)
+                         and r["status"] == "optimal")
+            row.append("" if c is None else
+                       f"{c['max_overrun_s']:+.2f} ({c['within']}/{c['runs']}; "
+                       f"{proven} opt, {killed} killed)")
+        lines.append(f"| {m} | " + " | ".join(row) + " |")
+    loads = [r["load_before"][0] for r in doc["rows"] if r.get("load_before")]
+    lines.append("")
+    lines.append(f"Largest overrun `wall - limit` in s (calls within `limit + max(1 s, 5 %)` / runs; "
+                 "runs proven optimal, runs killed by the watchdog); "
+                 f"{doc['within']}/{doc['calls']} calls within; mode {doc.get('mode', 'registry')}; "
+                 f"{doc['machine']}; {doc['runs']} runs per cell; 1-min load average "
+                 f"{min(loads):.2f}-{max(loads):.2f} over the runs; finished {doc['finished_at']}.")
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--methods", nargs="*", default=METHODS)
@@ -77,7 +107,12 @@ def main() -> None:
     ap.add_argument("--cli", action="store_true",
                     help="time whole `creds solve` processes instead of registry calls")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "time_limits.json"))
+    ap.add_argument("--table", metavar="JSON", default=None,
+                    help="print the Markdown table of a results file (docs/exact.md) and exit")
     args = ap.parse_args()
+    if args.table:
+        print(markdown(json.loads(Path(args.table).read_text())))
+        return
     tmpdir = Path(tempfile.mkdtemp(prefix="time_limits_"))
     creds_cmd = [sys.executable, "-c", "from analysis.cli import run; run()"]
     started = time.time()
