@@ -70,24 +70,24 @@ def machine() -> str:
 
 
 def markdown(doc: dict[str, Any]) -> str:
-    """Max overrun per method (rows) and size x limit (columns), and the calls within."""
+    """Per size and limit (rows) and method (columns): the largest overrun and the outcomes."""
     cells = {(c["method"], c["size"], c["limit"]): c for c in doc["summary"]}
     methods = list(dict.fromkeys(c["method"] for c in doc["summary"]))
-    cols = list(dict.fromkeys((c["size"], c["limit"]) for c in doc["summary"]))
-    head = "| method | " + " | ".join(f"{s} {lim:g} s" for s, lim in cols) + " |"
-    lines = [head, "|---|" + "---|" * len(cols)]
-    for m in methods:
+    keys = list(dict.fromkeys((c["size"], c["limit"]) for c in doc["summary"]))
+    lines = ["| size | limit | allowance | " + " | ".join(methods) + " |",
+             "|---|---|---|" + "---|" * len(methods)]
+    for size, lim in keys:
         row = []
-        for s, lim in cols:
-            c = cells.get((m, s, lim))
-            killed = sum(1 for r in doc["rows"] if (r["method"], r["size"], r["limit"]) == (m, s, lim)
-                         and str(r.get("watchdog", "")).startswith("killed"))
-            proven = sum(1 for r in doc["rows"] if (r["method"], r["size"], r["limit"]) == (m, s, lim)
-                         and r["status"] == "optimal")
+        for m in methods:
+            c = cells.get((m, size, lim))
+            runs = [r for r in doc["rows"] if (r["method"], r["size"], r["limit"]) == (m, size, lim)]
+            killed = sum(str(r.get("watchdog", "")).startswith("killed") for r in runs)
+            proven = sum(r["status"] == "optimal" for r in runs)
             row.append("" if c is None else
                        f"{c['max_overrun_s']:+.2f} ({c['within']}/{c['runs']}; "
                        f"{proven} opt, {killed} killed)")
-        lines.append(f"| {m} | " + " | ".join(row) + " |")
+        allow = max(1.0, 0.05 * lim)
+        lines.append(f"| {size} | {lim:g} s | {allow:g} s | " + " | ".join(row) + " |")
     loads = [r["load_before"][0] for r in doc["rows"] if r.get("load_before")]
     lines.append("")
     lines.append(f"Largest overrun `wall - limit` in s (calls within `limit + max(1 s, 5 %)` / runs; "
