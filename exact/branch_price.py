@@ -85,6 +85,12 @@ class Node:
     bound: float = -math.inf
     depth: int = 0
     fixed: list[tuple[int, int, bool]] = field(default_factory=list)
+    columns: list[tuple[int, tuple[int, ...]]] = field(default_factory=list)
+
+    def admits(self, column: tuple[int, tuple[int, ...]]) -> bool:
+        """Whether the node allows the column (every fire of the route to its UAV)."""
+        i, r = column
+        return all(self.allowed[i, k] for k in r)
 
 
 # ----------------------------------------------------------------------------- master LP
@@ -189,7 +195,8 @@ class Master:
         sigma = 0.0 if self.count_phase else max(0.0, float(dual[-1]))
         x = np.asarray(sol.col_value)
         return {"value": float(self.h.getInfo().objective_function_value), "y": y, "sigma": sigma,
-                "x": x[self.n_art:], "artificial": float(x[: self.n_art].sum())}
+                "mu": dual[nf:nf + self.prep.m], "x": x[self.n_art:],
+                "artificial": float(x[: self.n_art].sum())}
 
 
 # ----------------------------------------------------------------------------- bounds
@@ -328,11 +335,15 @@ class Phase:
     """One lexicographic phase solved by branch-and-price (see the module docstring)."""
 
     def __init__(self, prep: Prepared, k_min: int | None, incumbent: list[list[int]],
-                 budget: Budget, seed: int, ng_size: int = 8, max_columns: int = MAX_COLUMNS):
+                 budget: Budget, seed: int, ng_size: int = 8, max_columns: int = MAX_COLUMNS,
+                 smoothing: float = 0.5):
         self.prep, self.k_min, self.budget, self.seed = prep, k_min, budget, seed
         self.count_phase = k_min is None
         self.ng = _ng_neighbours(prep, ng_size)
         self.max_columns = max_columns
+        self.smoothing = smoothing
+        self.columns_per_layer, self.columns_per_uav = 8, 20
+        self.known_costs: dict[tuple[int, tuple[int, ...]], float] = {}
         self.routes = [list(r) for r in incumbent]
         self.ub = self._cost(self.routes)
         self.stats: dict[str, Any] = {"nodes": 0, "cg_iterations": 0, "enumerated": [], "mip_s": 0.0}
@@ -374,11 +385,19 @@ class Phase:
 
     # -- the node solve
     def column_generation(self, master: Master, node: Node, max_iter: int = 300) -> dict[str, Any]:
-        """Root/node column generation; returns the best Lagrangian bound and its duals."""
+        """Node column generation with dual smoothing; the best Lagrangian bound and its duals.
+
+        Pricing runs at the smoothed duals ``alpha * best + (1 - alpha) * LP`` (Wentges),
+        ``best`` being the duals of the best bound so far. The bound is valid at any duals,
+        so each pricing gives a bound; when no column found there has a negative reduced
+        cost at the LP duals (a mispricing), the next pricing uses the LP duals alone.
+        The generation ends when the bound reaches the LP value (or the incumbent).
+        """
         prep = self.prep
         best: dict[str, Any] = {"lb": -math.inf, "y": None, "sigma": 0.0, "m": None, "lp": None,
                                 "converged": False}
         sub = dataclasses.replace(prep, allowed=node.allowed)
+        alpha = self.smoothing
         for _ in range(max_iter):
             if self.budget.expired(0.5):
                 break
@@ -386,39 +405,61 @@ class Phase:
             if lp is None:
                 break
             self.stats["cg_iterations"] += 1
-            y, sigma = lp["y"], lp["sigma"]
-            price = self._price_offsets(y, sigma)
-            D = -float(y.sum()) + (0.0 if self.count_phase else sigma * float(self.k_min or 0))
-            m_i = np.zeros(prep.m)
-            new: list[tuple[int, tuple[int, ...]]] = []
-            known: dict[tuple[int, tuple[int, ...]], float] = {}
-            ok = True
-            for i in range(prep.m):
-                cb = self._completion(i, node.allowed[i])
-                H = cb.table(-price)
-                pr = _price(sub, i, price, self.ng, self.budget, 2_000_000, self.count_phase,
-                            functools.partial(cb.lookup, H), with_rc=True)
-                if pr is None:
-                    ok = False
-                    break
-                m_i[i] = min(0.0, pr[0])
-                for r, rc in pr[1]:
-                    new.append((i, r))
-                    known[(i, r)] = rc + float(sum(price[k] for k in r))
-            if not ok:
-                break
-            lb = D + float(m_i.sum())
-            if lb > best["lb"]:
-                best.update(lb=lb, y=y, sigma=sigma, m=m_i.copy(), lp=lp)
             best["lp_value"] = lp["value"]
             best["x"] = lp["x"]
+            while True:
+                if best["y"] is not None and alpha > 0:
+                    y = alpha * best["y"] + (1 - alpha) * lp["y"]
+                    sigma = alpha * best["sigma"] + (1 - alpha) * lp["sigma"]
+                else:
+                    y, sigma = lp["y"], lp["sigma"]
+                res = self._price_all(sub, node, y, sigma)
+                if res is None:
+                    return best
+                lb, m_i, new, known = res
+                if lb > best["lb"]:
+                    best.update(lb=lb, y=y, sigma=sigma, m=m_i)
+                # columns that improve the LP: negative reduced cost at the LP's own duals
+                p_out = self._price_offsets(lp["y"], lp["sigma"])
+                improving = [c for c in new if c not in master.index and
+                             known[c] - float(sum(p_out[k] for k in c[1])) - lp["mu"][c[0]]
+                             < -1e-9 * max(1.0, abs(lp["value"]))]
+                if improving or alpha == 0 or best["y"] is None:
+                    break
+                alpha = 0.0  # mispricing: price at the LP duals
+            alpha = self.smoothing if improving else alpha
             if best["lb"] >= self._target():
                 break  # early termination: the node cannot hold a better plan
-            added = master.add(new, known)
-            if added == 0 or lp["value"] - lb <= 1e-9 * max(1.0, abs(lp["value"])):
+            master.add(new, known)
+            self.known_costs.update(known)
+            if not improving or lp["value"] - best["lb"] <= 1e-9 * max(1.0, abs(lp["value"])):
                 best["converged"] = True
                 break
         return best
+
+    def _price_all(self, sub: Prepared, node: Node, y: FloatArray, sigma: float
+                   ) -> tuple[float, FloatArray, list[tuple[int, tuple[int, ...]]],
+                              dict[tuple[int, tuple[int, ...]], float]] | None:
+        """Price every UAV at duals ``(y, sigma)``: the Lagrangian bound, per-UAV minima, columns."""
+        prep = self.prep
+        price = self._price_offsets(y, sigma)
+        D = -float(y.sum()) + (0.0 if self.count_phase else sigma * float(self.k_min or 0))
+        m_i = np.zeros(prep.m)
+        new: list[tuple[int, tuple[int, ...]]] = []
+        known: dict[tuple[int, tuple[int, ...]], float] = {}
+        for i in range(prep.m):
+            cb = self._completion(i, node.allowed[i])
+            H = cb.table(-price)
+            pr = _price(sub, i, price, self.ng, self.budget, 2_000_000, self.count_phase,
+                        functools.partial(cb.lookup, H), with_rc=True,
+                        per_layer=self.columns_per_layer, max_routes=self.columns_per_uav)
+            if pr is None:
+                return None
+            m_i[i] = min(0.0, pr[0])
+            for r, rc in pr[1]:
+                new.append((i, r))
+                known[(i, r)] = rc + float(sum(price[k] for k in r))
+        return D + float(m_i.sum()), m_i, new, known
 
     def _completion(self, i: int, allowed: npt.NDArray[np.bool_]) -> CompletionBound:
         """The completion bound of UAV ``i``, built once over the root's allowed fires.
@@ -442,6 +483,7 @@ class Phase:
         price = self._price_offsets(y, sigma)
         gap = self._target() - lb
         cols: list[tuple[int, tuple[int, ...]]] = []
+        known: dict[tuple[int, tuple[int, ...]], float] = {}
         t0 = time.perf_counter()
         for i in range(prep.m):
             thr = gap + float(m_i[i]) + 1e-7 * max(1.0, abs(self.ub))
@@ -452,7 +494,11 @@ class Phase:
             if rc is None:
                 self.stats["enumerated"].append(None)
                 return ("too_many" if not self.budget.expired(0.5) else "time"), lb
-            cols += [(i, r) for r, _ in rc]
+            for r, v in rc:
+                cols.append((i, r))
+                # the route's figure from its reduced cost (the labels carry it exactly up to
+                # rounding; the plan returned is re-scored by the evaluator anyway)
+                known[(i, r)] = v + float(sum(price[k] for k in r))
         self.stats["enumerated"].append(len(cols))
         self.stats["enumerate_s"] = self.stats.get("enumerate_s", 0.0) + time.perf_counter() - t0
         # the incumbent's routes (restricted to the node) as the MIP's start
@@ -464,7 +510,7 @@ class Phase:
         if not cols:
             return "proven", self.ub
         res = self._pack(cols, inc if len(inc) == sum(1 for r in self.routes if r) else None,
-                         cutoff=self._target() + self._tol())
+                         cutoff=self._target() + self._tol(), known=known)
         if res is None:
             return "time", lb
         routes, value, bound, optimal = res
@@ -474,7 +520,9 @@ class Phase:
         return "time", max(lb, min(bound, self.ub))
 
     def _pack(self, cols: list[tuple[int, tuple[int, ...]]],
-              start: list[tuple[int, tuple[int, ...]]] | None, cutoff: float | None = None
+              start: list[tuple[int, tuple[int, ...]]] | None, cutoff: float | None = None,
+              known: dict[tuple[int, tuple[int, ...]], float] | None = None,
+              time_limit: float | None = None
               ) -> tuple[list[list[int]] | None, float, float, bool] | None:
         """MIP over the columns: ``(routes or None, value, bound, optimal)``, ``None`` on a
         time-out without a proof. With a ``cutoff``, infeasibility proves that no plan of
@@ -495,7 +543,12 @@ class Phase:
                 rows.append(nf + m)
                 cidx.append(n)
                 vals.append(float(len(r)))
-            cost[n] = -float(len(r)) if self.count_phase else _route_cost(prep, i, r)
+            if self.count_phase:
+                cost[n] = -float(len(r))
+            elif known is not None and (i, r) in known:
+                cost[n] = known[(i, r)]
+            else:
+                cost[n] = _route_cost(prep, i, r)
         n_rows = nf + m + (0 if self.count_phase else 1)
         A = sp.csc_matrix((vals, (rows, cidx)), shape=(n_rows, N))
         lo = np.full(n_rows, -np.inf)
@@ -509,7 +562,10 @@ class Phase:
             for c in start:
                 x0[pos[c]] = True
         t = time.perf_counter()
-        out = _highs_packing(A, lo, hi, cost, True, self.budget.remaining() - 0.3, self.seed,
+        limit = self.budget.remaining() - 0.3
+        if time_limit is not None:
+            limit = min(limit, time_limit)
+        out = _highs_packing(A, lo, hi, cost, True, limit, self.seed,
                              start=x0, cutoff=None if x0 is not None else cutoff)
         self.stats["mip_s"] += time.perf_counter() - t
         if out["x"] is None:
@@ -529,7 +585,10 @@ class Phase:
         cols = [(i, r) for i, r in master.cols if len(set(r)) == len(r)]
         if cols and not self.budget.expired(1.0):
             inc = [(i, tuple(r)) for i, r in enumerate(self.routes) if r]
-            res = self._pack(list(dict.fromkeys(cols + inc)), inc)
+            known = dict(zip(master.cols, master.cost, strict=True))
+            # a heuristic: a short time limit (its proof is not needed)
+            res = self._pack(list(dict.fromkeys(cols + inc)), inc, known=known,
+                             time_limit=min(10.0, 0.25 * self.budget.remaining()))
             if res is not None and res[0] is not None:
                 self._offer(res[0])
         if deep and not self.budget.expired(1.0):
@@ -575,7 +634,9 @@ class Phase:
                 seed_cols += [(i, (int(k),)) for k in np.flatnonzero(node.allowed[i])]
             seed_cols += [(i, tuple(r)) for i, r in enumerate(self.routes)
                           if r and all(node.allowed[i, k] for k in r)]
-            master.add(seed_cols)
+            seed_cols += node.columns  # the parent's columns this node admits
+            node.columns = []
+            master.add(seed_cols, self.known_costs)
             cg = self.column_generation(master, node)
             if cg["y"] is None:
                 # no LP (infeasible node, e.g. the count cannot be reached, or out of time)
@@ -623,8 +684,12 @@ class Phase:
             yes[i, k] = True
             no = node.allowed.copy()
             no[i, k] = False
-            stack.append(Node(no, node.bound, node.depth + 1, node.fixed + [(i, k, False)]))
-            stack.append(Node(yes, node.bound, node.depth + 1, node.fixed + [(i, k, True)]))
+            n_no = Node(no, node.bound, node.depth + 1, node.fixed + [(i, k, False)])
+            n_yes = Node(yes, node.bound, node.depth + 1, node.fixed + [(i, k, True)])
+            for child in (n_no, n_yes):
+                child.columns = [c for c in master.cols if child.admits(c)]
+            stack.append(n_no)
+            stack.append(n_yes)
         open_bounds += [n.bound for n in stack]
         bound = min([self.ub] + open_bounds)
         if self.count_phase:

@@ -195,7 +195,7 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
            budget: Budget, cap: int, count_only: bool,
            completion: Callable[[npt.NDArray[np.int64], npt.NDArray[np.float64]],
                                 npt.NDArray[np.float64]] | None = None,
-           with_rc: bool = False,
+           with_rc: bool = False, per_layer: int = 8, max_routes: int = 20,
            ) -> tuple[float, list[Any]] | None:
     """Min reduced cost (without the UAV's own dual) over ng-routes of UAV ``i``.
 
@@ -210,7 +210,8 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
     :class:`exact.branch_price.CompletionBound`); a label whose reduced cost
     plus that bound exceeds the least reduced cost found so far cannot lead to
     a smaller one and is dropped (bounded pricing; the minimum stays exact).
-    With ``with_rc`` the routes come as ``(route, reduced cost)`` pairs.
+    With ``with_rc`` the routes come as ``(route, reduced cost)`` pairs; at most
+    ``per_layer`` routes per route length and ``max_routes`` in all are returned.
     """
     cand = np.nonzero(prep.allowed[i])[0].astype(np.int64)
     mem = np.zeros(1, dtype=np.int64)
@@ -237,7 +238,7 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
         parents.append(li[keep])
         if len(c):
             best = min(best, float(c.min()))
-            for idx in np.argsort(c)[:8]:
+            for idx in np.argsort(c)[:per_layer]:
                 if not c[idx] < -1e-9:
                     break
                 seq, L, x = [], len(lasts) - 1, int(idx)
@@ -248,7 +249,7 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
                 # ng-routes may repeat a fire: they are columns of the relaxed LP too (a fire row
                 # counts its visits), which makes the generation converge to the ng-route LP bound
                 found[tuple(reversed(seq))] = float(c[idx])
-    routes = sorted(found, key=lambda s: found[s])[:20]
+    routes = sorted(found, key=lambda s: found[s])[:max_routes]
     if with_rc:
         return best, [(r, found[r]) for r in routes]  # type: ignore[list-item]
     return best, routes
