@@ -180,7 +180,8 @@ def _report_incumbents(w: int) -> None:
 def _child(fn: Callable[[], Any], w: int) -> None:
     """Body of the forked child: run ``fn``, send incumbents, then ``("ok", value)`` or ``("error", exc)``."""
     try:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        with contextlib.suppress(ValueError):  # forked from a thread that is not the main one
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
         _set_parent_death_signal()
         _report_incumbents(w)
         try:
