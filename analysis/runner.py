@@ -305,13 +305,17 @@ def start_plans(instance: Instance, *, objective: str, seed: int, state: Mission
 def _fallback(name: str, instance: Instance, plans: Sequence[Plan], *, objective: str,
               state: MissionState | None, observed: Any, started: float,
               info: dict[str, Any]) -> Result:
-    """The best of ``plans`` (or the empty plan), status ``time_limit``, trivial bound."""
+    """The best of ``plans`` (or the empty plan) under the trivial bound.
+
+    Status ``time_limit``, or ``optimal`` in the rare case where the trivial bound
+    alone proves the plan optimal (:func:`exact.common.finish` decides).
+    """
     from exact.common import best_start, finish, prepare, trivial_count_bound
 
     prep = prepare(instance, objective, state, observed)
     routes, _ = best_start(prep, list(plans))
     return finish(prep, prep.to_plan(routes), name, started=started,
-                  count_ub=trivial_count_bound(prep), fig_lb=None, optimal_claim=False,
+                  count_ub=trivial_count_bound(prep), fig_lb=None, optimal_claim=True,
                   timed_out=True, info=info)
 
 
