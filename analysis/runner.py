@@ -3,24 +3,28 @@
 :func:`exact_method` wraps an exact backend (``routes``, ``cpsat``, ``milp``,
 ``enumerate`` or a plug-in of kind ``exact``) so that a call
 
-1. first runs the registered heuristics :data:`~analysis.registry.START_HEURISTICS`
-   (``greedy``, ``creds``, ``baseline``, ``edf``) with the same ``objective``, ``seed``, ``state``
-   and ``observed``, and hands their plans to the backend as
-   ``start_plans=[Plan, ...]`` (only if the caller passed none and the
+1. first runs the heuristics :data:`~analysis.registry.START_HEURISTICS`
+   (``greedy``, ``creds``, ``baseline``, ``edf``) with the same ``objective``,
+   ``seed``, ``state`` and ``observed``, and hands their plans to the backend
+   as ``start_plans=[Plan, ...]`` (only if the caller passed none and the
    backend's signature names ``start_plans``). The backend takes the best of
    them as its first incumbent, so its plan is never lexicographically worse
-   than a heuristic's. Their time counts inside the time limit;
+   than a heuristic's (and if it is, the wrapper returns the better start
+   plan under the backend's bound). Their time counts inside the time limit;
+   they may use at most :data:`HEURISTICS_SHARE` of it;
 2. with a time limit ``L``, runs the backend in a forked child process
    (:func:`run_watched`) told the time that is left, and kills it if it is
    still running at ``L + KILL_SHARE * max(1 s, 5 % of L)`` after the call
-   started. The call then returns the best plan it knows, re-scored by the
-   evaluator: the best of the start plans and of the incumbents the child
-   reported on the way (every plan the backend scores through
-   :func:`exact.common.plan_key` that beats the previous ones is sent to the
-   parent), with status ``time_limit`` and the trivial bound of
-   :mod:`exact.common` (a valid one; the backend's own bound is lost with
-   the child). So the whole call returns within ``L + max(1 s, 5 %)``
-   (:func:`overrun_allowance`).
+   started (or after the origin given by :func:`budget_from`: ``creds
+   solve`` counts from its own start). The call then returns the best plan
+   it knows, re-scored by the evaluator: the best of the start plans and of
+   the incumbents the child reported on the way (every plan the backend
+   scores through :func:`exact.common.plan_key` that beats the previous
+   ones is sent to the parent), with status ``time_limit`` and the trivial
+   bound of :mod:`exact.common` (a valid one; the backend's own bound is
+   lost with the child). So the whole call is meant to return within
+   ``L + max(1 s, 5 %)`` (:func:`overrun_allowance`);
+   ``benchmarks/time_limits.py`` measures it.
 
 Without a time limit, or where ``os.fork`` is missing, the backend runs in
 this process. Ctrl-C kills the child and raises :class:`KeyboardInterrupt`
