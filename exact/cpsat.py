@@ -52,10 +52,11 @@ from .common import (
     greedy_routes,
     improve_routes,
     keep_better,
+    local_routes,
     prepare,
     trivial_count_bound,
 )
-from .time_network import TimeNetwork, lagrangian_prune, pruned_network
+from .time_network import TimeNetwork, lagrangian_prune, pruned_network, walk_routes
 from .warm_start import warm_start_routes
 
 RESOLUTION = 0.01  # s per tick
@@ -67,7 +68,11 @@ NETWORK_MAX_ARCS = 150_000  # beyond, the network is not used
 NETWORK_GUESS = 0.002  # first guessed cutoff: the Lagrangian bound plus this relative margin
 #: guessed cutoffs of the middle and fine levels of a large network, relative to the bound of
 #: the level before (exact.time_network.pruned_network)
-NETWORK_MARGINS = (0.08, 0.015)
+NETWORK_MARGINS = (0.08, 0.03)
+#: a figure-phase CP-SAT solve over a network gets this share of the remaining time (at
+#: least NETWORK_SOLVE_MIN_S) while it may still find a better plan (see solve)
+NETWORK_SOLVE_SHARE = 0.3
+NETWORK_SOLVE_MIN_S = 3.0
 
 
 def _tangent_row(c: float, beta: float) -> tuple[int, int]:
@@ -403,11 +408,12 @@ def solve(
         10 times the resolution, and dropped if still too large, which
         ``info["network"]`` says), ``network_guess`` (first guessed
         cutoff above the Lagrangian bound, relative, default
-        :data:`NETWORK_GUESS`; multiplied by 4 after every infeasible guess),
+        :data:`NETWORK_GUESS`; doubled after every infeasible guess),
         ``network_margins`` (pair, default :data:`NETWORK_MARGINS`: the guessed
         cutoffs of the finer levels of a large network,
-        :func:`exact.time_network.pruned_network`; multiplied by 4 when no plan
-        lies within the network's cutoff).
+        :func:`exact.time_network.pruned_network`; doubled when no plan
+        lies within the network's cutoff, which is then rebuilt from the kept
+        coarse level).
 
     Returns
     -------
@@ -493,6 +499,8 @@ def solve(
     net_cut: float | None = None
     guess = float(options.get("network_guess", NETWORK_GUESS))  # margin of the guessed cutoff
     margins = tuple(float(x) for x in options.get("network_margins", NETWORK_MARGINS))
+    net_cache: dict[float, dict[str, TimeNetwork]] = {}  # coarse levels, kept across rebuilds
+    uncapped = False
 
     def raise_lb(value: float) -> None:
         nonlocal fig_lb
@@ -510,11 +518,13 @@ def solve(
             for res_try in (net_res, 5.0 * net_res, 10.0 * net_res):  # coarser when too large
                 net_all = pruned_network(prep, res_try, incumbent, k_goal, net_max,
                                          time_limit=budget.remaining() * 0.5,
-                                         margins=(margins[0], margins[1]))
+                                         margins=(margins[0], margins[1]),
+                                         cache=net_cache.setdefault(res_try, {}))
                 if net_all is not None or budget.expired(0.2):
                     break
             if net_all is None or net_all.lagrangian_bound is None:
-                use_net, net_all = False, None
+                # no network from here on: never solve with one pruned for another cutoff
+                use_net, net_all, net, net_cut = False, None, None, None
                 info["network"] = {"used": False, "resolution_s": net_res,
                                    "reason": "too large, too slow or not acyclic"}
             else:
@@ -540,10 +550,28 @@ def solve(
             if cut != net_cut:
                 t_net = time.perf_counter()
                 net, net_cut = lagrangian_prune(net_all, prep, cut, k_goal), cut
-                times["network"] += time.perf_counter() - t_net
                 info["network"]["arcs_kept"] = net.n_arcs
                 info["network"]["cutoff"] = base + cut
-        r = model.solve(2, k_goal, budget.remaining() - 0.2, seed, workers, best, cut, lin, net)
+                # a Lagrangian heuristic: the network's least reduced-cost walks, repaired
+                # (repeats and missed fires dropped) and improved by the local search
+                walks = walk_routes(net, prep, k_goal)
+                if walks is not None:
+                    cand = local_routes(prep, prep.to_plan(walks))
+                    if cand is not None:
+                        cand = improve_routes(prep, cand, budget.fraction(0.03))
+                        best, best_key, took = keep_better(prep, best, best_key, cand)
+                        if took:
+                            info["network"]["walk_incumbent"] = best_key[1]
+                times["network"] += time.perf_counter() - t_net
+        # with a network, a solve is capped so that a better plan it finds re-prunes the
+        # network (to the new incumbent) before the proof is attempted; an uncapped solve
+        # follows a capped one that found nothing better
+        left = budget.remaining() - 0.2
+        capped = net_all is not None and not uncapped and left > 2.0 * NETWORK_SOLVE_MIN_S
+        tl = max(NETWORK_SOLVE_MIN_S, NETWORK_SOLVE_SHARE * left) if capped else left
+        r = model.solve(2, k_goal, tl, seed, workers, best, cut, lin,
+                        net if net_all is not None else None)
+        uncapped = False
         if r["status"] == "INFEASIBLE" and cut is not None:
             # no plan's image lies within the cutoff: every plan's figure exceeds it
             raise_lb(base + cut)
@@ -553,19 +581,22 @@ def solve(
                 break
             if net_all is not None and net_all.cutoff is not None and cut >= net_all.cutoff:
                 # nothing within the network's own guessed cutoff: rebuild it for more plans
-                margins = tuple(4.0 * x for x in margins)
-                net_all = None
-            guess *= 4.0
+                margins = tuple(2.0 * x for x in margins)
+                net_all, net, net_cut = None, None, None
+            guess *= 2.0
             continue
         if math.isfinite(r["bound"]):
             # CP-SAT bounds the plans within the cutoff; the others exceed the cutoff
             raise_lb(base + min(scale * r["bound"], cut if cut is not None else math.inf))
-        best, best_key, _ = keep_better(prep, best, best_key, r["routes"])
-        if r["routes"] is None or not r["proven"]:
-            timed_out = True
-            break
+        best, best_key, improved = keep_better(prep, best, best_key, r["routes"])
         if fig_lb is not None and best_key[1] - fig_lb <= tol * abs(best_key[1]) + 1e-9:
             fig_proven = True
+            break
+        if not r["proven"] and capped and not budget.expired(0.5):
+            uncapped = not improved  # better plan: re-prune and retry; none: no cap next
+            continue
+        if r["routes"] is None or not r["proven"]:
+            timed_out = True
             break
         if not model.refine(r["routes"], r.get("S")):
             stalled = True

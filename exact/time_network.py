@@ -537,7 +537,8 @@ def _bound_level(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
 
 def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
                    max_arcs: int, time_limit: float | None = None,
-                   margins: tuple[float, float] | None = None) -> TimeNetwork | None:
+                   margins: tuple[float, float] | None = None,
+                   cache: dict[str, TimeNetwork] | None = None) -> TimeNetwork | None:
     """Build, bound and prune the network for every plan within ``cutoff``.
 
     A network of at most :data:`DIRECT_LP_ARCS` arcs (after the excess pruning)
@@ -561,6 +562,11 @@ def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int
     LP of the surviving arcs is re-solved while it is small and helps. ``None``
     when a level cannot be built (see :func:`build_network`), exceeds
     ``max_arcs`` after pruning, or no LP could be solved in time.
+
+    ``cache`` (a dict the caller keeps between calls for the same problem and
+    ``k_goal``) holds the bounded coarse level: a later call for a cutoff at
+    most the one it was built for prunes it instead of building it again (its
+    LP is the slowest step).
     """
     stop = math.inf if time_limit is None else time.perf_counter() + max(0.0, time_limit)
 
@@ -583,19 +589,27 @@ def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int
             return None
         built = raw.n_arcs
     else:
-        coarse = None
-        for f in FIRST_LEVELS:
-            coarse = build_network(prep, f * resolution, cutoff, k_goal, BUILD_MAX_ARCS,
-                                   time_limit=left())
-            if coarse is not None or time.perf_counter() > stop:
-                break
-        if coarse is None:
-            return None
-        net = _bound_level(coarse, prep, cutoff, k_goal, None, left())
-        if net is None:
-            return None
+        held = cache.get("coarse") if cache is not None else None
+        if (held is not None and held.cutoff is not None
+                and cutoff <= held.cutoff and held.resolution > resolution):
+            coarse = held
+            net = lagrangian_prune(held, prep, cutoff, k_goal) if cutoff < held.cutoff else held
+        else:
+            coarse = None
+            for f in FIRST_LEVELS:
+                coarse = build_network(prep, f * resolution, cutoff, k_goal, BUILD_MAX_ARCS,
+                                       time_limit=left())
+                if coarse is not None or time.perf_counter() > stop:
+                    break
+            if coarse is None:
+                return None
+            net = _bound_level(coarse, prep, cutoff, k_goal, None, left())
+            if net is None:
+                return None
+            if cache is not None:
+                cache["coarse"] = replace(net, cutoff=cutoff)
         steps = [(MIDDLE_LEVEL * resolution, None if margins is None else margins[0])]
-        if coarse.resolution <= MIDDLE_LEVEL * resolution:
+        if net.resolution <= MIDDLE_LEVEL * resolution:
             steps = []
         steps.append((resolution, None if margins is None else margins[-1]))
         for d, m in steps:
@@ -608,7 +622,7 @@ def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int
                 return None
             lvl = build_network(prep, d, cut, k_goal, BUILD_MAX_ARCS, time_limit=left(),
                                 guide=guide)
-            if lvl is None:
+            if lvl is None or time.perf_counter() > stop:
                 return None
             built = lvl.n_arcs
             if d == resolution:
@@ -697,3 +711,48 @@ def plan_windows(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int) -
             max_cost[p] = c
     arcs = frozenset(zip(net.arc_uav.tolist(), fire_from.tolist(), fire_to.tolist(), strict=True))
     return PlanWindows(arcs, earliest, max_cost)
+
+
+def walk_routes(net: TimeNetwork, prep: Prepared, k_goal: int) -> list[list[int]] | None:
+    """A heuristic plan from the network: per UAV its least reduced-cost walk.
+
+    Walks may repeat a fire or share one with another UAV's walk; a fire is
+    kept at its first occurrence only (UAVs in order). Only a start for a local
+    search: the caller re-scores it with the evaluator and takes no bound from it.
+    ``None`` without multipliers.
+    """
+    if net.multipliers is None or net.n_arcs == 0:
+        return None
+    lam, mu = net.multipliers
+    N = int(net.node_uav.size)
+    rc = net.arc_cost - (mu - lam[net.arc_fire()])
+    real = net.arc_tail >= 0
+    tail = np.maximum(net.arc_tail, 0)
+    order = np.argsort(net.node_tick[net.arc_head], kind="stable")
+    f = np.full(N, np.inf)
+    pred = np.full(N, -1, dtype=np.int64)
+    # arcs in head-tick order: every tail has a smaller tick than its heads, so it is final
+    for e in order.tolist():
+        val = (f[tail[e]] if real[e] else 0.0) + rc[e]
+        h = int(net.arc_head[e])
+        if val < f[h]:
+            f[h], pred[h] = val, e
+    routes: list[list[int]] = [[] for _ in range(prep.m)]
+    taken: set[int] = set()
+    for i in range(prep.m):
+        nodes = np.flatnonzero(net.node_uav == i)
+        if not nodes.size:
+            continue
+        v = int(nodes[np.argmin(f[nodes])])
+        if not f[v] < 0:
+            continue
+        seq: list[int] = []
+        while v >= 0:
+            e = int(pred[v])
+            seq.append(int(net.node_fire[v]))
+            v = int(net.arc_tail[e]) if e >= 0 else -1
+        for j in reversed(seq):
+            if j not in taken:
+                routes[i].append(j)
+                taken.add(j)
+    return routes

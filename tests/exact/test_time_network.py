@@ -165,3 +165,31 @@ def test_plan_windows_hold_for_every_plan_within_the_cutoff(objective):
                         prev = j
                 checked += 1
     assert checked == 12 * 7 * 2
+
+
+def test_levelled_network_with_guessed_cutoffs_keeps_every_plan_within_its_cutoff(monkeypatch):
+    # the levelled build (coarse LP, guided finer levels) for guessed cutoffs: the network
+    # says which cutoff it holds, and every plan within that cutoff keeps its walk
+    from exact import time_network
+
+    monkeypatch.setattr(time_network, "DIRECT_LP_ARCS", 10)
+    rng = np.random.default_rng(8)
+    held = 0
+    for inst in list(_instances())[:8]:
+        prep = prepare(inst, "area")
+        opt = enumeration.solve(inst)
+        k = int(opt.figures["mitigated"])
+        cache: dict = {}
+        for margins in ((0.0, 0.0), (0.05, 0.01), (0.5, 0.5)):
+            net = time_network.pruned_network(prep, 0.1, 2.0 * opt.figures["area"] + 1.0, k,
+                                              10**6, margins=margins, cache=cache)
+            assert net is not None and net.cutoff is not None
+            assert min(net.lagrangian_bound, net.cutoff) <= opt.figures["area"] + 1e-6 * opt.figures["area"]
+            for plan in [opt.plan, *_random_plans(inst, rng, 4)]:
+                ev = evaluate(inst, plan)
+                if int(ev.mitigated) >= k and ev.area <= net.cutoff:
+                    assert _walk_survives(net, prep, plan, ev)
+                    held += 1
+            walks = time_network.walk_routes(net, prep, k)
+            assert walks is None or all(len(set(r)) == len(r) for r in walks)
+    assert held >= 8
