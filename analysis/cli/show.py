@@ -25,8 +25,8 @@ evaluate --help`). The output folder is created if missing.""")
 def command(instance: str, solution: str | None, output: str, no_labels: bool) -> None:
     from instances import binding_note, read_solution
 
-    prepare_output(output, "--output", suffixes=(".png", ".svg", ".pdf"))
     inst = load_instance(instance)
+    prepare_output(output, "--output", suffixes=(".png", ".svg", ".pdf"))
     plan = None
     if solution:
         plan, doc = read_solution(solution, inst)

@@ -65,9 +65,9 @@ def command(instance: str, planner: str | None, observability: str, seed: int, o
     if animate is not None and not animate.lower().endswith(".gif"):
         raise click.BadParameter("the animation is written as a GIF: give a .gif path",
                                  param_hint="--animate")
+    inst = load_instance(instance)
     prepare_output(plot, "--plot", suffixes=(".png", ".svg", ".pdf"))
     prepare_output(animate, "--animate")
-    inst = load_instance(instance)
     res = simulate(inst, fn, observability, seed, objective=objective, sharing=sharing,
                    comm_range=comm_range, horizon=horizon, dt=dt,
                    stop_on_loss=not continue_after_loss, time_limit=time_limit,

@@ -51,8 +51,8 @@ def command(instance: str, method: str, objective: str, time_limit: float | None
     except KeyError as exc:
         raise click.BadParameter(str(exc.args[0]), param_hint="--method") from None
     opts = parse_method_options(option, method)
-    prepare_output(output, "--output")
     inst = load_instance(instance)
+    prepare_output(output, "--output")
     check_method_options(method, opts)
     add_log_handler(log)
     from analysis.runner import budget_from
