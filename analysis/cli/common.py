@@ -27,7 +27,7 @@ OBJECTIVE_CHOICE = click.Choice(["area", "sum_start", "makespan"])
 class FiniteFloat(click.FloatRange):
     """A :class:`click.FloatRange` that also refuses ``nan``, ``inf`` and overflowing literals."""
 
-    name = "finite float"
+    name = "float"
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
         rv = super().convert(value, param, ctx)
