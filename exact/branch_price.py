@@ -56,6 +56,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import logging
 import math
 import time
 from dataclasses import dataclass, field
@@ -72,9 +73,16 @@ from .packing import _highs_packing
 
 FloatArray = npt.NDArray[np.float64]
 
+#: Progress log (``creds solve --log`` shows it on stderr).
+LOG = logging.getLogger(__name__)
+
 #: Default cap on the columns surviving the reduced-cost enumeration of one
 #: node; above it the node is branched.
 MAX_COLUMNS = 400_000
+
+#: Relative root gap above which the exact pair re-optimisation improves the incumbent
+#: before the reduced-cost enumeration (whose size grows with the gap).
+DEEP_GAP = 0.003
 
 
 @dataclass
@@ -419,6 +427,10 @@ class Phase:
                 lb, m_i, new, known = res
                 if lb > best["lb"]:
                     best.update(lb=lb, y=y, sigma=sigma, m=m_i)
+                LOG.info("%s node %d iteration %d: LP %.6g, bound %.6g, incumbent %.6g, %d columns",
+                         "count" if self.count_phase else "figure", self.stats["nodes"],
+                         self.stats["cg_iterations"], lp["value"], best["lb"], self.ub,
+                         len(master.cols))
                 # columns that improve the LP: negative reduced cost at the LP's own duals
                 p_out = self._price_offsets(lp["y"], lp["sigma"])
                 improving = [c for c in new if c not in master.index and
@@ -472,45 +484,79 @@ class Phase:
             self._cb[i] = CompletionBound(self.prep, i, self.prep.allowed[i], self.count_phase)
         return self._cb[i]
 
-    def enumerate_and_pack(self, node: Node, cg: dict[str, Any]) -> tuple[str, float]:
-        """Reduced-cost enumeration then the MIP; returns (outcome, bound of the node)."""
+    def _enumerate(self, node: Node, cg: dict[str, Any], gap: float, cap: int
+                   ) -> tuple[list[tuple[int, tuple[int, ...]]],
+                              dict[tuple[int, tuple[int, ...]], float]] | None:
+        """Every route with ``rc_i <= gap + m_i`` per UAV (``None`` past ``cap`` or the budget)."""
         prep = self.prep
-        y, sigma, m_i, lb = cg["y"], cg["sigma"], cg["m"], cg["lb"]
-        if self.count_phase:
-            # the count LP is degenerate (integer costs, many routes tie at the threshold):
-            # the enumeration would keep almost every route, so the count is branched
-            return "too_many", lb
-        price = self._price_offsets(y, sigma)
-        gap = self._target() - lb
+        price = self._price_offsets(cg["y"], cg["sigma"])
         cols: list[tuple[int, tuple[int, ...]]] = []
         known: dict[tuple[int, tuple[int, ...]], float] = {}
-        t0 = time.perf_counter()
         for i in range(prep.m):
-            thr = gap + float(m_i[i]) + 1e-7 * max(1.0, abs(self.ub))
+            thr = gap + float(cg["m"][i]) + 1e-7 * max(1.0, abs(self.ub))
             cb = self._completion(i, node.allowed[i])
             H = cb.table(-price)
             rc = enumerate_rc(prep, i, node.allowed[i], price, self.count_phase, thr, cb, H,
-                              self.budget, self.max_columns - len(cols))
+                              self.budget, cap - len(cols))
             if rc is None:
-                self.stats["enumerated"].append(None)
-                return ("too_many" if not self.budget.expired(0.5) else "time"), lb
+                return None
             for r, v in rc:
                 cols.append((i, r))
                 # the route's figure from its reduced cost (the labels carry it exactly up to
                 # rounding; the plan returned is re-scored by the evaluator anyway)
                 known[(i, r)] = v + float(sum(price[k] for k in r))
-        self.stats["enumerated"].append(len(cols))
+        return cols, known
+
+    def _incumbent_columns(self, node: Node) -> list[tuple[int, tuple[int, ...]]] | None:
+        """The incumbent's routes as columns, if the node admits all of them."""
+        inc = [(i, tuple(r)) for i, r in enumerate(self.routes) if r]
+        return inc if all(node.admits(c) for c in inc) else None
+
+    def rc_heuristic(self, node: Node, cg: dict[str, Any]) -> None:
+        """Restricted enumeration: the routes of small reduced cost, then a short MIP.
+
+        Optimal plans are made mostly of routes of small reduced cost, so a MIP over
+        the routes within a fraction of the gap finds good plans fast; each better
+        incumbent shrinks the gap, hence the exact enumeration that follows.
+        """
+        for frac in (0.05, 0.2):
+            gap = self._target() - cg["lb"]
+            if gap <= DEEP_GAP * max(1.0, abs(self.ub)) or self.budget.expired(1.0):
+                return
+            out = self._enumerate(node, cg, frac * gap, max(1000, self.max_columns // 8))
+            if out is None:
+                return
+            cols, known = out
+            inc = self._incumbent_columns(node)
+            res = self._pack(list(dict.fromkeys(cols + (inc or []))), inc, known=known,
+                             time_limit=min(20.0, 0.1 * self.budget.remaining()))
+            if res is not None and res[0] is not None:
+                self._offer(res[0])
+            self.stats.setdefault("rc_heuristic_ub", []).append(self.ub)
+
+    def enumerate_and_pack(self, node: Node, cg: dict[str, Any]) -> tuple[str, float]:
+        """Reduced-cost enumeration then the MIP; returns (outcome, bound of the node)."""
+        lb = cg["lb"]
+        if self.count_phase:
+            # the count LP is degenerate (integer costs, many routes tie at the threshold):
+            # the enumeration would keep almost every route, so the count is branched
+            return "too_many", lb
+        t0 = time.perf_counter()
+        out = self._enumerate(node, cg, self._target() - lb, self.max_columns)
         self.stats["enumerate_s"] = self.stats.get("enumerate_s", 0.0) + time.perf_counter() - t0
+        if out is None:
+            self.stats["enumerated"].append(None)
+            return ("too_many" if not self.budget.expired(0.5) else "time"), lb
+        cols, known = out
+        self.stats["enumerated"].append(len(cols))
+        LOG.info("node %d: %d routes within the reduced-cost gap %.6g; MIP over them",
+                 self.stats["nodes"], len(cols), self._target() - lb)
         # the incumbent's routes (restricted to the node) as the MIP's start
-        inc = [(i, tuple(r)) for i, r in enumerate(self.routes) if r and
-               all(node.allowed[i, k] for k in r)]
-        if len(inc) == sum(1 for r in self.routes if r):
-            cols += inc
-        cols = list(dict.fromkeys(cols))
+        inc = self._incumbent_columns(node)
+        cols = list(dict.fromkeys(cols + (inc or [])))
         if not cols:
             return "proven", self.ub
-        res = self._pack(cols, inc if len(inc) == sum(1 for r in self.routes if r) else None,
-                         cutoff=self._target() + self._tol(), known=known)
+        res = self._pack(cols, inc, cutoff=self._target() + self._tol(), known=known)
         if res is None:
             return "time", lb
         routes, value, bound, optimal = res
@@ -588,7 +634,7 @@ class Phase:
             known = dict(zip(master.cols, master.cost, strict=True))
             # a heuristic: a short time limit (its proof is not needed)
             res = self._pack(list(dict.fromkeys(cols + inc)), inc, known=known,
-                             time_limit=min(10.0, 0.25 * self.budget.remaining()))
+                             time_limit=min(30.0, 0.25 * self.budget.remaining()))
             if res is not None and res[0] is not None:
                 self._offer(res[0])
         if deep and not self.budget.expired(1.0):
@@ -651,6 +697,13 @@ class Phase:
                 self.stats["root_converged"] = cg["converged"]
                 if node.bound < self._target():
                     self.heuristics(master)
+                # a wide root gap makes the enumeration large: improve the incumbent first
+                if not self.count_phase and node.bound < self._target() and \
+                        self.ub - node.bound > DEEP_GAP * max(1.0, abs(self.ub)):
+                    self.heuristics(master, deep=True)
+                    self.stats["root_ub_deep"] = self.ub
+                if not self.count_phase and node.bound < self._target():
+                    self.rc_heuristic(node, cg)
                 root_done = True
                 self.stats["root_ub"] = self.ub
             if node.bound >= self._target():

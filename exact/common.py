@@ -543,6 +543,32 @@ def quiet() -> _QuietStdout:
     return _QuietStdout()
 
 
+def solver_log() -> bool:
+    """Whether the solvers' own logs are wanted: ``CREDS_SOLVER_LOG=1`` (``creds ... --log``)."""
+    import os
+
+    return os.environ.get("CREDS_SOLVER_LOG", "") not in ("", "0")
+
+
+class _StdoutToStderr(_QuietStdout):
+    """Send fd 1 to fd 2 for a block: solver logs (HiGHS prints on fd 1) reach stderr, and
+    ``--json`` output on stdout stays clean."""
+
+    def __enter__(self) -> None:
+        import os
+        import sys
+
+        sys.stdout.flush()
+        self._saved = os.dup(1)
+        self._null = os.dup(2)
+        os.dup2(self._null, 1)
+
+
+def solver_output() -> _QuietStdout:
+    """Context for a solver run: its log on stderr with :func:`solver_log`, else silenced."""
+    return _StdoutToStderr() if solver_log() else _QuietStdout()
+
+
 @dataclass
 class MilpOutcome:
     """What a HiGHS MILP solve (through cvxpy) really produced.
@@ -573,7 +599,7 @@ def solve_highs(prob: Any, time_limit: float, *, integral_objective: bool = Fals
     opts: dict[str, Any] = {
         "mip_rel_gap": 0.0,
         "mip_abs_gap": 0.999 if integral_objective else 1e-9,
-        "output_flag": False,
+        "output_flag": solver_log(),
         "random_seed": int(seed) % (2**31 - 1),
         "threads": 1,
         "mip_feasibility_tolerance": 1e-9,
@@ -593,7 +619,7 @@ def solve_highs(prob: Any, time_limit: float, *, integral_objective: bool = Fals
     t = time.perf_counter()
     import warnings
 
-    with quiet(), warnings.catch_warnings():
+    with solver_output(), warnings.catch_warnings():
         # cvxpy warns "Solution may be inaccurate" on HiGHS time limits; the primal solution
         # status is checked below instead
         warnings.simplefilter("ignore", UserWarning)

@@ -42,7 +42,7 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
     """
     import highspy
 
-    from .common import quiet
+    from .common import quiet, solver_log, solver_output
 
     if keep is not None and integer:
         # solve over the kept columns only: HiGHS's MIP set-up grows with the columns
@@ -67,7 +67,8 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
         return skipped
     with quiet():
         h = highspy.Highs()
-    for k, v in (("output_flag", False), ("mip_rel_gap", 0.0), ("mip_abs_gap", 1e-9),
+    for k, v in (("output_flag", bool(integer and solver_log())), ("mip_rel_gap", 0.0),
+                 ("mip_abs_gap", 1e-9),
                  ("presolve", "off"), ("threads", 1), ("random_seed", int(seed) % 2**31),
                  ("mip_feasibility_tolerance", 1e-9), ("primal_feasibility_tolerance", 1e-9)):
         h.setOptionValue(k, v)
@@ -97,7 +98,8 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
         sol0.value_valid = True
         h.setSolution(sol0)
     t = time.perf_counter()
-    h.run()
+    with solver_output():
+        h.run()
     info = h.getInfo()
     status = h.getModelStatus()
     has = int(info.primal_solution_status) == 2
