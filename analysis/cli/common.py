@@ -191,8 +191,8 @@ def add_log_handler(verbose: bool) -> None:
     Routes Python logging at INFO level to stderr and sets
     ``CREDS_SOLVER_LOG=1`` (inherited by worker and watchdog processes): the
     switch for a backend to turn on its own solver output (HiGHS, CP-SAT) and
-    send it to stderr, so that ``--json`` output on stdout stays clean. (The
-    exact backends do not read it yet.)
+    send it to stderr, so that ``--json`` output on stdout stays clean
+    (:func:`exact.common.solver_log`).
     """
     if not verbose:
         return
