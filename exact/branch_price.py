@@ -80,6 +80,11 @@ LOG = logging.getLogger(__name__)
 #: node; above it the node is branched.
 MAX_COLUMNS = 400_000
 
+#: Surviving routes above which the root is priced again with ng-memory
+#: :data:`NG_ESCALATE` before the full enumeration (a MIP over more routes is slow).
+ESCALATE_COLUMNS = 15_000
+NG_ESCALATE = 16
+
 #: Relative root gap above which the exact pair re-optimisation improves the incumbent
 #: before the reduced-cost enumeration (whose size grows with the gap).
 DEEP_GAP = 0.003
@@ -348,6 +353,7 @@ class Phase:
         self.prep, self.k_min, self.budget, self.seed = prep, k_min, budget, seed
         self.count_phase = k_min is None
         self.ng = _ng_neighbours(prep, ng_size)
+        self.ng_size = ng_size
         self.max_columns = max_columns
         self.smoothing = smoothing
         self.columns_per_layer, self.columns_per_uav = 8, 20
@@ -534,7 +540,8 @@ class Phase:
                 self._offer(res[0])
             self.stats.setdefault("rc_heuristic_ub", []).append(self.ub)
 
-    def enumerate_and_pack(self, node: Node, cg: dict[str, Any]) -> tuple[str, float]:
+    def enumerate_and_pack(self, node: Node, cg: dict[str, Any],
+                           cap: int | None = None) -> tuple[str, float]:
         """Reduced-cost enumeration then the MIP; returns (outcome, bound of the node)."""
         lb = cg["lb"]
         if self.count_phase:
@@ -542,7 +549,8 @@ class Phase:
             # the enumeration would keep almost every route, so the count is branched
             return "too_many", lb
         t0 = time.perf_counter()
-        out = self._enumerate(node, cg, self._target() - lb, self.max_columns)
+        out = self._enumerate(node, cg, self._target() - lb,
+                              self.max_columns if cap is None else min(cap, self.max_columns))
         self.stats["enumerate_s"] = self.stats.get("enumerate_s", 0.0) + time.perf_counter() - t0
         if out is None:
             self.stats["enumerated"].append(None)
@@ -708,7 +716,21 @@ class Phase:
                 self.stats["root_ub"] = self.ub
             if node.bound >= self._target():
                 continue
-            outcome, nb = self.enumerate_and_pack(node, cg)
+            escalate = node.depth == 0 and self.ng_size < NG_ESCALATE
+            outcome, nb = self.enumerate_and_pack(node, cg, ESCALATE_COLUMNS if escalate else None)
+            if outcome == "too_many" and escalate:
+                # many routes under the threshold: the ng-route minima are loose, so price
+                # again with a larger memory (tighter per-UAV minima, smaller thresholds)
+                self.ng_size = NG_ESCALATE
+                self.ng = _ng_neighbours(prep, NG_ESCALATE)
+                cg2 = self.column_generation(master, node)
+                if cg2["y"] is not None:
+                    cg = cg2
+                    node.bound = max(node.bound, cg["lb"])
+                self.stats["ng_escalated"] = NG_ESCALATE
+                if node.bound >= self._target():
+                    continue
+                outcome, nb = self.enumerate_and_pack(node, cg)
             if outcome == "too_many" and node.depth == 0:
                 # a wide gap: improve the incumbent harder, then enumerate again
                 self.heuristics(master, deep=True)

@@ -276,7 +276,7 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
 
 def _cg_solve(prep: Prepared, budget: Budget, seed: int, started: float,
               info: dict[str, Any], start_plans: list[Plan] | None = None,
-              max_columns: int = MAX_COLUMNS) -> Result:
+              max_columns: int = MAX_COLUMNS, ng_size: int = 8) -> Result:
     """Branch-and-price mode (:mod:`exact.branch_price`) for instances too large to enumerate."""
     greedy = greedy_routes(prep)
     start, _ = best_start(prep, start_plans, greedy)
@@ -287,7 +287,7 @@ def _cg_solve(prep: Prepared, budget: Budget, seed: int, started: float,
     routes, _ = best_start(prep, start_plans, greedy, ls)
     count_ub = trivial_count_bound(prep) - prep.base_count
     routes, cub, fig_lb, proven, reason = solve_phases(prep, routes, budget, seed, count_ub, info,
-                                                       max_columns=max_columns)
+                                                       max_columns=max_columns, ng_size=ng_size)
     base = prep.base_area if prep.objective == "area" else prep.base_sum_start
     lb = base + fig_lb if fig_lb is not None and math.isfinite(fig_lb) else None
     info["stop_reason"] = reason
@@ -338,7 +338,8 @@ def solve(
     """
     started = time.perf_counter()
     start_plans = check_start_plans(options.pop("start_plans", None))
-    check_common_args(seed, options, ("max_labels", "force_cg", "mode", "max_columns"), "routes")
+    check_common_args(seed, options, ("max_labels", "force_cg", "mode", "max_columns", "ng_size"),
+                      "routes")
     mode_opt = str(options.get("mode", "cg" if options.get("force_cg") else "auto"))
     if mode_opt not in ("auto", "enumerate", "cg"):
         raise ValueError(f"routes: mode must be auto, enumerate or cg, got {mode_opt!r}")
@@ -368,7 +369,8 @@ def solve(
     info["enumerate_s"] = time.perf_counter() - started
     if mode == "cg":
         return _cg_solve(prep, budget, seed, started, info, start_plans,
-                         int(options.get("max_columns", MAX_COLUMNS)))
+                         int(options.get("max_columns", MAX_COLUMNS)),
+                         int(options.get("ng_size", 8)))
     info["labels"] = int(sum(lay.n_labels() for lay in layers))
     cu, cm, cc, cl, ci = [], [], [], [], []
     for i, lay in enumerate(layers):
