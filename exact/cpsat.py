@@ -359,6 +359,112 @@ class _Model:
         return added
 
 
+def _network_ip(net: TimeNetwork, prep: Prepared, k_goal: int, cut: float, unit: float,
+                time_limit: float, seed: int, workers: int,
+                hint: list[list[int]] | None,
+                nogoods: list[list[tuple[int, int, int]]] | None = None,
+                first_solution: bool = False) -> dict[str, Any]:
+    """CP-SAT on the pruned network alone: a binary flow of walks, each fire at most once.
+
+    An integer solution is a set of walks (one per UAV, from its origin) that
+    enter every fire at most once, i.e. routes; every plan within the cutoff
+    has its canonical walks in the network (:mod:`exact.time_network`), whose
+    relaxed costs are at most its true figures, and the costs are rounded down
+    to ``unit``: so the optimum times ``unit`` is a lower bound on every plan of
+    count ``>= k_goal`` within ``cut``, and INFEASIBLE proves none exists.
+    The walks' routes are re-timed by the caller with the exact physics. The
+    model has no big-M and its LP is the network's (about one per cent below
+    the optimum at 5x20), which the circuit model's is not.
+
+    ``nogoods``: leg sets ``(uav, from, to)`` (``from = -1``: the origin) of
+    earlier solutions whose routes re-timed to no better than the incumbent;
+    a solution using all legs of one is excluded. Such a solution's plan is an
+    earlier one with fires appended at route ends, whose figure is at least
+    that earlier plan's (the appended fires add their figures, the rest is
+    timed alike), so no plan better than the incumbent is lost; the
+    optimum of the remaining model still bounds every such plan.
+    """
+    from ortools.sat.python import cp_model
+
+    md = cp_model.CpModel()
+    E = net.n_arcs
+    z = [md.new_bool_var(f"z{e}") for e in range(E)]
+    fire_to = net.arc_fire()
+    ins: dict[int, list[int]] = {}
+    outs: dict[int, list[int]] = {}
+    per_fire: dict[int, list[int]] = {}
+    per_origin: dict[int, list[int]] = {}
+    for e in range(E):
+        ins.setdefault(int(net.arc_head[e]), []).append(e)
+        per_fire.setdefault(int(fire_to[e]), []).append(e)
+        if net.arc_tail[e] >= 0:
+            outs.setdefault(int(net.arc_tail[e]), []).append(e)
+        else:
+            per_origin.setdefault(int(net.arc_uav[e]), []).append(e)
+    for es in per_origin.values():
+        md.add(sum(z[e] for e in es) <= 1)
+    for v, es in outs.items():
+        md.add(sum(z[e] for e in es) <= sum(z[e] for e in ins.get(v, [])))
+    for es in per_fire.values():
+        md.add(sum(z[e] for e in es) <= 1)
+    md.add(sum(z) >= k_goal)
+    fire_from = net.arc_from_fire()
+    by_leg: dict[tuple[int, int, int], list[int]] = {}
+    for e in range(E):
+        by_leg.setdefault((int(net.arc_uav[e]), int(fire_from[e]), int(fire_to[e])), []).append(e)
+    for legs in nogoods or []:
+        if all(leg in by_leg for leg in legs):
+            md.add(sum(z[e] for leg in legs for e in by_leg[leg]) <= len(legs) - 1)
+    cost = [int(math.floor(float(c) / unit - 1e-9)) for c in net.arc_cost]
+    obj = sum(c * x for c, x in zip(cost, z, strict=True))
+    md.add(obj <= int(math.floor(cut / unit)))
+    md.minimize(obj)
+    if hint:
+        arc_of = {(int(net.arc_uav[e]), int(net.arc_tail[e]), int(fire_to[e])): e for e in range(E)}
+        used: set[int] = set()
+        for i, r in enumerate(hint):
+            node = -1
+            for j in r:
+                e2 = arc_of.get((i, node, j))
+                if e2 is None:
+                    break
+                used.add(e2)
+                node = int(net.arc_head[e2])
+        for e in range(E):
+            md.add_hint(z[e], e in used)
+    solver = cp_model.CpSolver()
+    solver.parameters.num_workers = workers
+    solver.parameters.random_seed = int(seed) % (2**31)
+    solver.parameters.max_time_in_seconds = max(0.05, time_limit)
+    # below an incumbent, any solution is likely a better plan: stop at the first one
+    solver.parameters.stop_after_first_solution = bool(first_solution)
+    solver.parameters.linearization_level = 2
+    st = solver.solve(md)
+    out: dict[str, Any] = {"status": solver.status_name(st), "routes": None,
+                           "proven": st == cp_model.OPTIMAL,
+                           "bound": unit * float(solver.best_objective_bound)}
+    if st == cp_model.INFEASIBLE:
+        out["bound"] = math.inf
+    if st in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+        nxt: dict[int, int] = {}
+        first: dict[int, int] = {}
+        for e in range(E):
+            if solver.boolean_value(z[e]):
+                if net.arc_tail[e] >= 0:
+                    nxt[int(net.arc_tail[e])] = e
+                else:
+                    first[int(net.arc_uav[e])] = e
+        routes: list[list[int]] = [[] for _ in range(prep.m)]
+        for i, e in first.items():
+            seen: set[int] = set()
+            while e is not None and int(fire_to[e]) not in seen:
+                routes[i].append(int(fire_to[e]))
+                seen.add(int(fire_to[e]))
+                e = nxt.get(int(net.arc_head[e]))  # type: ignore[assignment]
+        out["routes"] = routes
+    return out
+
+
 def solve(
     instance: Instance,
     *,
@@ -501,6 +607,9 @@ def solve(
     margins = tuple(float(x) for x in options.get("network_margins", NETWORK_MARGINS))
     net_cache: dict[float, dict[str, TimeNetwork]] = {}  # coarse levels, kept across rebuilds
     uncapped = False
+    ip_cut: float | None = None  # the cutoff at which the network-only model handed over
+    ip_nogoods: list[list[tuple[int, int, int]]] = []
+    ip_full = False  # the next network-only solve searches on past its first solution
 
     def raise_lb(value: float) -> None:
         nonlocal fig_lb
@@ -563,6 +672,57 @@ def solve(
                         if took:
                             info["network"]["walk_incumbent"] = best_key[1]
                 times["network"] += time.perf_counter() - t_net
+        ip_next = ""
+        while net_all is not None and net is not None and cut is not None and cut != ip_cut:
+            # first the network alone (tight LP, no big-M); the circuits if it does not close
+            t_ip = time.perf_counter()
+            left = budget.remaining() - 0.2
+            if left < 0.5:
+                break
+            early = cut < incumbent and not ip_full
+            ip = _network_ip(net, prep, k_goal, cut, scale, max(0.05, NETWORK_SOLVE_SHARE * left),
+                             seed, workers, best, ip_nogoods, first_solution=early)
+            ip_full = False
+            times["network_ip"] = times.get("network_ip", 0.0) + time.perf_counter() - t_ip
+            info["network"]["ip"] = info["network"].get("ip", []) + [ip["status"]]
+            # plans excluded by a no-good are no better than the incumbent (see _network_ip)
+            held_ip = min(cut, best_key[1] - base) if ip_nogoods else cut
+            if ip["status"] == "INFEASIBLE":
+                raise_lb(base + held_ip)
+                if held_ip >= best_key[1] - base:
+                    fig_lb = best_key[1]
+                    ip_next = "proven"
+                    break
+                if net_all.cutoff is not None and cut >= net_all.cutoff:
+                    margins = tuple(2.0 * x for x in margins)
+                    net_all, net, net_cut = None, None, None
+                guess *= 2.0
+                ip_next = "next"
+                break
+            if math.isfinite(ip["bound"]):
+                raise_lb(base + min(ip["bound"], held_ip))
+            cand = local_routes(prep, prep.to_plan(ip["routes"])) if ip["routes"] else None
+            best, best_key, improved = keep_better(prep, best, best_key, cand)
+            if fig_lb is not None and best_key[1] - fig_lb <= tol * abs(best_key[1]) + 1e-9:
+                ip_next = "proven"
+                break
+            if improved:
+                ip_next = "next"  # re-prune the network to the new incumbent first
+                break
+            if early and ip["routes"] and not ip["proven"]:
+                ip_full = True  # stopped at a first solution that did not help: search on
+                continue
+            if not ip["proven"] or not ip["routes"]:
+                ip_cut = cut  # the circuits take over at this cutoff
+                break
+            # its plan is no better than the incumbent: exclude it, look for the next one
+            ip_nogoods.append([(i, ([-1] + r)[q], j) for i, r in enumerate(ip["routes"])
+                               for q, j in enumerate(r)])
+        if ip_next == "proven":
+            fig_proven = True
+            break
+        if ip_next == "next":
+            continue
         # with a network, a solve is capped so that a better plan it finds re-prunes the
         # network (to the new incumbent) before the proof is attempted; an uncapped solve
         # follows a capped one that found nothing better

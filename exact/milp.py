@@ -3,21 +3,24 @@
 Variables, per UAV ``i`` and fire ``j`` it may serve (observed, startable):
 
 * ``x[i,a,b]`` binary arcs over ``{origin} + fires + {end}`` (``a != b``; fire
-  arcs ``a -> b`` only when ``b`` can still start before its deadline after
-  the earliest completion of ``a``);
+  arcs ``a -> b`` only when ``b`` can still start before its latest start
+  after the earliest completion of ``a``);
 * ``y[i,j]`` binary, fire ``j`` mitigated by ``i`` (flow through ``j``);
 * ``T[i,j]``, ``Q[i,j]`` start and quench time, zero when ``y[i,j] = 0``
   (disaggregated per UAV, so that tangents need no big-M);
 * ``A[j]`` area at start (``area``), ``z`` makespan (``makespan``).
 
 Constraints: at most one arc out of each origin; in-flow = out-flow = ``y``;
-``sum_i y[i,j] <= 1``; ``e[i,j] y <= T <= (D[i,j] - eps) y`` (earliest start,
-deadline of the serving UAV with margin ``eps`` = :data:`DEADLINE_EPS`);
-big-M sequencing ``T[i,b] >= T[i,a] + Q[i,a] + tau[i,a,b] - M (1 - x[i,a,b])``;
-``Q[i,j] >= (g(p) - g'(p) p) y + g'(p) T`` for tangent points ``p`` of the
-convex quench time ``g`` (valid lower bounds, exact at ``p``), and the same
-for the convex area ``pi (r0 + s (t - t0))^2``. All rows are assembled as
-scipy sparse matrices (no scalar cvxpy loops).
+``sum_i y[i,j] <= 1``; ``e[i,j] y <= T <= l[i,j] y`` (earliest and latest
+start; ``l`` is the deadline less ``eps`` = :data:`DEADLINE_EPS`, or tighter,
+see below); ``Q <= g(l) y``; big-M sequencing with the least ``M`` the windows
+allow, ``T_b >= T_a + Q_a + tau_ab - M_ab (1 - x_ab) - e_b (1 - y_b)``,
+``M_ab = l_a + g(l_a) + tau_ab - e_b``; the arrival cut
+``T_b >= sum_a (earliest completion of a + tau_ab) x_ab``; 2-cycle cuts
+``x_ab + x_ba <= y_a``; ``Q[i,j] >= (g(p) - g'(p) p) y + g'(p) T`` for tangent
+points ``p`` of the convex quench time ``g`` (valid lower bounds, exact at
+``p``), and the same for the convex area ``pi (r0 + s (t - t0))^2``. All rows
+are assembled as scipy sparse matrices (no scalar cvxpy loops).
 
 Lexicographic objective in two phases: (1) maximise ``sum y`` (plus
 ``eps_T sum T`` with ``eps_T sum T < 1/2``, which pulls starts early and keeps
@@ -31,6 +34,25 @@ under-estimate that route's timing, so the loop ends after finitely many
 rounds. Since tangents under-estimate, every model is a relaxation (of the
 problem with the deadline margin ``eps``) and its proven MIP bound is a valid
 bound. HiGHS's primal solution status is checked before any value is read.
+
+**Figure phase under a cutoff** (``area``, ``sum_start``). The time-expanded
+network of :mod:`exact.time_network` is built for every plan within the
+incumbent (:func:`~exact.time_network.pruned_network`), giving a Lagrangian
+bound ``L``. A guessed cutoff ``c = min(incumbent, L (1 + g))`` (``g`` doubled
+after each guess nothing lies within) restricts the model to what every plan
+within ``c`` satisfies (:func:`~exact.time_network.plan_windows`, argued
+there): only the legs with a surviving network arc, per pair a start window
+from the least relaxed start entering it to the latest start at which its
+figure stays below the figure cap, pairs without surviving arcs dropped. The
+network's surviving arcs also join the model as a continuous flow
+(:meth:`_Model._network_rows`), which makes its LP about as tight as the
+network's. HiGHS is given ``c`` as its objective cutoff: "nothing within the
+cutoff" proves every plan's figure ``> c``; a bound from the restricted model
+is a bound on the plans within ``c``, so ``min(bound, c)`` bounds all of them.
+When ``c`` is the incumbent's figure, nothing within it proves the incumbent
+optimal. The network and its pruning are this package's own relaxation (no
+other backend's bound or plan is used for the proof); another backend's
+*plan* may only enter as a start (``start_plans``, ``warm_start``).
 """
 
 from __future__ import annotations
