@@ -167,3 +167,14 @@ def test_paper_size_is_proven():
     assert res.status == Status.OPTIMAL, res.info.get("stop_reason")
     assert res.bound["count_proven"]
     assert res.figures["area"] - res.bound["area"] <= 1e-7 * res.figures["area"]
+
+
+def test_late_ignitions_waits_and_unsavable_fires():
+    """The conformance suite's late-ignition instances, with and without forced branching."""
+    from tests.exact.test_conformance import LATE
+
+    for name, inst, mask in LATE:
+        ref = enumeration.solve(inst, observed=mask)
+        for cap in (400_000, 1):
+            res = routes.solve(inst, observed=mask, mode="cg", max_columns=cap, time_limit=30)
+            _same_optimum(res, ref, inst, f"{name} cap {cap}")
