@@ -222,7 +222,7 @@ class CompletionBound:
     :meth:`table` evaluates it for given per-fire reduced-cost offsets.
     """
 
-    def __init__(self, prep: Prepared, i: int, allowed: npt.NDArray[np.bool_], count_only: bool,
+    def __init__(self, prep: Prepared, i: int, allowed: npt.NDArray[np.bool_],
                  max_points: int = 1000):
         nf = prep.nf
         dl = prep.deadline[i]
@@ -244,18 +244,15 @@ class CompletionBound:
         tss = np.where(feas, ts, 0.0)
         comp = tss + prep.quench(i, kk, tss)
         self.nxt = np.where(feas, np.minimum(np.floor(comp / delta), G + 1), G + 1).astype(np.int64)
-        if count_only:
-            self.fig = np.zeros(ts.shape)
-        elif prep.objective == "area":
-            self.fig = np.where(feas, prep.area(kk, tss), 0.0)
-        else:
-            self.fig = tss
+        # the figure of each step (the count phase uses none): area or start time
+        self.fig = np.where(feas, prep.area(kk, tss), 0.0) if prep.objective == "area" else tss
         self.feas = feas
         ahead = np.where(feas, self.nxt - np.arange(G + 1)[:, None, None], G + 2)
         self.step = max(1, int(ahead.min(initial=G + 2)))
 
-    def table(self, offset: FloatArray) -> FloatArray:
-        """``H`` (shape ``(G + 2, nf)``) for per-fire reduced-cost offsets ``offset``.
+    def table(self, offset: FloatArray, count_only: bool = False) -> FloatArray:
+        """``H`` (shape ``(G + 2, nf)``) for per-fire reduced-cost offsets ``offset``
+        (with ``count_only``, steps cost their offset alone: the count phase).
 
         Rows are filled from the last grid point down, ``step`` rows at a time:
         every successor index is at least ``step`` rows ahead of its start
@@ -264,7 +261,8 @@ class CompletionBound:
         nf = len(offset)
         H = np.zeros((self.G + 2, nf))
         cols = np.arange(nf)[None, None, :]
-        base = self.fig + offset[None, None, :]
+        base = (np.broadcast_to(offset[None, None, :], self.fig.shape) if count_only
+                else self.fig + offset[None, None, :])
         g = self.G
         while g >= 0:
             lo = max(0, g - self.step + 1)
@@ -349,7 +347,7 @@ class Phase:
 
     def __init__(self, prep: Prepared, k_min: int | None, incumbent: list[list[int]],
                  budget: Budget, seed: int, ng_size: int = 8, max_columns: int = MAX_COLUMNS,
-                 smoothing: float = 0.5):
+                 smoothing: float = 0.5, cb_cache: dict[int, CompletionBound] | None = None):
         self.prep, self.k_min, self.budget, self.seed = prep, k_min, budget, seed
         self.count_phase = k_min is None
         self.ng = _ng_neighbours(prep, ng_size)
@@ -361,7 +359,7 @@ class Phase:
         self.routes = [list(r) for r in incumbent]
         self.ub = self._cost(self.routes)
         self.stats: dict[str, Any] = {"nodes": 0, "cg_iterations": 0, "enumerated": [], "mip_s": 0.0}
-        self._cb: dict[int, CompletionBound] = {}
+        self._cb: dict[int, CompletionBound] = {} if cb_cache is None else cb_cache
 
     # -- helpers
     def _cost(self, routes: list[list[int]]) -> float:
@@ -467,7 +465,7 @@ class Phase:
         known: dict[tuple[int, tuple[int, ...]], float] = {}
         for i in range(prep.m):
             cb = self._completion(i, node.allowed[i])
-            H = cb.table(-price)
+            H = cb.table(-price, self.count_phase)
             pr = _price(sub, i, price, self.ng, self.budget, 2_000_000, self.count_phase,
                         functools.partial(cb.lookup, H), with_rc=True,
                         per_layer=self.columns_per_layer, max_routes=self.columns_per_uav)
@@ -487,7 +485,7 @@ class Phase:
         flat however deep the tree grows.
         """
         if i not in self._cb:
-            self._cb[i] = CompletionBound(self.prep, i, self.prep.allowed[i], self.count_phase)
+            self._cb[i] = CompletionBound(self.prep, i, self.prep.allowed[i])
         return self._cb[i]
 
     def _enumerate(self, node: Node, cg: dict[str, Any], gap: float, cap: int
@@ -501,7 +499,7 @@ class Phase:
         for i in range(prep.m):
             thr = gap + float(cg["m"][i]) + 1e-7 * max(1.0, abs(self.ub))
             cb = self._completion(i, node.allowed[i])
-            H = cb.table(-price)
+            H = cb.table(-price, self.count_phase)
             rc = enumerate_rc(prep, i, node.allowed[i], price, self.count_phase, thr, cb, H,
                               self.budget, cap - len(cols))
             if rc is None:
@@ -632,12 +630,27 @@ class Phase:
             routes[ui] = list(r)
         return routes, float(out["value"]), float(out["bound"]), bool(out["optimal"])
 
-    def heuristics(self, master: Master, deep: bool = False) -> None:
+    def heuristics(self, master: Master, deep: bool = False, lb: float = -math.inf) -> None:
         """Restricted-master MIP over the generated elementary columns; with ``deep``, also
-        the exact pair re-optimisation (used when the gap is too wide to enumerate)."""
+        the exact pair re-optimisation (used when the gap is too wide to enumerate).
+
+        In the count phase the pair moves come first and the MIP only if they leave a
+        gap to ``lb``: the count MIP is degenerate (every plan of a count ties) and slow,
+        while one exact pair move usually finds the fire the heuristics lost.
+        """
         prep = self.prep
+
+        def pairs() -> None:
+            if not self.budget.expired(0.5):
+                sub = Budget(max(0.3, min(0.2 * self.budget.remaining(), 10.0)))
+                self._offer(pair_improve(prep, self.routes, sub))
+
+        if self.count_phase:
+            pairs()
+            if lb >= self._target():
+                return
         cols = [(i, r) for i, r in master.cols if len(set(r)) == len(r)]
-        if cols and not self.budget.expired(1.0):
+        if cols and not self.budget.expired(0.5):
             inc = [(i, tuple(r)) for i, r in enumerate(self.routes) if r]
             known = dict(zip(master.cols, master.cost, strict=True))
             # a heuristic: a short time limit (its proof is not needed)
@@ -645,9 +658,8 @@ class Phase:
                              time_limit=min(30.0, 0.25 * self.budget.remaining()))
             if res is not None and res[0] is not None:
                 self._offer(res[0])
-        if deep and not self.budget.expired(1.0):
-            sub = Budget(max(0.5, min(0.2 * self.budget.remaining(), 10.0)))
-            self._offer(pair_improve(prep, self.routes, sub))
+        if deep and not self.count_phase:
+            pairs()
 
     def _branch_pair(self, master: Master, cg: dict[str, Any], node: Node) -> tuple[int, int] | None:
         x = cg.get("x")
@@ -704,7 +716,7 @@ class Phase:
                 self.stats["root_lb"] = cg["lb"]
                 self.stats["root_converged"] = cg["converged"]
                 if node.bound < self._target():
-                    self.heuristics(master)
+                    self.heuristics(master, lb=node.bound)
                 # a wide root gap makes the enumeration large: improve the incumbent first
                 if not self.count_phase and node.bound < self._target() and \
                         self.ub - node.bound > DEEP_GAP * max(1.0, abs(self.ub)):
@@ -784,8 +796,16 @@ def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, see
     key = plan_key(prep, routes)
     k_inc = -key[0] - prep.base_count
     count_proven = k_inc >= count_ub
+    cb_cache: dict[int, CompletionBound] = {}  # the physics tables, shared by both phases
+    if not count_proven and not budget.expired(0.5):
+        # exact pair moves first: they usually recover the fire the heuristics lost, and then
+        # the count is proven by the trivial bound without a count phase
+        sub = Budget(max(0.3, min(0.2 * budget.remaining(), 10.0)))
+        routes, key, _ = keep_better(prep, routes, key, pair_improve(prep, routes, sub))
+        k_inc = -key[0] - prep.base_count
+        count_proven = k_inc >= count_ub
     if not count_proven:
-        ph = Phase(prep, None, routes, budget, seed, ng_size, max_columns)
+        ph = Phase(prep, None, routes, budget, seed, ng_size, max_columns, cb_cache=cb_cache)
         res = ph.run()
         info["bp_count"] = {k: v for k, v in res.stats.items() if k != "enumerated"} | {
             "enumerated": res.stats["enumerated"], "reason": res.reason}
@@ -804,7 +824,7 @@ def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, see
         routes, _, _ = keep_better(prep, routes, plan_key(prep, routes),
                                    pair_improve(prep, routes, sub))
         return routes, count_ub, None, False, "objective"
-    ph = Phase(prep, k_inc, routes, budget, seed, ng_size, max_columns)
+    ph = Phase(prep, k_inc, routes, budget, seed, ng_size, max_columns, cb_cache=cb_cache)
     res = ph.run()
     info["bp_figure"] = dict(res.stats) | {"reason": res.reason}
     better, _, _ = keep_better(prep, routes, key, res.routes)

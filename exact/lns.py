@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from .common import Budget, Prepared, plan_key
-from .labelling import _columns, enumerate_routes
+from .labelling import _columns, _TooLarge, enumerate_routes
 
 
 def _best_on(prep: Prepared, i: int, fires: list[int], budget: Budget) -> dict[int, tuple[float, tuple[int, ...]]]:
@@ -39,22 +39,30 @@ def pair_improve(prep: Prepared, routes: list[list[int]], budget: Budget,
     routes = [list(r) for r in routes]
     key = plan_key(prep, routes)
     improved = True
-    while improved and not budget.expired(1.0):
+    while improved and not budget.expired(0.05):
         improved = False
         for a in range(prep.m):
             for b in range(a + 1, prep.m):
-                if budget.expired(1.0):
+                if budget.expired(0.05):
                     return routes
                 served = {k for r in routes for k in r}
                 free = [k for k in range(prep.nf) if k not in served and
                         (prep.allowed[a, k] or prep.allowed[b, k])]
-                union = sorted(set(routes[a]) | set(routes[b]) | set(free))
-                if len(union) > max_union:
-                    union = sorted(set(routes[a]) | set(routes[b]))
-                    if len(union) > max_union:
-                        continue
-                ra = _best_on(prep, a, union, budget)
-                rb = _best_on(prep, b, union, budget)
+                own = set(routes[a]) | set(routes[b])
+                if len(own) > max_union:
+                    continue
+                if len(own) + len(free) > max_union:
+                    # the unserved fires closest to the pair's fires (or origins) that fit
+                    near = sorted(free, key=lambda k: min(
+                        [float(prep.travel[0, j, k]) for j in own]
+                        + [float(prep.travel0[a, k]), float(prep.travel0[b, k])]))
+                    free = near[: max_union - len(own)]
+                union = sorted(own | set(free))
+                try:
+                    ra = _best_on(prep, a, union, budget)
+                    rb = _best_on(prep, b, union, budget)
+                except _TooLarge:  # out of time (or labels): keep what was found
+                    return routes
                 u = len(union)
                 full = (1 << u) - 1
                 # best route of b within each subset (subset-min over masks)

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -280,9 +281,9 @@ def _cg_solve(prep: Prepared, budget: Budget, seed: int, started: float,
     """Branch-and-price mode (:mod:`exact.branch_price`) for instances too large to enumerate."""
     greedy = greedy_routes(prep)
     start, _ = best_start(prep, start_plans, greedy)
-    # local search from the best start, at most 5 % of the budget and 2 s (its moves are
+    # local search from the best start, at most 15 % of the budget and 2 s (its moves are
     # scored one route at a time; the root LP and the restricted-master MIP do the rest)
-    share = budget.fraction(0.05)
+    share = budget.fraction(0.15)
     ls = improve_routes(prep, start, 2.0 if share is None else min(share, 2.0))
     routes, _ = best_start(prep, start_plans, greedy, ls)
     count_ub = trivial_count_bound(prep) - prep.base_count
@@ -304,6 +305,7 @@ def solve(
     seed: int = 0,
     state: MissionState | None = None,
     observed: npt.NDArray[np.bool_] | None = None,
+    start_plans: Sequence[Plan] | None = None,
     **options: Any,
 ) -> Result:
     """Solve exactly by route enumeration and set packing (see the module docstring).
@@ -326,6 +328,9 @@ def solve(
         locked first tasks.
     observed
         Optional ``(m, n)`` mask; UAV ``i`` serves only fires it observes.
+    start_plans
+        Plans to start from (the registry passes every built-in heuristic's): the best
+        of them is the first incumbent, so the result is never worse than any.
     **options
         ``max_labels`` (int, default 1,500,000), ``force_cg`` (bool: skip the
         enumeration, for testing the bound).
@@ -337,7 +342,7 @@ def solve(
         :mod:`exact.common`; ``info`` has label and column counts and timings.
     """
     started = time.perf_counter()
-    start_plans = check_start_plans(options.pop("start_plans", None))
+    plans = check_start_plans(start_plans)
     check_common_args(seed, options, ("max_labels", "force_cg", "mode", "max_columns", "ng_size"),
                       "routes")
     mode_opt = str(options.get("mode", "cg" if options.get("force_cg") else "auto"))
@@ -368,7 +373,7 @@ def solve(
     info["mode"] = mode
     info["enumerate_s"] = time.perf_counter() - started
     if mode == "cg":
-        return _cg_solve(prep, budget, seed, started, info, start_plans,
+        return _cg_solve(prep, budget, seed, started, info, plans,
                          int(options.get("max_columns", MAX_COLUMNS)),
                          int(options.get("ng_size", 8)))
     info["labels"] = int(sum(lay.n_labels() for lay in layers))
@@ -386,7 +391,7 @@ def solve(
     # a local-search plan as the packing's incumbent: each of its routes is (dominated by)
     # the column of its UAV and fire set, so the reduced-cost fixing starts from it
     ls = improve_routes(prep, greedy_routes(prep), budget.fraction(0.05))
-    ls, _ = best_start(prep, start_plans, ls)
+    ls, _ = best_start(prep, plans, ls)
     inc_cols: list[int] | None = []
     for i, r in enumerate(ls):
         if r and inc_cols is not None:

@@ -137,7 +137,7 @@ def test_completion_bound_is_a_lower_bound():
         prep = prepare(inst, "area")
         for i in range(prep.m):
             allowed = prep.allowed[i]
-            cb = CompletionBound(prep, i, allowed, count_only=False)
+            cb = CompletionBound(prep, i, allowed)
             offset = rng.normal(-300.0, 400.0, prep.nf)
             H = cb.table(offset)
             for j, t in itertools.product(range(prep.nf), rng.uniform(0, 400, 6)):
