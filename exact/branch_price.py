@@ -705,12 +705,13 @@ class Phase:
             master.add(seed_cols, self.known_costs)
             cg = self.column_generation(master, node)
             if cg["y"] is None:
-                # no LP (infeasible node, e.g. the count cannot be reached, or out of time)
-                if self.budget.expired(0.5):
-                    reason = "time_limit"
-                    open_bounds.append(node.bound)
-                    break
-                continue
+                # no LP bound: out of time, pricing over its label cap, or HiGHS failed on the
+                # LP (every node LP is
+                # feasible, thanks to the artificial column). Either way the node stays open:
+                # no proof is claimed for it
+                reason = "time_limit" if self.budget.expired(0.5) else "no_lp_bound"
+                open_bounds.append(node.bound)
+                break
             node.bound = max(node.bound, cg["lb"])
             if not root_done:
                 self.stats["root_lb"] = cg["lb"]
