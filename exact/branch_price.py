@@ -706,9 +706,8 @@ class Phase:
             cg = self.column_generation(master, node)
             if cg["y"] is None:
                 # no LP bound: out of time, pricing over its label cap, or HiGHS failed on the
-                # LP (every node LP is
-                # feasible, thanks to the artificial column). Either way the node stays open:
-                # no proof is claimed for it
+                # LP (every node LP is feasible, thanks to the artificial column). Either way
+                # the node stays open: no proof is claimed for it
                 reason = "time_limit" if self.budget.expired(0.5) else "no_lp_bound"
                 open_bounds.append(node.bound)
                 break
