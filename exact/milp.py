@@ -72,6 +72,7 @@ from .common import (
     DEADLINE_EPS,
     REL_TOL,
     Budget,
+    MilpOutcome,
     Prepared,
     best_start,
     check_common_args,
@@ -91,6 +92,8 @@ NETWORK_RESOLUTION = 0.1  # s per tick of the time-expanded network that prunes 
 NETWORK_MAX_ARCS = 300_000  # beyond, coarser networks are tried, then none
 NETWORK_GUESS = 0.002  # first guessed cutoff: the network's Lagrangian bound plus this margin
 NETWORK_FLOW_ARCS = 20_000  # up to this many pruned arcs the network's flow joins the model
+#: guessed cutoffs of the finer levels of a large network (exact.time_network.pruned_network)
+NETWORK_MARGINS = (0.08, 0.03)
 
 
 class _Rows:
@@ -198,8 +201,8 @@ class _Model:
 
     def reserve(self) -> float:
         """Seconds kept back from HiGHS's limit: cvxpy's compilation and the model set-up
-        run outside it (about 0.1 s per 1,000 binaries measured, plus a margin)."""
-        return 0.2 + 1e-4 * self.nb
+        run outside it (0.1-0.3 s per 1,000 binaries measured, plus a margin)."""
+        return 0.3 + 5e-4 * self.nb
 
     def _latest_start(self, j: int, cap: float) -> float:
         """The latest start at which fire ``j``'s figure is at most ``cap``."""
@@ -410,7 +413,12 @@ class _Model:
                 cons.append(xc[self.z] >= prep.base_makespan)
                 obj = xc[self.z]
         prob = cp.Problem(cp.Minimize(obj), cons)
-        out = solve_highs(prob, time_limit, seed=seed, cutoff=cutoff)
+        try:
+            out = solve_highs(prob, time_limit, seed=seed, cutoff=cutoff)
+        except (IndexError, ValueError) as exc:
+            # cvxpy 1.9 fails unpacking an empty HiGHS solution (time limit before any
+            # incumbent): no solution and no bound
+            out = MilpOutcome(False, False, math.inf, -math.inf, f"error: {exc}", 0.0)
         res: dict[str, Any] = {"outcome": out, "routes": None}
         if out.has_solution:
             xv = np.asarray(xb.value)
@@ -581,22 +589,33 @@ def solve(
     # incumbent: its Lagrangian bound L sets guessed cutoffs, and each guess restricts
     # the model to the legs and start windows of the plans within it
     net_all: TimeNetwork | None = None
-    if (options.get("network", True) and objective in ("area", "sum_start") and not stalled
-            and not budget.expired(0.5)):
+    margins = NETWORK_MARGINS
+    net_cache: dict[float, dict[str, TimeNetwork]] = {}  # coarse levels, kept across rebuilds
+
+    def build_net() -> TimeNetwork | None:
+        """The network for the plans within the incumbent, or a guessed lower cutoff."""
         t_net = time.perf_counter()
         incumbent = best_key[1] - base
+        got = None
         for res_try in (net_res, 5.0 * net_res, 10.0 * net_res):  # coarser when too large
-            net_all = pruned_network(prep, res_try, incumbent, k_goal, net_max,
-                                     time_limit=budget.remaining() * 0.3)
-            if net_all is not None or budget.expired(0.5):
+            got = pruned_network(prep, res_try, incumbent, k_goal, net_max,
+                                 time_limit=budget.remaining() * 0.5, margins=margins,
+                                 cache=net_cache.setdefault(res_try, {}))
+            if got is not None or budget.expired(0.5):
                 break
-        if net_all is None or net_all.lagrangian_bound is None:
-            net_all = None
+        if got is None or got.lagrangian_bound is None:
             info["network"] = {"used": False, "reason": "too large, too slow or not acyclic"}
-        else:
-            info["network"] = {"used": True, "resolution_s": net_all.resolution,
-                               "arcs_built": net_all.built_arcs, "arcs_kept": net_all.n_arcs,
-                               "time_s": time.perf_counter() - t_net}
+            return None
+        info["network"] = {"used": True, "resolution_s": got.resolution,
+                           "arcs_built": got.built_arcs, "arcs_kept": got.n_arcs,
+                           "holds_within": base + (incumbent if got.cutoff is None else got.cutoff),
+                           "time_s": time.perf_counter() - t_net,
+                           "builds": info.get("network", {}).get("builds", 0) + 1}
+        return got
+
+    if (options.get("network", True) and objective in ("area", "sum_start") and not stalled
+            and not budget.expired(0.5)):
+        net_all = build_net()
     model.refine(best, None)  # tangents at the incumbent's true start times
     active = model
     net_cut: float | None = None
@@ -605,7 +624,8 @@ def solve(
         cut = incumbent
         if net_all is not None and net_all.lagrangian_bound is not None:
             L = net_all.lagrangian_bound
-            cut = min(incumbent, L + guess * max(abs(L), 1.0))
+            held = incumbent if net_all.cutoff is None else net_all.cutoff
+            cut = min(incumbent, held, L + guess * max(abs(L), 1.0))
             if cut != net_cut:
                 net = lagrangian_prune(net_all, prep, cut, k_goal)
                 active = _Model(prep, plan_windows(net, prep, cut, k_goal),
@@ -631,7 +651,11 @@ def solve(
                 if cut >= incumbent:
                     fig_proven = True
                 else:
-                    guess *= 4.0
+                    if net_all is not None and net_all.cutoff is not None and cut >= net_all.cutoff:
+                        # nothing within the network's own guessed cutoff: rebuild it wider
+                        margins = (2.0 * margins[0], 2.0 * margins[1])
+                        net_all, net_cut, active = build_net(), None, model
+                    guess *= 2.0
                     retry = True
                 break
             if math.isfinite(out.bound):
