@@ -183,7 +183,11 @@ def main() -> None:
     tmp = out.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(doc, indent=1) + "\n")
     tmp.replace(out)
-    print(f"# wrote {out}")
+    try:  # no machine paths in the output that goes into the repository
+        shown = out.resolve().relative_to(Path(__file__).resolve().parents[1])
+    except ValueError:
+        shown = Path(out.name)
+    print(f"# wrote {shown}")
 
 
 if __name__ == "__main__":

@@ -89,3 +89,11 @@ def test_layering() -> None:
                     if top in ALLOWED and top != pkg and top not in allowed:
                         bad.append(f"{path.relative_to(ROOT)}:{node.lineno}: {pkg} imports {mod}")
     assert not bad, "\n".join(bad)
+
+
+def test_readme_python_example_runs(capsys) -> None:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    block = text.split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(block, "README.md", "exec"), {})  # noqa: S102 - the README's own example
+    out = capsys.readouterr().out
+    assert out.startswith("optimal 6 ")
