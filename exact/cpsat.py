@@ -28,6 +28,15 @@ re-scored figure is within ``tolerance`` (relative, default 1e-3) of the
 proven bound; ``info["tolerance"]`` is the absolute gap actually certified
 (re-scored figure minus proven bound), which the discretisation makes
 positive but small.
+
+In the figure phase (``area``, ``sum_start``) the time-expanded network of
+:mod:`exact.time_network` comes first: built (in levels, for guessed
+cutoffs, when large) for the plans within the incumbent, pruned to a guessed
+cutoff, and solved *alone* by CP-SAT (:func:`_network_ip`: a binary walk
+flow, each fire at most once, no big-M); its routes are re-timed, re-timed
+plans no better than the incumbent are excluded by no-goods, and a guess
+nothing lies within is a proven bound. Only when that does not conclude do
+the circuits run, restricted to and tied with the network's arcs.
 """
 
 from __future__ import annotations

@@ -45,6 +45,13 @@ validity does not depend on the LP's numerics. With ``f`` and ``g`` the
 least reduced costs of a walk up to and from a node, an arc ``u -> v`` of UAV
 ``i`` whose ``L - sp_i + f(u) + rc + g(v)`` exceeds the cutoff lies on no walk
 of a plan within the cutoff and is removed (reduced-cost fixing).
+
+**Levels.** A large network is not built whole (:func:`pruned_network`): a
+coarse one is built and bounded first, and its multipliers and suffix bounds
+(:class:`Guide`) prune a finer one while it is built (:func:`build_network`);
+the finer levels may be built for guessed cutoffs, and the network records
+the cutoff whose plans it holds. :func:`plan_windows` reads off the legs,
+start windows and figure caps of the plans within a cutoff (used by ``milp``).
 """
 
 from __future__ import annotations
