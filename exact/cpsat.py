@@ -41,6 +41,7 @@ the circuits run, restricted to and tied with the network's arcs.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Sequence
@@ -65,7 +66,7 @@ from .common import (
     prepare,
     trivial_count_bound,
 )
-from .time_network import TimeNetwork, lagrangian_prune, pruned_network, walk_routes
+from .time_network import TimeNetwork, build_network, lagrangian_prune, pruned_network, walk_routes
 from .warm_start import warm_start_routes
 
 RESOLUTION = 0.01  # s per tick
@@ -474,6 +475,73 @@ def _network_ip(net: TimeNetwork, prep: Prepared, k_goal: int, cut: float, unit:
     return out
 
 
+def _network_count(prep: Prepared, resolution: float, max_arcs: int, time_limit: float,
+                   seed: int, workers: int) -> dict[str, Any] | None:
+    """The count phase on the unpruned time-expanded network: most fires over walks.
+
+    Built without a cutoff (no pruning), the network holds the canonical walks
+    of *every* plan (:mod:`exact.time_network`); an integer set of walks
+    entering each fire at most once is a set of routes, so the most arcs such
+    a set can use is an upper bound on the count of every plan (``bound``), and
+    its routes, re-timed by the caller, are a candidate. ``None`` when the
+    network is too large or cannot be built at this resolution.
+    """
+    from ortools.sat.python import cp_model
+
+    stop = time.perf_counter() + max(0.0, time_limit)
+    # the arc costs are irrelevant to the count: build with the area's, whatever the objective
+    net = build_network(dataclasses.replace(prep, objective="area"), resolution, math.inf, 0,
+                        max_arcs, time_limit=0.5 * time_limit)
+    if net is None:
+        return None
+    md = cp_model.CpModel()
+    E = net.n_arcs
+    z = [md.new_bool_var(f"z{e}") for e in range(E)]
+    fire_to = net.arc_fire()
+    ins: dict[int, list[int]] = {}
+    outs: dict[int, list[int]] = {}
+    per_fire: dict[int, list[int]] = {}
+    per_origin: dict[int, list[int]] = {}
+    for e in range(E):
+        ins.setdefault(int(net.arc_head[e]), []).append(e)
+        per_fire.setdefault(int(fire_to[e]), []).append(e)
+        if net.arc_tail[e] >= 0:
+            outs.setdefault(int(net.arc_tail[e]), []).append(e)
+        else:
+            per_origin.setdefault(int(net.arc_uav[e]), []).append(e)
+    for es in per_origin.values():
+        md.add(sum(z[e] for e in es) <= 1)
+    for v, es in outs.items():
+        md.add(sum(z[e] for e in es) <= sum(z[e] for e in ins.get(v, [])))
+    for es in per_fire.values():
+        md.add(sum(z[e] for e in es) <= 1)
+    md.maximize(sum(z))
+    solver = cp_model.CpSolver()
+    solver.parameters.num_workers = workers
+    solver.parameters.random_seed = int(seed) % (2**31)
+    solver.parameters.max_time_in_seconds = max(0.05, stop - time.perf_counter())
+    st = solver.solve(md)
+    out: dict[str, Any] = {"status": solver.status_name(st), "routes": None, "arcs": E,
+                           "bound": float(solver.best_objective_bound)}
+    if st in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+        nxt: dict[int, int] = {}
+        first: dict[int, int] = {}
+        for e in range(E):
+            if solver.boolean_value(z[e]):
+                if net.arc_tail[e] >= 0:
+                    nxt[int(net.arc_tail[e])] = e
+                else:
+                    first[int(net.arc_uav[e])] = e
+        routes: list[list[int]] = [[] for _ in range(prep.m)]
+        for i, e0 in first.items():
+            cur: int | None = e0
+            while cur is not None:
+                routes[i].append(int(fire_to[cur]))
+                cur = nxt.get(int(net.arc_head[cur]))
+        out["routes"] = routes
+    return out
+
+
 def solve(
     instance: Instance,
     *,
@@ -517,7 +585,8 @@ def solve(
         and cutoff; its bound is not used), ``linearization_level`` (CP-SAT's,
         default the solver's own), ``network`` (bool, default True: the
         time-expanded network of :mod:`exact.time_network` in the figure
-        phase, for ``area`` and ``sum_start``), ``network_resolution`` (s per
+        phase, for ``area`` and ``sum_start``, and unpruned in the count
+        phase), ``network_resolution`` (s per
         tick, default :data:`NETWORK_RESOLUTION`), ``network_max_arcs``
         (default :data:`NETWORK_MAX_ARCS`; beyond, it is rebuilt at 5, then
         10 times the resolution, and dropped if still too large, which
@@ -579,8 +648,20 @@ def solve(
     times["incumbent"] = time.perf_counter() - t_start
     t_start = time.perf_counter()
     count_ub = trivial_count_bound(prep)
+    use_net_count = bool(options.get("network", True))
     fig_proven = timed_out = stalled = False
     count_proven = -best_key[0] >= count_ub  # the incumbent mitigates every startable fire
+    if not count_proven and use_net_count and not budget.expired(0.5):
+        # the unpruned network's most fires over walks: a count bound (and a candidate)
+        nc = _network_count(prep, net_res, net_max, 0.3 * budget.remaining(), seed, workers)
+        if nc is not None:
+            info["count_network"] = {"arcs": nc["arcs"], "status": nc["status"]}
+            if math.isfinite(nc["bound"]):
+                count_ub = min(count_ub, prep.base_count + int(math.floor(nc["bound"] + 1e-9)))
+            if nc["routes"] is not None:
+                cand = local_routes(prep, prep.to_plan(nc["routes"]))
+                best, best_key, _ = keep_better(prep, best, best_key, cand)
+            count_proven = -best_key[0] >= count_ub
     for _ in range(0 if count_proven else max_rounds):
         if budget.expired(0.2):
             timed_out = True
