@@ -614,7 +614,10 @@ class Phase:
             for c in start:
                 x0[pos[c]] = True
         t = time.perf_counter()
-        limit = self.budget.remaining() - 0.3
+        # HiGHS's interrupt checks are seconds apart on wide models (a root cut round over
+        # 50,000 columns took 5 s), so a wide MIP stops early enough to return in time
+        rem = self.budget.remaining()
+        limit = rem - 0.3 - min(0.25 * rem, N * 1e-4)
         if time_limit is not None:
             limit = min(limit, time_limit)
         out = _highs_packing(A, lo, hi, cost, True, limit, self.seed,

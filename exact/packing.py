@@ -98,6 +98,17 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
         sol0.value_valid = True
         h.setSolution(sol0)
     t = time.perf_counter()
+    if integer and math.isfinite(time_limit):
+        # HiGHS checks its time limit only now and then (a root LP over 50,000 columns ran
+        # 20 s past it): the interrupt callbacks stop it at the deadline
+        deadline = t + max(0.05, float(time_limit))
+
+        def stop(event: Any) -> None:
+            if time.perf_counter() > deadline:
+                event.interrupt()
+
+        h.cbSimplexInterrupt.subscribe(stop)
+        h.cbMipInterrupt.subscribe(stop)
     with solver_output():
         h.run()
     info = h.getInfo()
