@@ -477,7 +477,14 @@ def _run_pool(todo: Sequence[Task], jobs: int, sink: Callable[[dict[str, Any]], 
                                 initargs=(os.getpid(),))
     futures: dict[cf.Future[dict[str, Any]], Task] = {}
     try:
-        futures = {ex.submit(run_task, t): t for t in todo}
+        # the workers are started by the first submits: with SIGINT ignored meanwhile they
+        # start with it ignored (a spawned interpreter keeps an ignored SIGINT), so a Ctrl-C
+        # that reaches one still importing prints no traceback; the parent owns Ctrl-C
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            futures = {ex.submit(run_task, t): t for t in todo}
+        finally:
+            signal.signal(signal.SIGINT, previous)
         for fut in cf.as_completed(futures):
             try:
                 row = fut.result()
