@@ -1,6 +1,17 @@
-"""Test configuration: reproducible hypothesis runs (CI must not draw new examples each run)."""
+"""Test configuration: reproducible hypothesis runs (CI must not draw new examples each run).
+
+The Ctrl-C tests need Python's own SIGINT handler. A test run started in the
+background of a non-interactive shell (``cmd &``) inherits an ignored SIGINT,
+which every command it starts would inherit too, so the handler is restored
+here, in each (xdist) test process.
+"""
+
+import signal
 
 from hypothesis import settings
 
 settings.register_profile("repro", derandomize=True, print_blob=True)
 settings.load_profile("repro")
+
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)

@@ -30,8 +30,10 @@ def _interrupted_at_start(signum: int, frame: object) -> None:
 
 
 if (os.path.basename(sys.argv[0] if sys.argv else "") in ("creds", "creds.exe", "-c")
-        and signal.getsignal(signal.SIGINT) is signal.default_int_handler):
-    # only in the console script (or ``python -c``), not when a host such as pytest imports us
+        and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        and not {"pytest", "execnet"} & set(sys.modules)):
+    # only in the console script (or ``python -c``), not when a host such as pytest imports
+    # us (an xdist worker is a ``python -c`` process too: this handler would os._exit it)
     signal.signal(signal.SIGINT, _interrupted_at_start)
 
 import importlib  # noqa: E402 - after the start-up SIGINT handler on purpose
@@ -152,8 +154,25 @@ def _main(argv: list[str] | None) -> int:
     except BrokenPipeError:
         return 0
     except Exception as exc:  # noqa: BLE001 - the last guard against tracebacks
+        if _caused_by_interrupt(exc):
+            # Ctrl-C inside code that wraps what it catches (Python 3.11 turns an exception
+            # raised in a class body's __set_name__ into a RuntimeError, for one)
+            _say_interrupted()
+            return 130
         return _failed(exc)
     return 0
+
+
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    """Whether ``exc`` was raised because of a KeyboardInterrupt (its cause or context)."""
+    seen: set[int] = set()
+    cur: BaseException | None = exc
+    while cur is not None and id(cur) not in seen:
+        if isinstance(cur, KeyboardInterrupt):
+            return True
+        seen.add(id(cur))
+        cur = cur.__cause__ or cur.__context__
+    return False
 
 
 def _failed(exc: Exception) -> int:
