@@ -67,7 +67,7 @@ import numpy.typing as npt
 import scipy.sparse as sp
 
 from .common import Budget, Prepared, keep_better, plan_key, quiet
-from .labelling import _extend, _ng_neighbours, _pareto, _price, _route_cost
+from .labelling import _extend, _ng_neighbours, _pareto, _price, _route_cost, trace
 from .lns import pair_improve
 from .packing import _highs_packing
 
@@ -318,15 +318,7 @@ def enumerate_rc(prep: Prepared, i: int, allowed: npt.NDArray[np.bool_], price: 
                 mk = int(mask[x])
                 if mk not in best or c[x] < best[mk][0]:
                     best[mk] = (float(c[x]), layer, int(x))
-    out = []
-    for rc, layer, x in best.values():
-        seq, L = [], layer
-        while L > 0:
-            seq.append(int(lasts[L][x]))
-            x = int(parents[L][x])
-            L -= 1
-        out.append((tuple(reversed(seq)), rc))
-    return out
+    return [(trace(lasts, parents, layer, x), rc) for rc, layer, x in best.values()]
 
 
 # ----------------------------------------------------------------------------- one phase

@@ -191,6 +191,18 @@ def _ng_neighbours(prep: Prepared, size: int) -> npt.NDArray[np.int64]:
     return out
 
 
+def trace(lasts: list[npt.NDArray[np.int64]], parents: list[npt.NDArray[np.int64]], layer: int,
+          idx: int) -> tuple[int, ...]:
+    """The route (fires in order) of label ``idx`` of ``layer``, from per-layer last fires
+    and parent indices."""
+    seq = []
+    while layer > 0:
+        seq.append(int(lasts[layer][idx]))
+        idx = int(parents[layer][idx])
+        layer -= 1
+    return tuple(reversed(seq))
+
+
 def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArray[np.int64],
            budget: Budget, cap: int, count_only: bool,
            completion: Callable[[npt.NDArray[np.int64], npt.NDArray[np.float64]],
@@ -241,14 +253,10 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
             for idx in np.argsort(c)[:per_layer]:
                 if not c[idx] < -1e-9:
                     break
-                seq, L, x = [], len(lasts) - 1, int(idx)
-                while L > 0:
-                    seq.append(int(lasts[L][x]))
-                    x = int(parents[L][x])
-                    L -= 1
+                seq = trace(lasts, parents, len(lasts) - 1, int(idx))
                 # ng-routes may repeat a fire: they are columns of the relaxed LP too (a fire row
                 # counts its visits), which makes the generation converge to the ng-route LP bound
-                found[tuple(reversed(seq))] = float(c[idx])
+                found[seq] = float(c[idx])
     routes = sorted(found, key=lambda s: found[s])[:max_routes]
     if with_rc:
         return best, [(r, found[r]) for r in routes]  # type: ignore[list-item]
