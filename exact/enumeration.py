@@ -126,7 +126,7 @@ def solve(
     max_fires = int(options.get("max_fires", MAX_FIRES))
     if prep.nf > max_fires:
         raise ValueError(f"enumerate handles at most {max_fires} free fires, got {prep.nf} "
-                         f"(use --method routes, or pass max_fires)")
+                         f"(use --method routes, or raise the guard: --option max_fires=N)")
     per_uav = []
     for i in range(prep.m):
         r = _uav_routes(prep, i, budget)
