@@ -369,6 +369,39 @@ class _Model:
         return added
 
 
+def _walk_flow_model(net: Any) -> tuple[Any, list[Any], Any]:
+    """CP-SAT model of binary walk flows on ``net``: ``(model, arc literals, arc_fire())``.
+
+    At most one walk leaves each UAV's origin, a node is left at most as often
+    as it is entered, and each fire is entered at most once (so the walks are
+    routes).
+    """
+    from ortools.sat.python import cp_model
+
+    md = cp_model.CpModel()
+    E = net.n_arcs
+    z = [md.new_bool_var(f"z{e}") for e in range(E)]
+    fire_to = net.arc_fire()
+    ins: dict[int, list[int]] = {}
+    outs: dict[int, list[int]] = {}
+    per_fire: dict[int, list[int]] = {}
+    per_origin: dict[int, list[int]] = {}
+    for e in range(E):
+        ins.setdefault(int(net.arc_head[e]), []).append(e)
+        per_fire.setdefault(int(fire_to[e]), []).append(e)
+        if net.arc_tail[e] >= 0:
+            outs.setdefault(int(net.arc_tail[e]), []).append(e)
+        else:
+            per_origin.setdefault(int(net.arc_uav[e]), []).append(e)
+    for es in per_origin.values():
+        md.add(sum(z[e] for e in es) <= 1)
+    for v, es in outs.items():
+        md.add(sum(z[e] for e in es) <= sum(z[e] for e in ins.get(v, [])))
+    for es in per_fire.values():
+        md.add(sum(z[e] for e in es) <= 1)
+    return md, z, fire_to
+
+
 def _network_ip(net: TimeNetwork, prep: Prepared, k_goal: int, cut: float, unit: float,
                 time_limit: float, seed: int, workers: int,
                 hint: list[list[int]] | None,
@@ -396,27 +429,8 @@ def _network_ip(net: TimeNetwork, prep: Prepared, k_goal: int, cut: float, unit:
     """
     from ortools.sat.python import cp_model
 
-    md = cp_model.CpModel()
+    md, z, fire_to = _walk_flow_model(net)
     E = net.n_arcs
-    z = [md.new_bool_var(f"z{e}") for e in range(E)]
-    fire_to = net.arc_fire()
-    ins: dict[int, list[int]] = {}
-    outs: dict[int, list[int]] = {}
-    per_fire: dict[int, list[int]] = {}
-    per_origin: dict[int, list[int]] = {}
-    for e in range(E):
-        ins.setdefault(int(net.arc_head[e]), []).append(e)
-        per_fire.setdefault(int(fire_to[e]), []).append(e)
-        if net.arc_tail[e] >= 0:
-            outs.setdefault(int(net.arc_tail[e]), []).append(e)
-        else:
-            per_origin.setdefault(int(net.arc_uav[e]), []).append(e)
-    for es in per_origin.values():
-        md.add(sum(z[e] for e in es) <= 1)
-    for v, es in outs.items():
-        md.add(sum(z[e] for e in es) <= sum(z[e] for e in ins.get(v, [])))
-    for es in per_fire.values():
-        md.add(sum(z[e] for e in es) <= 1)
     md.add(sum(z) >= k_goal)
     fire_from = net.arc_from_fire()
     by_leg: dict[tuple[int, int, int], list[int]] = {}
@@ -494,27 +508,8 @@ def _network_count(prep: Prepared, resolution: float, max_arcs: int, time_limit:
                         max_arcs, time_limit=0.5 * time_limit)
     if net is None:
         return None
-    md = cp_model.CpModel()
+    md, z, fire_to = _walk_flow_model(net)
     E = net.n_arcs
-    z = [md.new_bool_var(f"z{e}") for e in range(E)]
-    fire_to = net.arc_fire()
-    ins: dict[int, list[int]] = {}
-    outs: dict[int, list[int]] = {}
-    per_fire: dict[int, list[int]] = {}
-    per_origin: dict[int, list[int]] = {}
-    for e in range(E):
-        ins.setdefault(int(net.arc_head[e]), []).append(e)
-        per_fire.setdefault(int(fire_to[e]), []).append(e)
-        if net.arc_tail[e] >= 0:
-            outs.setdefault(int(net.arc_tail[e]), []).append(e)
-        else:
-            per_origin.setdefault(int(net.arc_uav[e]), []).append(e)
-    for es in per_origin.values():
-        md.add(sum(z[e] for e in es) <= 1)
-    for v, es in outs.items():
-        md.add(sum(z[e] for e in es) <= sum(z[e] for e in ins.get(v, [])))
-    for es in per_fire.values():
-        md.add(sum(z[e] for e in es) <= 1)
     md.maximize(sum(z))
     solver = cp_model.CpSolver()
     solver.parameters.num_workers = workers
