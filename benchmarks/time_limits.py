@@ -32,7 +32,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -41,6 +40,7 @@ from pathlib import Path
 from typing import Any
 
 from analysis import registry
+from analysis.paper import machine
 from analysis.runner import overrun_allowance
 from instances import generators, write_instance
 
@@ -54,19 +54,6 @@ def _load() -> list[float]:
         return [round(x, 2) for x in os.getloadavg()]
     except OSError:  # pragma: no cover - not on this platform
         return []
-
-
-def machine() -> str:
-    """Architecture, core count, Python version and CPU model."""
-    cpu = platform.processor() or ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{platform.machine()} {os.cpu_count()} cores, {cpu}, Python {platform.python_version()}"
 
 
 def markdown(doc: dict[str, Any]) -> str:

@@ -97,7 +97,6 @@ class Node:
     allowed: npt.NDArray[np.bool_]
     bound: float = -math.inf
     depth: int = 0
-    fixed: list[tuple[int, int, bool]] = field(default_factory=list)
     columns: list[tuple[int, tuple[int, ...]]] = field(default_factory=list)
 
     def admits(self, column: tuple[int, tuple[int, ...]]) -> bool:
@@ -766,20 +765,16 @@ class Phase:
             yes[i, k] = True
             no = node.allowed.copy()
             no[i, k] = False
-            n_no = Node(no, node.bound, node.depth + 1, node.fixed + [(i, k, False)])
-            n_yes = Node(yes, node.bound, node.depth + 1, node.fixed + [(i, k, True)])
+            n_no = Node(no, node.bound, node.depth + 1)
+            n_yes = Node(yes, node.bound, node.depth + 1)
             for child in (n_no, n_yes):
                 child.columns = [c for c in master.cols if child.admits(c)]
             stack.append(n_no)
             stack.append(n_yes)
         open_bounds += [n.bound for n in stack]
         bound = min([self.ub] + open_bounds)
-        if self.count_phase:
-            # a count plan better than the incumbent must save one more fire
-            bound = min([self.ub] + [b for b in open_bounds]) if open_bounds else self.ub
         proven = not open_bounds and reason == "proven"
-        return PhaseResult(self.routes, self.ub, bound, proven, reason if not proven else "proven",
-                           self.stats)
+        return PhaseResult(self.routes, self.ub, bound, proven, reason, self.stats)
 
 
 def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, seed: int,

@@ -59,6 +59,7 @@ from .common import (
     finish,
     greedy_routes,
     improve_routes,
+    keep_better,
     plan_key,
     prepare,
     quiet,
@@ -280,12 +281,12 @@ def _cg_solve(prep: Prepared, budget: Budget, seed: int, started: float,
               max_columns: int = MAX_COLUMNS, ng_size: int = 8) -> Result:
     """Branch-and-price mode (:mod:`exact.branch_price`) for instances too large to enumerate."""
     greedy = greedy_routes(prep)
-    start, _ = best_start(prep, start_plans, greedy)
+    start, start_key = best_start(prep, start_plans, greedy)
     # local search from the best start, at most 15 % of the budget and 2 s (its moves are
     # scored one route at a time; the root LP and the restricted-master MIP do the rest)
     share = budget.fraction(0.15)
     ls = improve_routes(prep, start, 2.0 if share is None else min(share, 2.0))
-    routes, _ = best_start(prep, start_plans, greedy, ls)
+    routes, _, _ = keep_better(prep, start, start_key, ls)
     count_ub = trivial_count_bound(prep) - prep.base_count
     routes, cub, fig_lb, proven, reason = solve_phases(prep, routes, budget, seed, count_ub, info,
                                                        max_columns=max_columns, ng_size=ng_size)
