@@ -605,8 +605,8 @@ class Phase:
             for c in start:
                 x0[pos[c]] = True
         t = time.perf_counter()
-        # HiGHS's interrupt checks are seconds apart on wide models (a root cut round over
-        # 50,000 columns took 5 s), so a wide MIP stops early enough to return in time
+        # HiGHS's interrupt checks can be seconds apart on wide models (one root cut round
+        # is one step), so a wide MIP stops early enough to return in time
         rem = self.budget.remaining()
         limit = rem - 0.3 - min(0.25 * rem, N * 1e-4)
         if time_limit is not None:

@@ -99,8 +99,8 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
         h.setSolution(sol0)
     t = time.perf_counter()
     if integer and math.isfinite(time_limit):
-        # HiGHS checks its time limit only now and then (a root LP over 50,000 columns ran
-        # 20 s past it): the interrupt callbacks stop it at the deadline
+        # HiGHS checks its time limit only now and then (on wide models it ran seconds past
+        # it): the interrupt callbacks stop it at the deadline
         deadline = t + max(0.05, float(time_limit))
 
         def stop(event: Any) -> None:
