@@ -94,6 +94,8 @@ BASELINE = MethodSpec("baseline", "creds.planner:solve_baseline", "heuristic",
                       "the paper's baseline: REDS + consensus with the sum-of-execution-times cost")
 GREEDY = MethodSpec("greedy", "creds.greedy:solve", "heuristic",
                     "centralized sequential greedy insertion over all UAVs with the DPMC cost")
+EXCHANGE = MethodSpec("creds-exchange", "creds.exchange:solve", "heuristic",
+                      "CREDS, then decentralized pairwise moves/swaps/re-orders between linked UAVs")
 MILP = MethodSpec("milp", "exact.milp:solve", "exact",
                   "arc-flow MILP (cvxpy + HiGHS) with tangent cuts on the quench time")
 CPSAT = MethodSpec("cpsat", "exact.cpsat:solve", "exact",
@@ -103,7 +105,8 @@ ROUTES = MethodSpec("routes", "exact.routes:solve", "exact",
 ENUMERATE = MethodSpec("enumerate", "exact.enumeration:solve", "exact",
                        "brute force over assignments and orders (at most 8 fires)")
 
-BUILTINS: tuple[MethodSpec, ...] = (EDF, CREDS, BASELINE, GREEDY, MILP, CPSAT, ROUTES, ENUMERATE)
+BUILTINS: tuple[MethodSpec, ...] = (EDF, CREDS, BASELINE, GREEDY, EXCHANGE, MILP, CPSAT, ROUTES,
+                                    ENUMERATE)
 
 #: Heuristics whose plans start every exact method (those registered here): every built-in
 #: heuristic (milliseconds each at the paper's size), so that an exact method's plan is
