@@ -45,10 +45,11 @@ import numpy.typing as npt
 
 from instances import Instance, MissionState, Plan, Result, Status, check_objective, make_result
 
-from . import comm
+from . import comm, kernels
 from .consensus import NONE, RULES, Beliefs, better, consensus_round
-from .costs import PathCost, build_problem, get_cost
-from .reds import Agent, bundle_phase
+from .costs import COSTS, PathCost, Problem, build_problem, get_cost
+
+kernels.warm_up()  # load the compiled kernels now, so that no planning call pays for it
 
 #: Options accepted by :func:`solve_creds` / :func:`solve_baseline` (see :func:`plan_creds`).
 OPTIONS = ("cost", "graph", "comm_range", "rules", "w1", "w2", "max_iter", "bundle", "max_bundle")
@@ -73,12 +74,25 @@ class _Snapshot:
     bundles: list[list[int]]
 
 
-def _snapshot(agents: list[Agent], beliefs: Beliefs, it: int, n_plannable: int) -> _Snapshot:
+def _csr(adj: npt.NDArray[np.bool_]) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """Receivers of every sender (column ``k`` of ``adj``), ascending, as CSR arrays."""
+    m = len(adj)
+    lists = [np.flatnonzero(adj[:, k]) for k in range(m)]
+    indptr = np.zeros(m + 1, dtype=np.int64)
+    indptr[1:] = np.cumsum([len(x) for x in lists])
+    indices = np.concatenate(lists).astype(np.int64) if m else np.zeros(0, dtype=np.int64)
+    return indptr, indices
+
+
+def _snapshot(prob: Problem, S: kernels.KState, beliefs: Beliefs, it: int,
+              n_plannable: int) -> _Snapshot:
     """The team's assignment now, with any remaining multi-claims given to the best bid."""
+    m = prob.n_uavs
+    bundles_now = [S.bundle[i, :S.blen[i]].tolist() for i in range(m)]
     claims: dict[int, list[int]] = {}
-    for a in agents:
-        for j in a.bundle:
-            claims.setdefault(j, []).append(a.i)
+    for i in range(m):
+        for j in bundles_now[i]:
+            claims.setdefault(j, []).append(i)
     drop: dict[int, set[int]] = {}
     resolved = 0
     for j, owners in claims.items():
@@ -93,12 +107,14 @@ def _snapshot(agents: list[Agent], beliefs: Beliefs, it: int, n_plannable: int) 
             if o != best:
                 drop.setdefault(o, set()).add(j)
     routes = []
-    for a in agents:
-        gone = drop.get(a.i, set())
-        routes.append([j for j in a.route() if j not in gone or j == a.view.locked])
+    for i, view in enumerate(prob.agents):
+        gone = drop.get(i, set())
+        lock = view.locked
+        route = ([lock] if lock is not None else []) + S.path[i, :S.plen[i]].tolist()
+        routes.append([j for j in route if j not in gone or j == lock])
     assigned = len(claims)
-    cost = float(sum(a.sched.cost for a in agents))
-    bundles = [[j for j in a.bundle if j not in drop.get(a.i, set())] for a in agents]
+    cost = float(sum(S.scost.tolist()))
+    bundles = [[j for j in bundles_now[i] if j not in drop.get(i, set())] for i in range(m)]
     return _Snapshot(it, routes, n_plannable - assigned, cost, resolved, bundles)
 
 
@@ -201,8 +217,21 @@ def plan_creds(
     comps = comm.components(adj)
     used_rules = rules if rules != "auto" else ("paper" if complete else "cbba")
 
-    agents = [Agent(prob, view, cost_obj) for view in prob.agents]
+    if prob.kind < 0:
+        raise ValueError(f"plan_creds runs the compiled kernels of the built-in costs "
+                         f"({', '.join(COSTS)}); a custom PathCost works with "
+                         f"creds.costs.schedule and insertion_costs")
+    kp = prob.kp
+    S = kernels.new_state(m, n, kp.cand.shape[1])
+    kernels.reset_schedules(kp, S)
     beliefs = Beliefs(m, n)
+    Y, Z = beliefs.Y, beliefs.Z
+    rows = beliefs.changed_rows
+    Ys, Zs = np.empty_like(Y), np.empty_like(Z)
+    indptr, indices = _csr(adj)
+    comp_label = np.zeros(m, dtype=np.int64)
+    for c, members in enumerate(comps):
+        comp_label[list(members)] = c
     observable = np.zeros(n, dtype=bool)
     for v in prob.agents:
         observable[v.candidates] = True
@@ -215,9 +244,13 @@ def plan_creds(
             # 3m + 6 d covers every DPMC run of benchmarks/convergence_graphs.py
             cap = max(cap, 3 * m + 6 * comm.diameter(adj))
 
-    stats: dict[str, list[int]] = {"added": [], "conflicts": [], "messages_changed": [],
-                                   "released": [], "assigned": [], "agree": [], "changed": []}
-    prev_Z = beliefs.Z.copy()
+    single = bundle == "single"
+    mb = -1 if max_bundle is None else int(max_bundle)
+    paper = used_rules == "paper"
+    names = ("added", "conflicts", "messages_changed", "released", "assigned", "agree",
+             "changed")
+    rec: list[tuple[int, ...]] = []
+    prev_Z = Z.copy()
     stable = 0
     converged = False
     deadlock = False
@@ -227,50 +260,45 @@ def plan_creds(
     quiet = False  # the last round changed no belief and released nothing
     while True:
         it += 1
-        added = bundle_phase(agents, beliefs, bundle, max_bundle)
-        count = np.zeros(n, dtype=np.int64)
-        for a in agents:
-            count[a.bundle] += 1
-        conflicts = int((count > 1).sum())
-        if used_rules == "paper" and added == 0 and quiet:
+        added = kernels.bundle_phase(kp, S, Y, Z, rows, single, mb)
+        conflicts = kernels.conflicts(S, n)
+        if paper and added == 0 and quiet:
             # the beliefs are those the previous round produced and left unchanged, so
             # this round (a deterministic function of them) would change nothing either
             msg_changed, released = 0, 0
         else:
-            msg_changed = consensus_round(beliefs, adj, it, used_rules)
-            released = sum(a.release(beliefs) for a in agents)
+            if paper:
+                msg_changed = kernels.paper_round(Y, Z, Ys, Zs, indptr, indices, rows)
+            else:
+                msg_changed = consensus_round(beliefs, adj, it, used_rules)
+                rows[:] = beliefs.changed_rows
+                beliefs.changed_rows = rows
+            released = kernels.release_all(kp, S, Y, Z, rows)
         quiet = msg_changed == 0 and released == 0
-        owned = np.zeros(n, dtype=bool)
-        for a in agents:
-            owned[a.bundle] = True
-        agree = all(beliefs.agree(c) for c in comps)
-        changed = not np.array_equal(beliefs.Z, prev_Z)
-        prev_Z = beliefs.Z.copy()
+        assigned, agree, changed = kernels.team_stats(S, Z, prev_Z, comp_label, n)
         stable = stable + 1 if (agree and not changed) else 0
-        for key, val in (("added", added), ("conflicts", conflicts),
-                         ("messages_changed", msg_changed), ("released", released),
-                         ("assigned", int(owned.sum())), ("agree", int(agree)),
-                         ("changed", int(changed))):
-            stats[key].append(int(val))
+        rec.append((added, conflicts, msg_changed, released, assigned, int(agree),
+                    int(changed)))
         if stable >= w1:
             converged = not deadlock
             if deadlock:
-                snapshots.append(_snapshot(agents, beliefs, it, n_plannable))
+                snapshots.append(_snapshot(prob, S, beliefs, it, n_plannable))
             break
         if time_limit is not None and time.perf_counter() - started > time_limit:
             time_hit = True
-            snapshots.append(_snapshot(agents, beliefs, it, n_plannable))
+            snapshots.append(_snapshot(prob, S, beliefs, it, n_plannable))
             break
         if it >= cap:
             deadlock = True
-            snapshots.append(_snapshot(agents, beliefs, it, n_plannable))
+            snapshots.append(_snapshot(prob, S, beliefs, it, n_plannable))
             if it >= cap + w2:
                 break
+    stats: dict[str, list[int]] = {k: [int(r[q]) for r in rec] for q, k in enumerate(names)}
 
     if snapshots:
         chosen = min(snapshots, key=lambda s: (s.infeasible, s.cost, s.iteration))
     else:
-        chosen = _snapshot(agents, beliefs, it, n_plannable)
+        chosen = _snapshot(prob, S, beliefs, it, n_plannable)
     routes = chosen.routes
     info: dict[str, Any] = {
         "cost": cost_obj.name,

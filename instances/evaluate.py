@@ -112,8 +112,11 @@ def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) 
     """
     plan.validate(instance)
     n = instance.n_fires
+    sc = instance.scalars
     if state is None:
-        state = MissionState.initial(instance)
+        ready = [0.0] * instance.n_uavs
+        pos = sc["uav_xy"]
+        clock, done_set = 0.0, frozenset[int]()
     else:
         state.validate(instance)
         for i, rt in enumerate(plan.routes):
@@ -129,54 +132,69 @@ def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) 
                     raise SolutionError(
                         f"fire {instance.fire_ids[j]!r} is already done", field="routes"
                     )
-    fire_uav = np.full(n, -1, dtype=np.int64)
-    start = np.full(n, np.nan)
-    completion = np.full(n, np.nan)
-    area_start = np.full(n, np.nan)
-    qtime = np.full(n, np.nan)
-    done = np.zeros(n, dtype=bool)
-    done[list(state.done)] = True
-
-    deadlines = instance.deadlines
-    xy = instance.fire_xy
+        ready = state.ready_times.tolist()
+        pos = state.positions.tolist()
+        clock, done_set = state.time, state.done
+    nan = math.nan
+    uav = [-1] * n
+    start = [nan] * n
+    completion = [nan] * n
+    area_start = [nan] * n
+    qtime = [nan] * n
+    fxs, fys, r0s, ss, t0s = sc["fx"], sc["fy"], sc["r0"], sc["s"], sc["t0"]
+    quench = physics.quench_time_rc
     for i, route in enumerate(plan.routes):
-        t = float(state.ready_times[i])
-        px, py = float(state.positions[i, 0]), float(state.positions[i, 1])
-        v = float(instance.speed[i])
-        q = float(instance.quench_rate[i])
+        t = ready[i]
+        px, py = pos[i]
+        v = sc["speed"][i]
+        q = sc["quench_rate"][i]
+        dl = sc["deadlines"][i]
+        rcs = sc["critical_radius"][i]
         for j in route:
-            fire_uav[j] = i
-            fx, fy = float(xy[j, 0]), float(xy[j, 1])
-            ts = max(t + math.hypot(fx - px, fy - py) / v, float(instance.ignition_time[j]))
-            if not ts < deadlines[i, j]:
+            uav[j] = i
+            fx, fy = fxs[j], fys[j]
+            t0 = t0s[j]
+            ts = t + math.hypot(fx - px, fy - py) / v
+            if ts < t0:
+                ts = t0
+            if not ts < dl[j]:
                 continue  # missed: skipped, the UAV stays where it is
-            r = float(physics.radius_at(instance.radius[j], instance.spread_rate[j],
-                                        instance.ignition_time[j], ts))
-            tq = float(physics.quench_time_from_radius(r, q, instance.spread_rate[j]))
+            s = ss[j]
+            r = r0s[j] + s * (ts - t0)  # physics.radius_at (ts >= t0 here)
+            tq = quench(r, rcs[j], q, s)
             start[j] = ts
             area_start[j] = math.pi * r * r
             qtime[j] = tq
-            completion[j] = ts + tq
-            t, px, py = ts + tq, fx, fy
-    mit = np.isfinite(start)
+            completion[j] = t = ts + tq
+            px, py = fx, fy
+    fire_uav = np.array(uav, dtype=np.int64)
+    start_a = np.array(start)
+    completion_a = np.array(completion)
+    area_a = np.array(area_start)
+    qtime_a = np.array(qtime)
+    done = np.zeros(n, dtype=bool)
+    if done_set:
+        done[list(done_set)] = True
+    mit = np.isfinite(start_a)
     missed = ~mit & ~done
+    n_mit = int(np.count_nonzero(mit))
     a0 = instance.initial_area[mit].sum()
-    area = float(area_start[mit].sum())
-    fer = float((area - a0) / a0) if mit.any() and a0 > 0 else 0.0
+    area = float(area_a[mit].sum())
+    fer = float((area - a0) / a0) if n_mit and a0 > 0 else 0.0
     return Evaluation(
         plan=plan,
         fire_uav=fire_uav,
-        fire_start=start,
-        fire_completion=completion,
-        fire_area_start=area_start,
-        fire_quench_time=qtime,
+        fire_start=start_a,
+        fire_completion=completion_a,
+        fire_area_start=area_a,
+        fire_quench_time=qtime_a,
         fire_missed=missed,
         fire_done=done,
-        mitigated=int(mit.sum()),
+        mitigated=n_mit,
         success=bool(not missed.any()),
         area=area,
-        sum_start=float(start[mit].sum()),
-        makespan=float(completion[mit].max()) if mit.any() else float(state.time),
-        quench_time=float(qtime[mit].sum()),
+        sum_start=float(start_a[mit].sum()),
+        makespan=float(completion_a[mit].max()) if n_mit else float(clock),
+        quench_time=float(qtime_a[mit].sum()),
         fer=fer,
     )

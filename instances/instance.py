@@ -221,6 +221,22 @@ class Instance:
         d.setflags(write=False)
         return d
 
+    @cached_property
+    def scalars(self) -> dict[str, Any]:
+        """The per-fire and per-UAV data as Python lists (cached), for scalar hot loops.
+
+        Keys: ``fx``, ``fy``, ``r0``, ``s``, ``t0`` (per fire), ``speed``,
+        ``quench_rate``, ``uav_xy`` (per UAV), ``deadlines`` and ``critical_radius``
+        (``m`` lists of ``n``).
+        """
+        return {
+            "fx": self.fire_xy[:, 0].tolist(), "fy": self.fire_xy[:, 1].tolist(),
+            "r0": self.radius.tolist(), "s": self.spread_rate.tolist(),
+            "t0": self.ignition_time.tolist(), "speed": self.speed.tolist(),
+            "quench_rate": self.quench_rate.tolist(), "deadlines": self.deadlines.tolist(),
+            "critical_radius": self.critical_radius.tolist(), "uav_xy": self.uav_xy.tolist(),
+        }
+
     @property
     def initial_area(self) -> FloatArray:
         """``(n,)`` areas at ignition (m^2)."""

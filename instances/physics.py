@@ -18,6 +18,8 @@ A fire with spread rate 0 never grows: no deadline (``inf``), quench time
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 
@@ -68,20 +70,58 @@ def deadline(r0: ArrayLike, s: ArrayLike, t0: ArrayLike, q: ArrayLike) -> FloatA
         return np.where(s > 0, t0 + (rc - r0) / safe_s, np.inf)
 
 
+def quench_time_rc(r: float, rc: float, q: float, s: float) -> float:
+    """Quench time from radius ``r`` given the critical radius ``rc`` (Python floats, s).
+
+    ``(rc / s) * g(rho)`` with ``rho = r / rc`` and ``g(rho) = -ln(1 - rho) - rho``;
+    ``inf`` where ``r >= rc``; ``pi r^2 / q`` where ``s == 0`` (``rc`` unused).
+    Below ``rho = 1e-2``, ``g`` is its series ``sum_{k>=2} rho^k / k`` (14
+    terms, Horner form); above, ``-log1p(-rho) - rho`` with the C library's
+    ``log1p``.
+
+    This is *the* rule. :func:`quench_time_from_radius` performs the same
+    operations on arrays (bit for bit), and the compiled kernels of
+    :mod:`creds.kernels` compile this very function.
+    """
+    if not s > 0.0:
+        return math.pi * (r * r) / q
+    rho = r / rc
+    if not rho < 1.0:
+        return math.inf
+    if rho < _SERIES_RHO:
+        acc = 0.0
+        for k in range(_SERIES_TERMS, 1, -1):
+            acc = acc * rho + 1.0 / k
+        g = acc * rho * rho
+    else:
+        g = -math.log1p(-rho) - rho
+    return (rc / s) * g
+
+
+def quench_time_scalar(r: float, q: float, s: float) -> float:
+    """:func:`quench_time_from_radius` for Python floats (the evaluator's hot path)."""
+    if not s > 0.0:
+        return math.pi * (r * r) / q
+    return quench_time_rc(r, q / (2.0 * math.pi * s), q, s)
+
+
+_LOG1P = np.frompyfunc(math.log1p, 1, 1)
+
+
 def _neg_log1m_minus(rho: FloatArray) -> FloatArray:
-    """``-ln(1 - rho) - rho`` for ``0 <= rho < 1``, accurate for small ``rho``."""
+    """``g(rho)`` of :func:`quench_time_rc` on an array, bit for bit (same operations, C ``log1p``)."""
     out = np.empty_like(rho)
     small = rho < _SERIES_RHO
     if np.any(small):
         x = rho[small]
         acc = np.zeros_like(x)
-        for k in range(_SERIES_TERMS, 1, -1):  # Horner-like, smallest terms first
-            acc = acc + x**k / k
-        out[small] = acc
+        for k in range(_SERIES_TERMS, 1, -1):
+            acc = acc * x + 1.0 / k
+        out[small] = acc * x * x
     big = ~small
     if np.any(big):
         x = rho[big]
-        out[big] = -np.log1p(-x) - x
+        out[big] = -np.asarray(_LOG1P(-x), dtype=float) - x
     return out
 
 

@@ -54,9 +54,10 @@ class Plan:
                 f"plan has {len(self.routes)} routes for {instance.n_uavs} UAVs", field="routes"
             )
         seen: dict[int, int] = {}
+        n = instance.n_fires
         for i, r in enumerate(self.routes):
             for j in r:
-                if not 0 <= j < instance.n_fires:
+                if not 0 <= j < n:
                     raise SolutionError(f"fire index {j} out of range", field=f"routes[{i}]")
                 if j in seen:
                     raise SolutionError(

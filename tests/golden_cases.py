@@ -3,9 +3,10 @@
 Every case is rebuilt from generator seeds, so the data file holds only the
 answers. :func:`cases` yields ``(key, thunk)`` pairs; a thunk returns the
 JSON-ready answer of its case. ``tests/test_golden.py`` compares every answer
-with ``tests/data/golden.json.gz``; that file was written by the code *before*
-the speed work of issue 13 and is rewritten only when a result is meant to
-change, by::
+with ``tests/data/golden.json.gz`` (exactly) and with
+``tests/data/golden-v0.json.gz``, the answers of the numpy code before the
+compiled kernels of issue 13 (the same plans but for a documented few). The
+first file is rewritten only when a result is meant to change, by::
 
     .venv/bin/python -m tests.golden_cases --write
 
@@ -33,6 +34,8 @@ from typing import Any
 import numpy as np
 
 DATA = Path(__file__).parent / "data" / "golden.json.gz"
+#: The answers of the numpy code before the compiled kernels (see tests/test_golden.py).
+DATA_V0 = Path(__file__).parent / "data" / "golden-v0.json.gz"
 
 SIZES = ((2, 5, 40), (3, 8, 40), (5, 10, 40), (5, 25, 60), (10, 50, 40), (20, 100, 20))
 TEAM = (26.0, 26.0, 16.0, 16.0, 16.0)
@@ -169,9 +172,9 @@ def compute() -> dict[str, Any]:
     return {key: thunk() for key, thunk in cases()}
 
 
-def load() -> dict[str, Any]:
+def load(path: Path = DATA) -> dict[str, Any]:
     """The recorded answers."""
-    with gzip.open(DATA, "rt", encoding="utf-8") as fh:
+    with gzip.open(path, "rt", encoding="utf-8") as fh:
         return json.load(fh)  # type: ignore[no-any-return]
 
 

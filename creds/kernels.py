@@ -1,0 +1,538 @@
+"""Compiled kernels of the planners' hot loops (numba, cached on disk).
+
+What is compiled here, and where its rules are documented:
+
+* the physics: :func:`instances.physics.quench_time_rc` itself is compiled
+  (``njit`` of the very function), so the planner's quench times are the
+  evaluator's bit for bit; the radius is ``r0 + s (ts - t0)`` as in
+  :func:`instances.physics.radius_at`;
+* path schedules and marginal insertion costs (:mod:`creds.costs`,
+  ``docs/planner.md``, "Costs") for the built-in costs (:data:`KINDS`);
+* REDS' bundle step and release (:mod:`creds.reds`, Algorithm 1);
+* the paper's consensus rules (:mod:`creds.consensus`, Algorithm 2).
+
+Every kernel works on the arrays of a :class:`KProblem` (static data of one
+planning call, times relative to the planning clock) and, for the planner, a
+:class:`KState` (the team's bundles, paths, schedules and cached marginal
+costs). Kernels are compiled with ``cache=True``: the first use on a machine
+compiles them (a few seconds) and writes the machine code next to this file
+(or to ``NUMBA_CACHE_DIR``); every later process loads it from there.
+:func:`warm_up` loads them all; :mod:`creds.planner` calls it at import, so a
+planning call never pays for it.
+
+The Python modules keep the interfaces (:func:`creds.costs.schedule`,
+:func:`creds.costs.insertion_costs`, :func:`creds.consensus.consensus_round`,
+:func:`creds.planner.plan_creds`); ``tests/creds/test_kernels.py`` compares
+the kernels with the reference formulas and with brute force, and
+``tests/test_golden.py`` holds plans, iterations and figures to those
+recorded before the kernels existed.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+from numba import njit
+
+from instances import physics
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+BoolArray = npt.NDArray[np.bool_]
+
+#: Built-in path costs with a compiled kernel: name -> kind code.
+KINDS = {"dpmc": 0, "baseline": 1, "area": 2, "sum_start": 3}
+SQRT_PI = math.sqrt(math.pi)
+NONE = -1
+
+_quench = njit(cache=True)(physics.quench_time_rc)
+
+
+class KProblem(NamedTuple):
+    """Static arrays of one planning call (relative times), for the kernels.
+
+    Per fire: ``dist`` (n, n), ``ign``, ``r0``, ``s``. Per UAV and fire:
+    ``d0`` (distance from the UAV's origin), ``dl`` (deadline minus
+    ``FEAS_TOL``), ``crit`` (critical radius, physics), ``rc`` (the slack
+    radius of the DPMC term: ``crit``, or ``r0 + 1e6`` for a fire that does
+    not spread). Per UAV: ``v``, ``q``, ``origin_time``, ``base`` (the
+    locked task's terms, ``(m, 2)``). Candidates: ``cand`` ``(m, K)`` padded,
+    ``ncand``. ``kind``: a code of :data:`KINDS`.
+    """
+
+    dist: FloatArray
+    ign: FloatArray
+    r0: FloatArray
+    s: FloatArray
+    d0: FloatArray
+    dl: FloatArray
+    crit: FloatArray
+    rc: FloatArray
+    v: FloatArray
+    q: FloatArray
+    origin_time: FloatArray
+    base: FloatArray
+    cand: IntArray
+    ncand: IntArray
+    kind: int
+
+
+class KState(NamedTuple):
+    """The team's planning state: one row per UAV.
+
+    ``bundle``/``blen`` (order of addition), ``path``/``plen`` (order of
+    execution), ``inb`` (fire in the bundle), the current path's schedule
+    (``before`` (m, n + 1), ``prefix`` (m, 2, n + 1), ``start``/``comp``
+    relative, ``scost``), the cached marginal costs ``C``/``eta`` (m, K) and
+    whether they are current (``cvalid``), and ``blocked`` (the last bid
+    attempt found no valid task).
+    """
+
+    bundle: IntArray
+    blen: IntArray
+    path: IntArray
+    plen: IntArray
+    inb: BoolArray
+    before: FloatArray
+    prefix: FloatArray
+    start: FloatArray
+    comp: FloatArray
+    scost: FloatArray
+    C: FloatArray
+    eta: IntArray
+    cvalid: BoolArray
+    blocked: BoolArray
+
+
+def new_state(m: int, n: int, kmax: int) -> KState:
+    """An empty :class:`KState` (no bundles; schedules to be filled by :func:`reset_schedules`)."""
+    return KState(
+        bundle=np.zeros((m, n), dtype=np.int64), blen=np.zeros(m, dtype=np.int64),
+        path=np.zeros((m, n), dtype=np.int64), plen=np.zeros(m, dtype=np.int64),
+        inb=np.zeros((m, n), dtype=np.bool_), before=np.zeros((m, n + 1)),
+        prefix=np.zeros((m, 2, n + 1)), start=np.zeros((m, n)), comp=np.zeros((m, n)),
+        scost=np.zeros(m), C=np.full((m, max(kmax, 1)), np.inf),
+        eta=np.zeros((m, max(kmax, 1)), dtype=np.int64), cvalid=np.zeros(m, dtype=np.bool_),
+        blocked=np.zeros(m, dtype=np.bool_),
+    )
+
+
+# ----------------------------------------------------------------------------- costs
+@njit(cache=True)
+def _terms(kind: int, ts: float, c: float, c_prev: float, r: float, rc: float
+           ) -> tuple[float, float]:
+    """The per-task terms of a built-in cost (``creds.costs``: DPMC, Baseline, AreaCost, SumStartCost)."""
+    if kind == 0:
+        return rc - r, ts
+    if kind == 1:
+        return c - c_prev, 0.0
+    if kind == 2:
+        return np.pi * r * r, 0.0
+    return ts, 0.0
+
+
+@njit(cache=True)
+def _combine(kind: int, a0: float, a1: float) -> float:
+    if kind == 0:
+        return SQRT_PI * a0 * a1
+    return a0
+
+
+@njit(cache=True)
+def path_schedule(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
+                  prefix: FloatArray, start: FloatArray, comp: FloatArray) -> tuple[float, bool]:
+    """Schedule ``path[:L]`` for UAV ``i``; fill ``before``, ``prefix``, ``start``, ``comp``.
+
+    Returns ``(cost, feasible)``; an infeasible path costs ``inf`` (its
+    infeasible tasks get radius ``r0`` and no quench, to keep the numbers
+    finite).
+    """
+    kind = P.kind
+    v = P.v[i]
+    q = P.q[i]
+    t = P.origin_time[i]
+    acc0 = P.base[i, 0]
+    acc1 = P.base[i, 1]
+    before[0] = t
+    prefix[0, 0] = acc0
+    prefix[1, 0] = acc1
+    prev = -1
+    feasible = True
+    for k in range(L):
+        j = path[k]
+        d = P.d0[i, j] if prev < 0 else P.dist[prev, j]
+        ts = t + d / v
+        if ts < P.ign[j]:
+            ts = P.ign[j]
+        if not ts < P.dl[i, j]:
+            feasible = False
+            r = P.r0[j]
+            tq = 0.0
+        else:
+            sj = P.s[j]
+            r = P.r0[j] + sj * (ts - P.ign[j])
+            tq = _quench(r, P.crit[i, j], q, sj)
+        c = ts + tq
+        e0, e1 = _terms(kind, ts, c, t, r, P.rc[i, j])
+        acc0 += e0
+        acc1 += e1
+        prefix[0, k + 1] = acc0
+        prefix[1, k + 1] = acc1
+        start[k] = ts
+        comp[k] = c
+        t = c
+        prev = j
+        before[k + 1] = t
+    if not feasible:
+        return math.inf, False
+    return _combine(kind, acc0, acc1), True
+
+
+@njit(cache=True)
+def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
+              prefix: FloatArray, scost: float, skip: BoolArray, C: FloatArray,
+              eta: IntArray) -> None:
+    """Marginal cost ``C[k]`` and best position ``eta[k]`` of every candidate ``P.cand[i, k]``.
+
+    ``C[k] = min_eta S(path (+)_eta j) - S(path)`` (``inf`` where no position
+    keeps the path feasible; ties to the earliest position), with the
+    same operations, in the same order, as :func:`path_schedule` of the
+    extended path. Candidates with ``skip[j]`` (already in the path) get
+    ``inf``.
+    """
+    kind = P.kind
+    v = P.v[i]
+    q = P.q[i]
+    for k in range(P.ncand[i]):
+        j = P.cand[i, k]
+        best = math.inf
+        beta = 0
+        if skip[j]:
+            C[k] = math.inf
+            eta[k] = 0
+            continue
+        dlj = P.dl[i, j]
+        ignj = P.ign[j]
+        sj = P.s[j]
+        for e in range(L + 1):
+            prev = path[e - 1] if e > 0 else -1
+            d = P.d0[i, j] if prev < 0 else P.dist[prev, j]
+            t = before[e]
+            ts = t + d / v
+            if ts < ignj:
+                ts = ignj
+            if not ts < dlj:
+                continue
+            r = P.r0[j] + sj * (ts - ignj)
+            c = ts + _quench(r, P.crit[i, j], q, sj)
+            e0, e1 = _terms(kind, ts, c, t, r, P.rc[i, j])
+            acc0 = prefix[0, e] + e0
+            acc1 = prefix[1, e] + e1
+            ok = True
+            pj = j
+            for kk in range(e, L):
+                jj = path[kk]
+                ts2 = c + P.dist[pj, jj] / v
+                if ts2 < P.ign[jj]:
+                    ts2 = P.ign[jj]
+                if not ts2 < P.dl[i, jj]:
+                    ok = False
+                    break
+                s2 = P.s[jj]
+                r2 = P.r0[jj] + s2 * (ts2 - P.ign[jj])
+                c2 = ts2 + _quench(r2, P.crit[i, jj], q, s2)
+                e0, e1 = _terms(kind, ts2, c2, c, r2, P.rc[i, jj])
+                acc0 += e0
+                acc1 += e1
+                c = c2
+                pj = jj
+            if not ok:
+                continue
+            total = _combine(kind, acc0, acc1)
+            if total < best:
+                best = total
+                beta = e
+        C[k] = best - scost
+        eta[k] = beta
+
+
+# ----------------------------------------------------------------------------- REDS
+@njit(cache=True)
+def refresh(P: KProblem, S: KState, i: int) -> None:
+    """Re-schedule UAV ``i``'s path; its marginal costs become stale."""
+    cost, _ = path_schedule(P, i, S.path[i], S.plen[i], S.before[i], S.prefix[i],
+                            S.start[i], S.comp[i])
+    S.scost[i] = cost
+    S.cvalid[i] = False
+    S.blocked[i] = False
+
+
+@njit(cache=True)
+def reset_schedules(P: KProblem, S: KState) -> None:
+    """Schedule every UAV's (empty) path."""
+    for i in range(S.plen.shape[0]):
+        refresh(P, S, i)
+
+
+@njit(cache=True)
+def add_one(P: KProblem, S: KState, i: int, Y: FloatArray, Z: IntArray) -> int:
+    """REDS' bid of UAV ``i``: add its best valid task; return it, or -1 (then ``blocked``).
+
+    Valid: ``C_ij`` beats the known winning bid ``y_ij`` (equal bids go to the
+    lower UAV index). The best is the lowest ``C_ij``, ties to the lowest
+    fire index. The task goes to the bundle's end and to its best path
+    position; ``y_ij = C_ij``, ``z_ij = i``.
+    """
+    if not S.cvalid[i]:
+        insertion(P, i, S.path[i], S.plen[i], S.before[i], S.prefix[i], S.scost[i], S.inb[i],
+                  S.C[i], S.eta[i])
+        S.cvalid[i] = True
+    best = math.inf
+    bk = -1
+    for k in range(P.ncand[i]):
+        j = P.cand[i, k]
+        if S.inb[i, j]:
+            continue
+        c = S.C[i, k]
+        y = Y[i, j]
+        if (c < y or (c == y and i < Z[i, j])) and c < best:
+            best = c
+            bk = k
+    if bk < 0:
+        S.blocked[i] = True
+        return -1
+    j = P.cand[i, bk]
+    e = S.eta[i, bk]
+    S.bundle[i, S.blen[i]] = j
+    S.blen[i] += 1
+    L = S.plen[i]
+    for kk in range(L, e, -1):
+        S.path[i, kk] = S.path[i, kk - 1]
+    S.path[i, e] = j
+    S.plen[i] = L + 1
+    S.inb[i, j] = True
+    Y[i, j] = best
+    Z[i, j] = i
+    refresh(P, S, i)
+    return j
+
+
+@njit(cache=True)
+def bundle_phase(P: KProblem, S: KState, Y: FloatArray, Z: IntArray, changed_rows: BoolArray,
+                 single: bool, max_bundle: int) -> int:
+    """Every UAV's bundle step (one task, or until none is valid); return the tasks added.
+
+    A UAV is skipped when its bundle is full (``max_bundle >= 0``), it has no
+    candidate, or its last attempt failed and neither its path nor its
+    beliefs row changed since.
+    """
+    added = 0
+    for i in range(S.blen.shape[0]):
+        if P.ncand[i] == 0:
+            continue
+        if max_bundle >= 0 and S.blen[i] >= max_bundle:
+            continue
+        if S.blocked[i] and S.cvalid[i] and not changed_rows[i]:
+            continue
+        while True:
+            if add_one(P, S, i, Y, Z) < 0:
+                break
+            added += 1
+            if single or (max_bundle >= 0 and S.blen[i] >= max_bundle):
+                break
+    return added
+
+
+@njit(cache=True)
+def conflicts(S: KState, n: int) -> int:
+    """Fires in more than one bundle."""
+    count = np.zeros(n, dtype=np.int64)
+    for i in range(S.blen.shape[0]):
+        for p in range(S.blen[i]):
+            count[S.bundle[i, p]] += 1
+    out = 0
+    for j in range(n):
+        if count[j] > 1:
+            out += 1
+    return out
+
+
+@njit(cache=True)
+def release(P: KProblem, S: KState, i: int, Y: FloatArray, Z: IntArray,
+            changed_rows: BoolArray) -> int:
+    """Drop UAV ``i``'s first lost task and every task added after it; return how many.
+
+    A task is lost when ``i``'s winners row no longer names ``i``; the bids of
+    the later tasks that ``i`` still claims are reset.
+    """
+    if not changed_rows[i]:
+        return 0
+    cut = -1
+    for p in range(S.blen[i]):
+        if Z[i, S.bundle[i, p]] != i:
+            cut = p
+            break
+    if cut < 0:
+        return 0
+    nb = S.blen[i]
+    for p in range(cut + 1, nb):
+        j = S.bundle[i, p]
+        if Z[i, j] == i:
+            Y[i, j] = math.inf
+            Z[i, j] = NONE
+    for p in range(cut, nb):
+        S.inb[i, S.bundle[i, p]] = False
+    S.blen[i] = cut
+    w = 0
+    for p in range(S.plen[i]):
+        j = S.path[i, p]
+        if S.inb[i, j]:
+            S.path[i, w] = j
+            w += 1
+    S.plen[i] = w
+    refresh(P, S, i)
+    return nb - cut
+
+
+@njit(cache=True)
+def release_all(P: KProblem, S: KState, Y: FloatArray, Z: IntArray,
+                changed_rows: BoolArray) -> int:
+    """:func:`release` for every UAV; the total dropped."""
+    out = 0
+    for i in range(S.blen.shape[0]):
+        out += release(P, S, i, Y, Z, changed_rows)
+    return out
+
+
+# ----------------------------------------------------------------------------- consensus
+@njit(cache=True)
+def paper_round(Y: FloatArray, Z: IntArray, Ys: FloatArray, Zs: IntArray, indptr: IntArray,
+                indices: IntArray, changed_rows: BoolArray) -> int:
+    """One synchronous round of the paper's rules (Algorithm 2), in place.
+
+    Every UAV sends the row it held at the start of the round (copied into
+    ``Ys``, ``Zs``) to its neighbours (``indices[indptr[k]:indptr[k + 1]]``
+    for sender ``k``); receivers apply the senders' messages in increasing
+    sender order. Rule, for each task: adopt the sender's own claim if the
+    receiver believed the sender, believed nobody, or the bid is better
+    (equal bids: lower UAV index); else, if the receiver believed the sender
+    and the sender no longer claims it, reset. Returns the number of
+    (UAV, task) entries whose winner or bid changed; sets ``changed_rows``.
+    """
+    m, n = Y.shape
+    Ys[:, :] = Y
+    Zs[:, :] = Z
+    for k in range(m):
+        for p in range(indptr[k], indptr[k + 1]):
+            r = indices[p]
+            for j in range(n):
+                zk = Zs[k, j]
+                zr = Z[r, j]
+                claim = zk == k
+                mine = zr == k
+                if claim:
+                    yk = Ys[k, j]
+                    yr = Y[r, j]
+                    if mine or zr == NONE or yk < yr or (yk == yr and k < zr):
+                        Y[r, j] = yk
+                        Z[r, j] = zk
+                elif mine:
+                    Y[r, j] = math.inf
+                    Z[r, j] = NONE
+    total = 0
+    for i in range(m):
+        row = 0
+        for j in range(n):
+            if Z[i, j] != Zs[i, j] or Y[i, j] != Ys[i, j]:
+                row += 1
+        changed_rows[i] = row > 0
+        total += row
+    return total
+
+
+@njit(cache=True)
+def team_stats(S: KState, Z: IntArray, prevZ: IntArray, comp: IntArray, n: int
+               ) -> tuple[int, bool, bool]:
+    """``(assigned, agree, changed)`` after a round; ``prevZ`` becomes ``Z``.
+
+    ``assigned``: fires in some bundle; ``agree``: in every connected
+    component (labels ``comp``) all UAVs hold the same winners; ``changed``:
+    some winner differs from ``prevZ``.
+    """
+    m = Z.shape[0]
+    owned = np.zeros(n, dtype=np.bool_)
+    for i in range(m):
+        for p in range(S.blen[i]):
+            owned[S.bundle[i, p]] = True
+    assigned = 0
+    for j in range(n):
+        if owned[j]:
+            assigned += 1
+    agree = True
+    first = np.full(m, -1, dtype=np.int64)
+    for i in range(m):
+        c = comp[i]
+        if first[c] < 0:
+            first[c] = i
+            continue
+        f = first[c]
+        for j in range(n):
+            if Z[i, j] != Z[f, j]:
+                agree = False
+                break
+    changed = False
+    for i in range(m):
+        for j in range(n):
+            if Z[i, j] != prevZ[i, j]:
+                changed = True
+            prevZ[i, j] = Z[i, j]
+    return assigned, agree, changed
+
+
+# ----------------------------------------------------------------------------- warm-up
+def _tiny_problem() -> KProblem:
+    n, m = 2, 2
+    f = np.ones((m, n))
+    return KProblem(dist=np.ones((n, n)), ign=np.zeros(n), r0=np.ones(n), s=np.full(n, 0.05),
+                    d0=f * 10.0, dl=f * 1e4, crit=f * 50.0, rc=f * 50.0, v=np.ones(m) * 10.0,
+                    q=np.ones(m) * 20.0, origin_time=np.zeros(m), base=np.zeros((m, 2)),
+                    cand=np.array([[0, 1], [0, 1]], dtype=np.int64),
+                    ncand=np.array([2, 2], dtype=np.int64), kind=0)
+
+
+def warm_up() -> None:
+    """Load (or, the first time on a machine, compile) every kernel, with the types the planner uses."""
+    P = _tiny_problem()
+    m, n = P.d0.shape
+    S = new_state(m, n, 2)
+    reset_schedules(P, S)
+    Y = np.full((m, n), np.inf)
+    Z = np.full((m, n), NONE, dtype=np.int64)
+    rows = np.ones(m, dtype=np.bool_)
+    bundle_phase(P, S, Y, Z, rows, True, -1)
+    conflicts(S, n)
+    indptr = np.array([0, 1, 2], dtype=np.int64)
+    indices = np.array([1, 0], dtype=np.int64)
+    paper_round(Y, Z, Y.copy(), Z.copy(), indptr, indices, rows)
+    release_all(P, S, Y, Z, rows)
+    team_stats(S, Z, Z.copy(), np.zeros(m, dtype=np.int64), n)
+    C = np.zeros(2)
+    eta = np.zeros(2, dtype=np.int64)
+    insertion(P, 0, S.path[0], 0, S.before[0], S.prefix[0], 0.0, S.inb[0], C, eta)
+
+
+def as_kproblem(**arrays: Any) -> KProblem:
+    """A :class:`KProblem` with every array contiguous and of the kernel's dtype."""
+    out: dict[str, Any] = {}
+    for name in KProblem._fields:
+        val = arrays[name]
+        if name == "kind":
+            out[name] = int(val)
+        elif name in ("cand", "ncand"):
+            out[name] = np.ascontiguousarray(val, dtype=np.int64)
+        else:
+            out[name] = np.ascontiguousarray(val, dtype=np.float64)
+    return KProblem(**out)
