@@ -8,26 +8,35 @@ adjacency matrix returned by :func:`adjacency`.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
-import networkx as nx
 import numpy as np
 import numpy.typing as npt
+
+if TYPE_CHECKING:  # networkx is imported where a graph is built: planning on the
+    import networkx as nx  # complete graph (the default) does not pay for its import
 
 BoolArray = npt.NDArray[np.bool_]
 
 
 def complete(m: int) -> nx.Graph:
     """Every UAV talks to every other (the paper's setting)."""
+    import networkx as nx
+
     return nx.complete_graph(m)
 
 
 def line(m: int) -> nx.Graph:
     """UAV ``k`` talks to ``k - 1`` and ``k + 1`` (diameter ``m - 1``)."""
+    import networkx as nx
+
     return nx.path_graph(m)
 
 
 def ring(m: int) -> nx.Graph:
     """A line closed into a cycle."""
+    import networkx as nx
+
     return nx.cycle_graph(m)
 
 
@@ -39,6 +48,8 @@ def range_limited(positions: npt.ArrayLike, comm_range: float) -> nx.Graph:
     ValueError
         If ``comm_range`` is negative or not finite.
     """
+    import networkx as nx
+
     if not np.isfinite(comm_range) or comm_range < 0:
         raise ValueError(f"comm_range must be a finite non-negative number, got {comm_range!r}")
     pos = np.asarray(positions, dtype=float).reshape(-1, 2)
@@ -59,6 +70,8 @@ def random_geometric(m: int, radius: float, seed: int = 0, *, connected: bool = 
     ValueError
         If no connected graph was drawn in ``max_tries`` attempts.
     """
+    import networkx as nx
+
     rng = np.random.default_rng(seed)
     for _ in range(max_tries):
         g = range_limited(rng.uniform(0.0, 1.0, size=(m, 2)), radius)
@@ -130,6 +143,8 @@ def components(adj: BoolArray) -> list[list[int]]:
 
 def diameter(adj: BoolArray) -> int:
     """Largest hop distance between two UAVs of the same connected component (0 for one UAV)."""
+    import networkx as nx
+
     g = nx.from_numpy_array(np.asarray(adj, dtype=int))
     return max((nx.diameter(g.subgraph(c)) for c in nx.connected_components(g) if len(c) > 1),
                default=0)

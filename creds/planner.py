@@ -37,15 +37,17 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
 from instances import Instance, MissionState, Plan, Result, Status, check_objective, make_result
 
 from . import comm, kernels
+
+if TYPE_CHECKING:
+    import networkx as nx
 from .consensus import NONE, RULES, Beliefs, better, consensus_round
 from .costs import COSTS, PathCost, Problem, build_problem, get_cost
 
