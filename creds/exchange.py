@@ -107,14 +107,18 @@ from .planner import OPTIONS as CREDS_OPTIONS
 from .planner import plan_creds
 
 #: Options of the exchange phase (besides those of :func:`creds.planner.plan_creds`).
-EXCHANGE_OPTIONS = ("max_rounds", "moves", "pair_exact")
+EXCHANGE_OPTIONS = ("max_rounds", "moves", "pair_exact", "pair_partners")
 #: Options accepted by :func:`solve`.
 OPTIONS = (*CREDS_OPTIONS, *EXCHANGE_OPTIONS)
 #: Move types, in tie-break order.
-MOVES = ("insert", "eject", "pair", "move", "swap", "replace", "reorder")
+MOVES = ("insert", "eject", "pair", "move", "swap", "cross", "chain", "replace", "reorder")
 #: Default round cap. Every round that executes a move strictly improves the
 #: lexicographic objective, so the loop ends anyway; the cap bounds the time.
 MAX_ROUNDS = 100
+#: Default largest number of fires two routes may hold together for the exact ``pair`` move.
+PAIR_EXACT = 10
+#: Default number of partners (best-scored idle neighbours) a UAV tries the pair moves with.
+PAIR_PARTNERS = 2
 #: Sizes (bytes) of message fields: index, float, header (sender + round).
 IDX_BYTES, FLOAT_BYTES, HEADER_BYTES = 4, 8, 8
 PROPOSAL_BYTES, ACCEPT_BYTES, CLAIM_BYTES = 32, 16, 16
@@ -123,21 +127,391 @@ TWO_OPT_MAX = 12
 
 _INF = math.inf
 
+try:
+    from numba import njit
+except ImportError:  # pragma: no cover - numba is a dependency of the kernels
 
-@dataclass
-class _Move:
-    """A candidate move: ``dcount`` more fires saved, ``gain`` less figure."""
+    def njit(*_args: Any, **_kwargs: Any) -> Any:  # type: ignore[no-redef]
+        """Without numba the pair programme runs as plain Python (slow, same result)."""
+        return lambda fn: fn
+#: Pareto labels kept per (subset, last fire) state of the pair programme; a state that
+#: would need more replaces its worst label (then the programme is no longer exact).
+KMAX = 8
 
-    kind: str
-    dcount: int
-    gain: float
-    uavs: tuple[int, ...]
-    new_paths: dict[int, list[int]]
-    claim: int = -1  # unassigned fire taken, -1 if none
-    fires: tuple[int, ...] = ()
+@njit(cache=True)
+def _subset_dp(f, d0, D, ign, a0, sp, dl, irc, tqc, still, v, t0, base,  # type: ignore[no-untyped-def]
+               allowed, area, cap, rest, lt, la, lp, cnt):
+    """Exact best figure per subset of ``f`` fires for one UAV (label-setting over subsets).
 
-    def key(self) -> tuple[Any, ...]:
-        return (-self.dcount, -self.gain, MOVES.index(self.kind), self.uavs, self.fires)
+    States are (subset mask, last fire) with Pareto labels (free time, figure);
+    masks are processed in increasing order, a topological order of the
+    subsets. A label is dropped once its figure plus ``rest`` (a lower bound
+    of the fires outside the subset) reaches ``cap``. Returns the best figure
+    per mask (``inf`` if none), the best label per mask and the labels'
+    parents (``state * KMAX + label``, ``-1`` for the origin) to rebuild paths.
+    """
+    nstate = (1 << f) * f
+    # lt, la, lp: (>= nstate, KMAX) work arrays (free time, figure, parent = state * KMAX +
+    # label or -1 for the origin); cnt: labels per state
+    cnt[:nstate] = 0
+    best = np.full(1 << f, np.inf)
+    bref = np.full(1 << f, -1, dtype=np.int64)
+    best[0] = base
+    for mask in range(1 << f):
+        for last in range(-1, f):
+            if last < 0:
+                if mask != 0:
+                    continue
+                nl = 1
+            else:
+                if not (mask >> last) & 1:
+                    continue
+                sid = mask * f + last
+                nl = cnt[sid]
+                if nl == 0:
+                    continue
+                # record best of this mask
+                for x in range(nl):
+                    if la[sid, x] < best[mask]:
+                        best[mask] = la[sid, x]
+                        bref[mask] = sid * KMAX + x
+            for b in range(f):
+                if (mask >> b) & 1 or not allowed[b]:
+                    continue
+                if last < 0:
+                    d = d0[b] / v
+                else:
+                    d = D[last, b] / v
+                m2 = mask | (1 << b)
+                s2 = m2 * f + b
+                for x in range(nl):
+                    if last < 0:
+                        t = t0
+                        acc = base
+                        par = -1
+                    else:
+                        t = lt[sid, x]
+                        acc = la[sid, x]
+                        par = sid * KMAX + x
+                    ts = t + d
+                    if ts < ign[b]:
+                        ts = ign[b]
+                    if not ts < dl[b]:
+                        continue
+                    r = a0[b] + sp[b] * ts
+                    if area:
+                        nacc = acc + math.pi * r * r
+                    else:
+                        nacc = acc + ts
+                    if nacc + rest[m2] >= cap:
+                        continue
+                    rho = r * irc[b]
+                    nt = ts + tqc[b] * (-math.log1p(-rho) - rho) + still[b] * r * r
+                    c = cnt[s2]
+                    dom = False
+                    for y in range(c):
+                        if lt[s2, y] <= nt and la[s2, y] <= nacc:
+                            dom = True
+                            break
+                    if dom:
+                        continue
+                    w = 0
+                    for y in range(c):
+                        if not (nt <= lt[s2, y] and nacc <= la[s2, y]):
+                            lt[s2, w] = lt[s2, y]
+                            la[s2, w] = la[s2, y]
+                            lp[s2, w] = lp[s2, y]
+                            w += 1
+                    if w < KMAX:
+                        lt[s2, w] = nt
+                        la[s2, w] = nacc
+                        lp[s2, w] = par
+                        w += 1
+                    else:  # full: replace the label with the largest figure (rare; not exact)
+                        worst = 0
+                        for y in range(w):
+                            if la[s2, y] > la[s2, worst]:
+                                worst = y
+                        if nacc < la[s2, worst]:
+                            lt[s2, worst] = nt
+                            la[s2, worst] = nacc
+                            lp[s2, worst] = par
+                    cnt[s2] = w
+    return best, bref, lp
+
+
+@njit(cache=True)
+def _nb_rest(f, lbs):  # type: ignore[no-untyped-def]
+    """``rest[mask]``: the sum of ``lbs`` over the fires outside ``mask``."""
+    rest = np.empty(1 << f)
+    rest[0] = 0.0
+    for mask in range(1, 1 << f):
+        low = mask & -mask
+        b = 0
+        while (low >> b) != 1:
+            b += 1
+        rest[mask] = rest[mask ^ low] + lbs[b]
+    total = rest[(1 << f) - 1]
+    for mask in range(1 << f):
+        rest[mask] = total - rest[mask]
+    return rest
+
+
+@njit(cache=True)
+def _nb_gbound(f, best_other, lo):  # type: ignore[no-untyped-def]
+    """``g[R]``: least of ``best_other[S] + sum(lo over R - S)`` over the subsets ``S`` of ``R``.
+
+    A lower bound of what the fires ``R`` cost when the other UAV does some of
+    them (exactly, ``best_other``) and this UAV the rest (at least ``lo`` each).
+    """
+    g = best_other.copy()
+    for R in range(1, 1 << f):
+        x = R
+        b = 0
+        while x:
+            if x & 1:
+                v = g[R ^ (1 << b)] + lo[b]
+                if v < g[R]:
+                    g[R] = v
+            x >>= 1
+            b += 1
+    return g
+
+
+@njit(cache=True)
+def _nb_run(K, u, t, last, acc, seq, L, area):  # type: ignore[no-untyped-def]
+    """Figure after flying ``seq[:L]`` from ``last`` (free at ``t``, figure ``acc``); inf if late."""
+    D, d0, dl, irc, tq, still, ign, a0, sp, v = K
+    vu = v[u]
+    for x in range(L):
+        j = seq[x]
+        d = d0[u, j] if last < 0 else D[last, j]
+        ts = t + d / vu
+        if ts < ign[j]:
+            ts = ign[j]
+        if not ts < dl[u, j]:
+            return np.inf
+        r = a0[j] + sp[j] * ts
+        rho = r * irc[u, j]
+        t = ts + tq[u, j] * (-math.log1p(-rho) - rho) + still[u, j] * r * r
+        if area:
+            acc += math.pi * r * r
+        else:
+            acc += ts
+        last = j
+    return acc
+
+
+@njit(cache=True)
+def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # type: ignore[no-untyped-def]
+    """Insertion tables of one path (the work of ``insertion_costs`` on it and on every
+    path-minus-one-task), in one compiled pass.
+
+    Row 0 is the path, row ``1 + p`` the path without ``path[p]``: ``ins[row, j]``
+    is the least figure increase of inserting fire ``j`` (``inf`` if no position
+    keeps the path feasible, if ``UAV u`` may not take ``j`` (``cm``) or ``j``
+    is already in the row's path) and ``eta[row, j]`` its position (ties to the
+    earliest). ``rem[p]`` is the figure saved by removing ``path[p]``; ``bef``
+    and ``accs`` the free time and figure before each position of the path.
+    """
+    D, d0, dl, irc, tq, still, ign, a0, sp, v = K
+    vu = v[u]
+    L = len(path)
+    n = ins.shape[1]
+    inpath = np.zeros(n, dtype=np.bool_)
+    for x in range(L):
+        inpath[path[x]] = True
+    sub = np.empty(L + 1, dtype=np.int64)
+    tb = np.empty(L + 1)
+    ab = np.empty(L + 1)
+    fig_full = 0.0
+    for row in range(L + 1):
+        Ls = 0
+        for x in range(L):
+            if row == 0 or x != row - 1:
+                sub[Ls] = path[x]
+                Ls += 1
+        # prefix states of the row's path
+        t, acc, last = t0, base, -1
+        tb[0] = t
+        ab[0] = acc
+        for x in range(Ls):
+            j = sub[x]
+            d = d0[u, j] if last < 0 else D[last, j]
+            ts = t + d / vu
+            if ts < ign[j]:
+                ts = ign[j]
+            if not ts < dl[u, j]:
+                acc = np.inf
+            r = a0[j] + sp[j] * ts
+            rho = r * irc[u, j]
+            t = ts + tq[u, j] * (-math.log1p(-rho) - rho) + still[u, j] * r * r
+            if area:
+                acc += math.pi * r * r
+            else:
+                acc += ts
+            last = j
+            tb[x + 1] = t
+            ab[x + 1] = acc
+        fig = ab[Ls]
+        if row == 0:
+            fig_full = fig
+            bef[:L + 1] = tb[:L + 1]
+            accs[:L + 1] = ab[:L + 1]
+        else:
+            rem[row - 1] = fig_full - fig if fig < np.inf else -np.inf
+        for j in range(n):
+            ins[row, j] = np.inf
+            eta[row, j] = 0
+            if not cm[u, j] or fig == np.inf:
+                continue
+            if inpath[j] and not (row > 0 and j == path[row - 1]):
+                continue
+            best = np.inf
+            be = 0
+            for e in range(Ls + 1):
+                # sub[:e] + [j] + sub[e:], evaluated from the state before position e
+                t = tb[e]
+                acc = ab[e]
+                last = sub[e - 1] if e > 0 else -1
+                ok = True
+                for x in range(e - 1, Ls):
+                    jj = j if x == e - 1 else sub[x]
+                    d = d0[u, jj] if last < 0 else D[last, jj]
+                    ts = t + d / vu
+                    if ts < ign[jj]:
+                        ts = ign[jj]
+                    if not ts < dl[u, jj]:
+                        ok = False
+                        break
+                    r = a0[jj] + sp[jj] * ts
+                    if area:
+                        acc += math.pi * r * r
+                    else:
+                        acc += ts
+                    if acc >= best:
+                        ok = False
+                        break
+                    rho = r * irc[u, jj]
+                    t = ts + tq[u, jj] * (-math.log1p(-rho) - rho) + still[u, jj] * r * r
+                    last = jj
+                if ok and acc < best:
+                    best = acc
+                    be = e
+            if best < np.inf:
+                ins[row, j] = best - fig
+                eta[row, j] = be
+    return fig_full
+
+
+@njit(cache=True)
+def _nb_reorder(K, u, path, L, before, accs, area, out):  # type: ignore[no-untyped-def]
+    """Best 2-opt reversal or or-opt (segment of 2-3 tasks elsewhere) of one path, into ``out``."""
+    fig = accs[L]
+    best = 0.0
+    buf = np.empty(max(L, 1), dtype=np.int64)
+    for p in range(L - 1):
+        last = path[p - 1] if p > 0 else -1
+        for q in range(p + 1, L):
+            n = 0
+            for x in range(q, p - 1, -1):
+                buf[n] = path[x]
+                n += 1
+            for x in range(q + 1, L):
+                buf[n] = path[x]
+                n += 1
+            g = fig - _nb_run(K, u, before[p], last, accs[p], buf, n, area)
+            if g > best:
+                best = g
+                out[:p] = path[:p]
+                out[p:L] = buf[:n]
+    new = np.empty(max(L, 1), dtype=np.int64)
+    for c in (2, 3):
+        for p in range(L - c + 1):
+            for e in range(L - c + 1):
+                if e == p:
+                    continue
+                # new = rest[:e] + seg + rest[e:], rest = path without path[p:p + c]
+                n = 0
+                r = 0  # index into rest
+                for x in range(L - c + 1):
+                    if x == e:
+                        for y in range(c):
+                            new[n] = path[p + y]
+                            n += 1
+                    if x < L - c:
+                        new[n] = path[r if r < p else r + c]
+                        n += 1
+                        r += 1
+                f0 = min(e, p)
+                last = path[f0 - 1] if f0 > 0 else -1
+                g = fig - _nb_run(K, u, before[f0], last, accs[f0], new[f0:], L - f0, area)
+                if g > best:
+                    best = g
+                    out[:L] = new[:L]
+    return best
+
+
+@njit(cache=True)
+def _nb_cross(K, cm, i, k, Pi, bi, ai, Pk, bk, ak, area, eps):  # type: ignore[no-untyped-def]
+    """Best exchange of route tails: ``Pi[:p] + Pk[q:]`` and ``Pk[:q] + Pi[p:]``; (gain, p, q)."""
+    Li, Lk = len(Pi), len(Pk)
+    fi, fk = ai[Li], ak[Lk]
+    ok_k = np.ones(Li + 1, dtype=np.bool_)  # UAV k observes all of Pi[p:]
+    for p in range(Li - 1, -1, -1):
+        ok_k[p] = ok_k[p + 1] and cm[k, Pi[p]]
+    ok_i = np.ones(Lk + 1, dtype=np.bool_)
+    for q in range(Lk - 1, -1, -1):
+        ok_i[q] = ok_i[q + 1] and cm[i, Pk[q]]
+    best, bp, bq = eps, -1, -1
+    for p in range(Li + 1):
+        if not ok_k[p]:
+            continue
+        for q in range(Lk + 1):
+            if not ok_i[q] or (p == Li and q == Lk):
+                continue
+            nk = _nb_run(K, k, bk[q], Pk[q - 1] if q > 0 else -1, ak[q], Pi[p:], Li - p, area)
+            if nk == np.inf:
+                continue
+            ni = _nb_run(K, i, bi[p], Pi[p - 1] if p > 0 else -1, ai[p], Pk[q:], Lk - q, area)
+            g = fi + fk - nk - ni
+            if g > best:
+                best, bp, bq = g, p, q
+    return best, bp, bq
+
+
+@njit(cache=True)
+def _nb_chain(K, cm, a, b, Pa, ba, aa, Pb, bb, ab, area, eps):  # type: ignore[no-untyped-def]
+    """Best move of 2-3 consecutive fires of ``Pa`` into ``Pb``; (gain, c, p, e)."""
+    La, Lb = len(Pa), len(Pb)
+    fa, fb = aa[La], ab[Lb]
+    best, bc, bp, be = eps, 0, -1, -1
+    buf = np.empty(Lb + 3, dtype=np.int64)
+    for c in (2, 3):
+        for p in range(La - c + 1):
+            ok = True
+            for y in range(c):
+                if not cm[b, Pa[p + y]]:
+                    ok = False
+            if not ok:
+                continue
+            saved = fa - _nb_run(K, a, ba[p], Pa[p - 1] if p > 0 else -1, aa[p], Pa[p + c:],
+                                 La - p - c, area)
+            if not saved > best:
+                continue
+            for e in range(Lb + 1):
+                n = 0
+                for y in range(c):
+                    buf[n] = Pa[p + y]
+                    n += 1
+                for x in range(e, Lb):
+                    buf[n] = Pb[x]
+                    n += 1
+                g = saved - (_nb_run(K, b, bb[e], Pb[e - 1] if e > 0 else -1, ab[e], buf, n,
+                                     area) - fb)
+                if g > best:
+                    best, bc, bp, be = g, c, p, e
+    return best, bc, bp, be
 
 
 @dataclass
@@ -151,17 +525,188 @@ class _Route:
     eta: npt.NDArray[np.int64]  # (n,) its best position
     ins_minus: npt.NDArray[np.float64]  # (L, n): the same into path without path[p]
     eta_minus: npt.NDArray[np.int64]
+    rev: tuple[float, list[int]]  # best 2-opt / or-opt re-order of the path: (gain, new path)
+    before: list[float]  # time free before each task (relative), and after the last
+    acc: list[float]  # figure of the tasks before each position (locked task included)
+    arr: npt.NDArray[np.int64]  # the path, before and acc as arrays (for the kernels)
+    bef: npt.NDArray[np.float64]
+    accs: npt.NDArray[np.float64]
 
 
-    rev: tuple[float, int, int]  # best 2-opt reversal: (gain, p, q) reverses path[p:q + 1]
+class _Eval:
+    """Scalar figure of a path suffix, on plain Python floats (same arithmetic as ``schedule``).
+
+    Built from the public fields of :class:`creds.costs.Problem` and
+    :class:`creds.costs.AgentView`. Used to score the multi-fire moves
+    (``cross``, ``chain``, re-orders) from cached prefix states; every
+    executed move is re-checked with :func:`creds.costs.schedule`.
+    """
+
+    def __init__(self, prob: Problem, cost: PathCost):
+        self.D = np.asarray(prob.dist, dtype=float).tolist()
+        self.ign = prob.ign.tolist()
+        self.a0 = prob.a0.tolist()
+        self.s = prob.s.tolist()
+        self.area = not isinstance(cost, SumStartCost)
+        self.v = [a.speed for a in prob.agents]
+        self.d0 = [a.origin_dist.tolist() for a in prob.agents]
+        self.dl = [a.deadline.tolist() for a in prob.agents]
+        # quench time from radius r (docs/design.md): tq * (-ln(1 - r inv_rc) - r inv_rc) for a
+        # spreading fire, still * r^2 for one that does not spread
+        crit = np.asarray(prob.instance.critical_radius, dtype=float)
+        spreading = np.asarray(prob.s, dtype=float) > 0
+        safe = np.where(spreading[None, :], crit, 1.0)
+        self.inv_rc = np.where(spreading[None, :], 1.0 / safe, 0.0).tolist()
+        self.tq = np.where(spreading[None, :], safe / np.where(spreading, prob.s, 1.0)[None, :],
+                           0.0).tolist()
+        q = np.asarray(prob.instance.quench_rate, dtype=float)
+        self.still = np.where(spreading[None, :], 0.0, math.pi / q[:, None]).tolist()
+        self.t0 = [a.origin_time for a in prob.agents]
+        self.base = [float(a.base[0]) if len(a.base) else 0.0 for a in prob.agents]
+        self.cand = [set(a.candidates.tolist()) for a in prob.agents]
+        self.np_D = np.asarray(prob.dist, dtype=float)
+        self.np_fire = np.array([prob.ign, prob.a0, prob.s], dtype=float)  # (3, n)
+        self.np_uav = np.array([[a.origin_dist for a in prob.agents],
+                                [a.deadline for a in prob.agents], self.inv_rc, self.tq,
+                                self.still], dtype=float)  # (5, m, n)
+        self.cand_mask = np.zeros((len(prob.agents), prob.n_fires), dtype=bool)
+        for a in prob.agents:
+            self.cand_mask[a.i, a.candidates] = True
+        u = self.np_uav
+        self.K = (self.np_D, np.ascontiguousarray(u[0]), np.ascontiguousarray(u[1]),
+                  np.ascontiguousarray(u[2]), np.ascontiguousarray(u[3]),
+                  np.ascontiguousarray(u[4]), np.ascontiguousarray(self.np_fire[0]),
+                  np.ascontiguousarray(self.np_fire[1]), np.ascontiguousarray(self.np_fire[2]),
+                  np.array(self.v, dtype=float))
+        self.work: dict[int, tuple[npt.NDArray[np.float64], npt.NDArray[np.float64],
+                                   npt.NDArray[np.int64], npt.NDArray[np.int64]]] = {}
+
+    def pair_exact(self, i: int, k: int, Pi: list[int], Pk: list[int], cur: float,
+                   eps: float) -> tuple[float, list[int], list[int]] | None:
+        """The exact best re-split and re-order of the fires of two paths (same fires, all kept).
+
+        Every split of the fires between UAVs ``i`` and ``k`` and every order
+        (:func:`_subset_dp` for each UAV, then the best complementary pair of
+        subsets). Returns ``(gain, path_i, path_k)`` if it beats ``cur`` by more
+        than ``eps``.
+        """
+        fires = Pi + Pk
+        f = len(fires)
+        if f == 0:
+            return None
+        fa = np.array(fires, dtype=np.int64)
+        D = self.np_D[np.ix_(fa, fa)]
+        ign, a0, sp = self.np_fire[:, fa]
+        lo_i = np.array([self.lower(i, j) for j in fires])
+        lo_k = np.array([self.lower(k, j) for j in fires])
+        lbs = np.minimum(lo_i, lo_k)
+        lbs = np.where(np.isfinite(lbs), lbs, 0.0)
+        full = (1 << f) - 1
+        res: list[tuple[Any, Any, Any]] = []
+        for side, (u, other) in enumerate(((k, i), (i, k))):
+            d0, dl, irc, tqc, still = self.np_uav[:, u, fa]
+            if side == 0:
+                # k first; a label of k is dropped when its figure, plus i's base and a lower
+                # bound of every fire k has not done yet, cannot beat the current pair
+                rest = _nb_rest(f, lbs) + self.base[other]
+            else:
+                # then i, bounded by k's exact best over what i leaves to it
+                rest = _nb_gbound(f, res[0][0], lo_i)[full - np.arange(1 << f)]
+            slot = 2 * f + side  # one work set per side: the parents are read afterwards
+            if slot not in self.work:
+                ns = f << f
+                self.work[slot] = (np.empty((ns, KMAX)), np.empty((ns, KMAX)),
+                                   np.empty((ns, KMAX), dtype=np.int64),
+                                   np.zeros(ns, dtype=np.int64))
+            lt, la, lp, cnt = self.work[slot]
+            res.append(_subset_dp(f, d0, D, ign, a0, sp, dl, irc, tqc, still, float(self.v[u]),
+                                  float(self.t0[u]), float(self.base[u]), self.cand_mask[u, fa],
+                                  self.area, cur - eps, rest, lt, la, lp, cnt))
+        out = [res[1], res[0]]
+        masks = np.arange(1 << f)
+        (bi, refi, pari), (bk, refk, park) = out
+        tot = bi + bk[(1 << f) - 1 - masks]
+        best = int(np.argmin(tot))
+        if not tot[best] < cur - eps:
+            return None
+
+        def path(mask: int, ref: npt.NDArray[np.int64], par: npt.NDArray[np.int64]) -> list[int]:
+            seq: list[int] = []
+            x = int(ref[mask])
+            while x >= 0:
+                sid = x // KMAX
+                seq.append(fires[sid % f])
+                x = int(par[sid, x % KMAX])
+            return seq[::-1]
+
+        return (cur - float(tot[best]), path(best, refi, pari),
+                path((1 << f) - 1 - best, refk, park))
+
+    def states(self, i: int, path: list[int]) -> tuple[list[float], list[float]]:
+        """Free time and figure before each position of a feasible path (and after its end)."""
+        v, irc, tqc, st = self.v[i], self.inv_rc[i], self.tq[i], self.still[i]
+        ign, a0, sp, area = self.ign, self.a0, self.s, self.area
+        t, acc = self.t0[i], self.base[i]
+        before, accs = [t], [acc]
+        row = self.d0[i]
+        for j in path:
+            ts = t + row[j] / v
+            if ts < ign[j]:
+                ts = ign[j]
+            r = a0[j] + sp[j] * ts
+            rho = r * irc[j]
+            t = ts + tqc[j] * (-math.log1p(-rho) - rho) + st[j] * r * r
+            acc += math.pi * r * r if area else ts
+            row = self.D[j]
+            before.append(t)
+            accs.append(acc)
+        return before, accs
+
+    def lower(self, i: int, j: int) -> float:
+        """A lower bound of fire ``j``'s term on UAV ``i``'s path (flown to first, from its origin)."""
+        ts = self.t0[i] + self.d0[i][j] / self.v[i]
+        if ts < self.ign[j]:
+            ts = self.ign[j]
+        if not ts < self.dl[i][j]:
+            return _INF
+        r = self.a0[j] + self.s[j] * ts
+        return math.pi * r * r if self.area else ts
 
 
-def _tables(prob: Problem, cost: PathCost, agents: list[AgentView],
-            paths: list[list[int]], n: int, two_opt: bool) -> list[_Route]:
-    """Removal savings, insertion tables and best reversal of the given UAVs' paths.
+def _tables(ev: _Eval, agents: list[AgentView], paths: list[list[int]], n: int,
+            reorder: bool) -> list[_Route]:
+    """Removal savings, insertion tables and best re-order of the given UAVs' paths.
 
-    One batched kernel call (:func:`creds.costs.insertion_costs_batch`) covers
-    every path and every path-minus-one-task of the batch.
+    One compiled pass per path (:func:`_nb_tables`); ``_tables_reference``
+    computes the same tables with the shared kernels (the tests compare them).
+    """
+    out: list[_Route] = []
+    for a, path in zip(agents, paths, strict=True):
+        L = len(path)
+        i = a.i
+        ins = np.empty((L + 1, n))
+        eta = np.empty((L + 1, n), dtype=np.int64)
+        rem = np.empty(L)
+        bef = np.empty(L + 1)
+        accs = np.empty(L + 1)
+        arr = np.array(path, dtype=np.int64)
+        fig = float(_nb_tables(ev.K, ev.cand_mask, i, arr, float(ev.t0[i]), float(ev.base[i]),
+                               ev.area, ins, eta, rem, bef, accs))
+        rt = _Route(path=list(path), figure=fig, rem=rem.tolist(), ins=ins[0], eta=eta[0],
+                    ins_minus=ins[1:], eta_minus=eta[1:], rev=(0.0, []), before=bef.tolist(),
+                    acc=accs.tolist(), arr=arr, bef=bef, accs=accs)
+        if reorder:
+            rt.rev = _best_reorder(ev, i, rt)
+        out.append(rt)
+    return out
+
+
+def _tables_reference(prob: Problem, cost: PathCost, ev: _Eval, agents: list[AgentView],
+                      paths: list[list[int]], n: int, reorder: bool) -> list[_Route]:
+    """:func:`_tables` computed with the shared kernels (tests only).
+
+    One batched call of :func:`creds.costs.insertion_costs_batch` covers every
+    path and every path-minus-one-task of the batch.
     """
     items: list[tuple[AgentView, PathSchedule, None]] = []
     scheds: list[tuple[PathSchedule, list[PathSchedule]]] = []
@@ -193,16 +738,64 @@ def _tables(prob: Problem, cost: PathCost, agents: list[AgentView],
         ins[~np.isfinite(ins)] = _INF  # nan from an infeasible schedule: never a move
         fig = float(full.cost)
         rem = [fig - float(s.cost) if math.isfinite(s.cost) else -_INF for s in minus]
-        rev = (0.0, 0, 0)
-        if two_opt and 3 <= L <= TWO_OPT_MAX:
-            for p in range(L - 1):
-                for q in range(p + 1, L):
-                    new = path[:p] + path[p:q + 1][::-1] + path[q + 1:]
-                    c = float(schedule(prob, a, cost, new).cost)
-                    if fig - c > rev[0]:
-                        rev = (fig - c, p, q)
-        out.append(_Route(path=list(path), figure=fig, rem=rem, ins=ins[0], eta=eta[0],
-                          ins_minus=ins[1:], eta_minus=eta[1:], rev=rev))
+        before, accs = ev.states(a.i, path)
+        rt = _Route(path=list(path), figure=fig, rem=rem, ins=ins[0], eta=eta[0],
+                    ins_minus=ins[1:], eta_minus=eta[1:], rev=(0.0, []), before=before,
+                    acc=accs, arr=np.array(path, dtype=np.int64), bef=np.array(before),
+                    accs=np.array(accs))
+        if reorder:
+            rt.rev = _best_reorder(ev, a.i, rt)
+        out.append(rt)
+    return out
+
+
+def _best_reorder(ev: _Eval, i: int, rt: _Route) -> tuple[float, list[int]]:
+    """Best 2-opt reversal or or-opt move (segment of 2 or 3 tasks elsewhere) of one path."""
+    L = len(rt.path)
+    if L < 3 or L > TWO_OPT_MAX:
+        return (0.0, [])
+    out = np.empty(L, dtype=np.int64)
+    g = float(_nb_reorder(ev.K, i, rt.arr, L, rt.bef, rt.accs, ev.area, out))
+    return (g, out.tolist()) if g > 0 else (0.0, [])
+
+
+_PairMove = tuple[float, str, tuple[int, ...], dict[int, list[int]]]
+
+
+def _pair_moves(ev: _Eval, routes: list[_Route], i: int, k: int, eps: float,
+                enabled: frozenset[str], pair_exact: int) -> list[_PairMove]:
+    """The costlier moves of the linked pair ``i < k``: ``(gain, kind, fires, new paths)``.
+
+    ``pair`` (the exact re-split and re-order of the two routes' fires) when
+    they hold at most ``pair_exact`` fires together (it subsumes every other
+    move of the pair); otherwise the best ``cross`` (exchange of route tails)
+    and ``chain`` (2-3 consecutive fires to the other route) moves.
+    """
+    ri, rk = routes[i], routes[k]
+    Pi, Pk = ri.path, rk.path
+    out: list[_PairMove] = []
+    if "pair" in enabled and 0 < len(Pi) + len(Pk) <= pair_exact:
+        res = ev.pair_exact(i, k, Pi, Pk, ri.acc[-1] + rk.acc[-1], eps)
+        if res is not None:
+            g, ni, nk = res
+            out.append((g, "pair", tuple(sorted(Pi + Pk)), {i: ni, k: nk}))
+        return out
+    if "cross" in enabled and (Pi or Pk):
+        g, p, q = _nb_cross(ev.K, ev.cand_mask, i, k, ri.arr, ri.bef, ri.accs, rk.arr, rk.bef,
+                            rk.accs, ev.area, eps)
+        if p >= 0:
+            out.append((float(g), "cross", tuple(sorted(Pi[p:] + Pk[q:])),
+                        {i: Pi[:p] + Pk[q:], k: Pk[:q] + Pi[p:]}))
+    if "chain" in enabled:
+        for a, b in ((i, k), (k, i)):
+            ra, rb = routes[a], routes[b]
+            g, c, p, e = _nb_chain(ev.K, ev.cand_mask, a, b, ra.arr, ra.bef, ra.accs, rb.arr,
+                                   rb.bef, rb.accs, ev.area, eps)
+            if p >= 0:
+                seg = ra.path[p:p + c]
+                out.append((float(g), "chain", tuple(sorted(seg)),
+                            {a: ra.path[:p] + ra.path[p + c:],
+                             b: rb.path[:e] + seg + rb.path[e:]}))
     return out
 
 
@@ -219,8 +812,17 @@ _Cand = tuple[tuple[Any, ...], str, tuple[int, ...], tuple[Any, ...]]
 
 
 def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: list[int],
-                enabled: frozenset[str], eps: float, m: int) -> list[_Cand]:
-    """Every UAV's improving moves, the best one per (UAVs involved, fire claimed)."""
+                enabled: frozenset[str], eps: float, m: int,
+                pair_moves: dict[tuple[int, int], list[tuple[float, str, tuple[int, ...],
+                                                             dict[int, list[int]]]]]
+                ) -> tuple[list[_Cand], npt.NDArray[np.float64]]:
+    """Every UAV's improving moves, the best one per (UAVs involved, fire claimed).
+
+    Also returns ``score[i, k]``: the best gain of a single ``move`` or ``swap``
+    between linked UAVs ``i`` and ``k`` (negative if none improves; ``-inf``
+    if none is feasible), which ranks the partners for the costlier pair moves.
+    """
+    score = np.full((m, m), -_INF)
     uav_r: list[int] = []
     pos_r: list[int] = []
     fire_r: list[int] = []
@@ -258,6 +860,7 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
             if "move" in enabled:
                 G = rem[:, None] - ins_f[:, fr].T  # (R, m): give fire r to UAV k
                 G[~adj[ur]] = -_INF
+                np.maximum.at(score, (np.repeat(ur, m), np.tile(np.arange(m), R)), G.ravel())
                 for r, k in np.argwhere(G > eps).tolist():
                     i = uav_r[r]
                     offer(0, float(G[r, k]), "move", (min(i, k), max(i, k)), (fire_r[r],), -1,
@@ -267,6 +870,7 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
                 S = rem[:, None] + rem[None, :] - A - A.T
                 ok = adj[ur][:, ur] & (ur[:, None] < ur[None, :])
                 S[~ok] = -_INF
+                np.maximum.at(score, (np.repeat(ur, R), np.tile(ur, R)), S.ravel())
                 for r1, r2 in np.argwhere(S > eps).tolist():
                     offer(0, float(S[r1, r2]), "swap", (uav_r[r1], uav_r[r2]),
                           (fire_r[r1], fire_r[r2]), -1, ("swap", uav_r[r1], pos_r[r1], uav_r[r2], pos_r[r2]))
@@ -296,10 +900,14 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
                               u, ("eject", i, pos_r[r], u, k))
     if "reorder" in enabled:
         for i, rt in enumerate(routes):
-            g, p, q = rt.rev
+            g, newpath = rt.rev
             if g > eps:
-                offer(0, g, "reorder", (i,), (rt.path[p], rt.path[q]), -1, ("rev", i, p, q))
-    return sorted(best.values(), key=lambda c: c[0])
+                offer(0, g, "reorder", (i,), (), -1, ("paths", {i: newpath}))
+    for (i, k), lst in pair_moves.items():
+        for g, kind, fires, newpaths in lst:
+            offer(0, g, kind, (i, k), fires, -1, ("paths", newpaths))
+    score = np.maximum(score, score.T)
+    return sorted(best.values(), key=lambda c: c[0]), score
 
 
 def _match(cands: list[_Cand], m: int) -> tuple[list[_Cand], int, int]:
@@ -341,10 +949,8 @@ def _apply(spec: tuple[Any, ...], routes: list[_Route]) -> dict[int, list[int]]:
         rt = routes[i]
         j = rt.path[p]
         return {i: _insert(_without(rt.path, p), int(rt.eta_minus[p, j]), j)}
-    if kind == "rev":
-        _, i, p, q = spec
-        path = routes[i].path
-        return {i: path[:p] + path[p:q + 1][::-1] + path[q + 1:]}
+    if kind == "paths":
+        return {i: list(p) for i, p in spec[1].items()}
     if kind == "move":
         _, i, p, k = spec
         j = routes[i].path[p]
@@ -408,6 +1014,8 @@ def plan_exchange(
     graph: nx.Graph | None = None,
     comm_range: float | None = None,
     max_rounds: int = MAX_ROUNDS,
+    pair_exact: int = PAIR_EXACT,
+    pair_partners: int = PAIR_PARTNERS,
     moves: str | tuple[str, ...] | list[str] | None = None,
     objective: str = "area",
     time_limit: float | None = None,
@@ -456,6 +1064,12 @@ def plan_exchange(
     if isinstance(max_rounds, bool) or not isinstance(max_rounds, (int, np.integer)) \
             or max_rounds < 0:
         raise ValueError(f"max_rounds must be a non-negative integer, got {max_rounds!r}")
+    if isinstance(pair_exact, bool) or not isinstance(pair_exact, (int, np.integer)) \
+            or not 0 <= pair_exact <= 16:
+        raise ValueError(f"pair_exact must be an integer in 0..16, got {pair_exact!r}")
+    if isinstance(pair_partners, bool) or not isinstance(pair_partners, (int, np.integer)) \
+            or pair_partners < 0:
+        raise ValueError(f"pair_partners must be a non-negative integer, got {pair_partners!r}")
     if moves is None:
         enabled = frozenset(MOVES)
     else:
@@ -510,15 +1124,20 @@ def plan_exchange(
     rounds = 0
     converged: bool = False
     time_hit = False
-    two_opt = "reorder" in enabled
+    reorder = "reorder" in enabled
+    ev = _Eval(prob, cost)
+    links = [(i, k) for i in range(m) for k in nbrs[i] if i < k]
+    pair_evals = 0
+    pair_cache: dict[tuple[tuple[int, ...], tuple[int, ...]], list[_PairMove]] = {}
+    pair_kinds = enabled & {"cross", "chain", "pair"}
     while rounds < max_rounds:
         if time_limit is not None and time.perf_counter() - started > time_limit:
             time_hit = True
             break
         rounds += 1
         ch = sorted(changed)
-        for i, t in zip(ch, _tables(prob, cost, [agents[i] for i in ch], [paths[i] for i in ch],
-                                    n, two_opt), strict=True):
+        for i, t in zip(ch, _tables(ev, [agents[i] for i in ch], [paths[i] for i in ch], n,
+                                    reorder), strict=True):
             routes[i] = t
         for i in ch:
             msg["route"] += deg[i]
@@ -528,7 +1147,30 @@ def plan_exchange(
                 if s in changed or r in changed:
                     msg["offer"] += 1
                     byt["offer"] += HEADER_BYTES + FLOAT_BYTES * len(paths[s]) * (1 + len(paths[r]))
-        cands = _candidates(routes, adj, unassigned, enabled, eps, m)
+        cands, score = _candidates(routes, adj, unassigned, enabled, eps, m, {})
+        if pair_kinds:
+            # the costlier pair moves, only between UAVs with no cheap move left, each with
+            # its `pair_partners` best-scored idle neighbours
+            busy = {u for c in cands for u in c[0][3]}
+            extra: dict[tuple[int, int], list[_PairMove]] = {}
+            chosen_links: set[tuple[int, int]] = set()
+            sc = score.tolist()
+            for i in range(m):
+                if i in busy:
+                    continue
+                row = sc[i]
+                ranked = sorted((-row[w], w) for w in nbrs[i] if w not in busy)
+                for _s, w in ranked[:pair_partners]:
+                    chosen_links.add((min(i, w), max(i, w)))
+            for i, k in sorted(chosen_links):
+                ck = (tuple(paths[i]), tuple(paths[k]))
+                if ck not in pair_cache:
+                    pair_cache[ck] = _pair_moves(ev, routes, i, k, eps, pair_kinds, pair_exact)
+                    pair_evals += 1
+                extra[(i, k)] = pair_cache[ck]
+            if extra:
+                cands = sorted(cands + _candidates(routes, adj, [], frozenset(), eps, m,
+                                                   extra)[0], key=lambda c: c[0])
         if not cands:
             converged = True
             pair_log.append([])
@@ -577,7 +1219,7 @@ def plan_exchange(
     exchange_info: dict[str, Any] = {
         "rounds": rounds, "max_rounds": int(max_rounds), "converged": bool(converged),
         "time_limit_hit": time_hit, "graph": graph_kind, "objective_cost": cost.name,
-        "moves": counts, "rejected": rejected,
+        "moves": counts, "rejected": rejected, "pair_evaluations": pair_evals,
         "messages": int(sum(msg.values())), "bytes": int(sum(byt.values())),
         "messages_by_kind": msg, "bytes_by_kind": byt,
         "trace": [[int(c), float(f)] for c, f in trace], "pairs": pair_log,
