@@ -9,7 +9,9 @@ What is compiled here, and where its rules are documented:
 * path schedules and marginal insertion costs (:mod:`creds.costs`,
   ``docs/planner.md``, "Costs") for the built-in costs (:data:`KINDS`);
 * REDS' bundle step and release (:mod:`creds.reds`, Algorithm 1);
-* the paper's consensus rules (:mod:`creds.consensus`, Algorithm 2).
+* the paper's consensus rules (:mod:`creds.consensus`, Algorithm 2);
+* the mission's motion and sensing (:mod:`creds.mission`): positions along
+  straight segments and the first time a UAV comes within sensing range.
 
 Every kernel works on the arrays of a :class:`KProblem` (static data of one
 planning call, times relative to the planning clock) and, for the planner, a
@@ -492,6 +494,85 @@ def team_stats(S: KState, Z: IntArray, prevZ: IntArray, comp: IntArray, n: int
     return assigned, agree, changed
 
 
+# ----------------------------------------------------------------------------- missions
+@njit(cache=True)
+def segment_positions(p0: FloatArray, p1: FloatArray, s0: FloatArray, s1: FloatArray, t: float,
+                      out: FloatArray) -> None:
+    """Positions at ``t`` of UAVs flying straight from ``p0`` (at ``s0``) to ``p1`` (at ``s1``).
+
+    A UAV whose segment has no duration (or none ends: ``s1 = inf``) is at
+    ``p0``; the fraction flown is clipped to ``[0, 1]``.
+    """
+    for i in range(p0.shape[0]):
+        span = s1[i] - s0[i]
+        f = 0.0
+        if math.isfinite(s1[i]) and span > 0:
+            f = (t - s0[i]) / span
+            f = min(max(f, 0.0), 1.0)
+        out[i, 0] = p0[i, 0] + (p1[i, 0] - p0[i, 0]) * f
+        out[i, 1] = p0[i, 1] + (p1[i, 1] - p0[i, 1]) * f
+
+
+@njit(cache=True)
+def detection_times(pos: FloatArray, p0: FloatArray, p1: FloatArray, s0: FloatArray,
+                    s1: FloatArray, fxy: FloatArray, rsen: FloatArray, t0: FloatArray,
+                    cand: BoolArray, t: float, times: FloatArray) -> float:
+    """Earliest time ``>= t`` at which each UAV senses each candidate fire; the minimum.
+
+    UAV ``i`` at ``pos[i]`` at ``t`` flies with constant velocity ``w_i`` until
+    ``s1[i]``; it senses fire ``j`` (centre ``fxy[j]``, ignition ``t0[j]``)
+    when within its sensing radius ``rsen[i]``: the first root ``s >= 0`` of
+    ``|pos + s w - c|^2 = rsen^2`` (or ``s = 0`` if already inside), no
+    earlier than the ignition and no later than the segment's end.
+    ``times[i, j]`` is ``inf`` where that never happens or ``cand[i, j]`` is
+    False.
+    """
+    m = pos.shape[0]
+    n = fxy.shape[0]
+    tau = math.inf
+    for i in range(m):
+        span = s1[i] - s0[i]
+        w0 = 0.0
+        w1 = 0.0
+        if math.isfinite(s1[i]) and span > 0:
+            w0 = (p1[i, 0] - p0[i, 0]) / span
+            w1 = (p1[i, 1] - p0[i, 1]) / span
+        ww = w0 * w0 + w1 * w1
+        r2 = rsen[i] * rsen[i]
+        still = ww <= 0
+        end = s1[i] - t
+        for j in range(n):
+            if not cand[i, j]:
+                times[i, j] = math.inf
+                continue
+            a0 = pos[i, 0] - fxy[j, 0]
+            a1 = pos[i, 1] - fxy[j, 1]
+            aa = a0 * a0 + a1 * a1
+            aw = a0 * w0 + a1 * w1
+            if still:
+                inside = aa <= r2
+                s_in = -math.inf if inside else math.inf
+                s_out = math.inf if inside else -math.inf
+            else:
+                disc = aw * aw - ww * (aa - r2)
+                sq = math.sqrt(max(disc, 0.0))
+                if disc < 0:
+                    s_in = math.inf
+                else:
+                    s_in = (-aw - sq) / ww
+                s_out = (-aw + sq) / ww
+            s_first = max(max(s_in, 0.0), t0[j] - t)
+            s_end = min(s_out, end)
+            if s_first <= s_end:
+                tt = t + s_first
+                times[i, j] = tt
+                if tt < tau:
+                    tau = tt
+            else:
+                times[i, j] = math.inf
+    return tau
+
+
 # ----------------------------------------------------------------------------- warm-up
 def _tiny_problem() -> KProblem:
     n, m = 2, 2
@@ -522,6 +603,11 @@ def warm_up() -> None:
     C = np.zeros(2)
     eta = np.zeros(2, dtype=np.int64)
     insertion(P, 0, S.path[0], 0, S.before[0], S.prefix[0], 0.0, S.inb[0], C, eta)
+    xy = np.zeros((m, 2))
+    span = np.zeros(m)
+    segment_positions(xy, xy, span, span, 0.0, xy.copy())
+    detection_times(xy, xy, xy, span, span, xy, span, span, np.ones((m, m), dtype=np.bool_),
+                    0.0, np.zeros((m, m)))
 
 
 def as_kproblem(**arrays: Any) -> KProblem:

@@ -73,6 +73,7 @@ import numpy.typing as npt
 
 from instances import Instance, MissionState, Plan, Result, check_objective, physics
 
+from . import kernels
 from .oms import LEVEL_NAMES, LEVY, OMSParams, OMSState, levy_walk, oms_step
 
 FloatArray = npt.NDArray[np.float64]
@@ -378,6 +379,7 @@ class _Sim:
         self.blind_t0: dict[int, list[float]] = {}
         # fire state
         self.status = np.full(n, _ACTIVE, dtype=np.int8)
+        self.n_open = n  # fires neither out nor lost
         self.known = np.zeros((m, n), dtype=bool)
         self.detect = np.full(n, np.nan)
         self.start = np.full(n, np.nan)
@@ -393,11 +395,8 @@ class _Sim:
     # ----------------------------------------------------------------- motion
     def positions(self, t: float) -> FloatArray:
         """Positions of all UAVs at ``t`` (within their current segments)."""
-        span = self.s1 - self.s0
-        moving = np.isfinite(self.s1) & (span > 0)
-        frac = np.zeros(self.m)
-        frac[moving] = np.clip((t - self.s0[moving]) / span[moving], 0.0, 1.0)
-        pos = self.p0 + (self.p1 - self.p0) * frac[:, None]
+        pos = np.empty((self.m, 2))
+        kernels.segment_positions(self.p0, self.p1, self.s0, self.s1, float(t), pos)
         for i in self.blind:
             pos[i] = self._blind_pos(i, t)
         return pos
@@ -532,27 +531,9 @@ class _Sim:
         if not cand.any():
             return math.inf, np.zeros((self.m, n), dtype=bool)
         pos = self.positions(t)
-        span = self.s1 - self.s0
-        moving = np.isfinite(self.s1) & (span > 0)
-        w = np.zeros((self.m, 2))
-        w[moving] = (self.p1[moving] - self.p0[moving]) / span[moving, None]
-        a = pos[:, None, :] - self.fxy[None, :, :]  # (m, n, 2)
-        aa = np.einsum("ijd,ijd->ij", a, a)
-        aw = np.einsum("ijd,id->ij", a, w)
-        ww = np.einsum("id,id->i", w, w)[:, None]
-        r2 = (self.rsen ** 2)[:, None]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            disc = aw * aw - ww * (aa - r2)
-            sq = np.sqrt(np.maximum(disc, 0.0))
-            still = ww <= 0
-            s_in = np.where(still, np.where(aa <= r2, -np.inf, np.inf), (-aw - sq) / np.where(still, 1.0, ww))
-            s_out = np.where(still, np.where(aa <= r2, np.inf, -np.inf), (-aw + sq) / np.where(still, 1.0, ww))
-            s_in = np.where(~still & (disc < 0), np.inf, s_in)
-        s_first = np.maximum(np.maximum(s_in, 0.0), (self.t0 - t)[None, :])
-        s_end = np.minimum(s_out, (self.s1 - t)[:, None])
-        ok = cand & (s_first <= s_end)
-        times = np.where(ok, t + s_first, np.inf)
-        tau = float(times.min())
+        times = np.empty((self.m, n))
+        tau = kernels.detection_times(pos, self.p0, self.p1, self.s0, self.s1, self.fxy,
+                                      self.rsen, self.t0, cand, float(t), times)
         if not math.isfinite(tau):
             return math.inf, np.zeros((self.m, n), dtype=bool)
         return tau, times <= tau + 1e-9
@@ -743,6 +724,7 @@ class _Sim:
                 lost = np.flatnonzero(active & (self.lost_at <= t))
                 for j in lost.tolist():
                     self.status[j] = _LOST
+                    self.n_open -= 1
                     self.events.append((t, "lost", -1, j))
                     if self.failed is None:
                         self.failed = (j, t)
@@ -754,6 +736,7 @@ class _Sim:
                 elif self.mode[i] == QUENCH:
                     j = int(self.target[i])
                     self.status[j] = _OUT
+                    self.n_open -= 1
                     self.events.append((t, "complete", i, j))
                     self.dispatch(i, t, self.fxy[j].copy())
             if t_det <= t:
@@ -768,7 +751,7 @@ class _Sim:
 
     def finished(self) -> bool:
         """Every fire is out (or lost, when the mission goes on after a loss)."""
-        return bool(np.all((self.status == _OUT) | (self.status == _LOST)))
+        return self.n_open == 0
 
     def next_detection_initial(self) -> tuple[float, npt.NDArray[np.bool_]]:
         """Detections at time 0 from the start positions (UAVs not yet moving)."""
