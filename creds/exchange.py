@@ -73,9 +73,8 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
@@ -105,6 +104,9 @@ from .costs import (
 )
 from .planner import OPTIONS as CREDS_OPTIONS
 from .planner import plan_creds
+
+if TYPE_CHECKING:  # networkx is imported only where a graph is built (as in creds.comm)
+    import networkx as nx
 
 #: Options of the exchange phase (besides those of :func:`creds.planner.plan_creds`).
 EXCHANGE_OPTIONS = ("max_rounds", "moves", "pair_exact", "pair_partners")
@@ -986,6 +988,12 @@ def _feasible_prefix(prob: Problem, agent: AgentView, cost: PathCost, path: list
     return kept
 
 
+def _routes(agents: list[AgentView], paths: list[list[int]]) -> list[list[int]]:
+    """The routes: each UAV's locked task (if any) first, then its plannable path."""
+    return [([a.locked] if a.locked is not None else []) + list(p)
+            for a, p in zip(agents, paths, strict=True)]
+
+
 @dataclass
 class ExchangeRun:
     """The outcome of :func:`plan_exchange`: the plan, CREDS' plan and the statistics."""
@@ -1019,6 +1027,7 @@ def plan_exchange(
     moves: str | tuple[str, ...] | list[str] | None = None,
     objective: str = "area",
     time_limit: float | None = None,
+    record: bool = False,
     **creds_options: Any,
 ) -> ExchangeRun:
     """CREDS, then synchronous rounds of pairwise exchange between linked UAVs.
@@ -1041,6 +1050,14 @@ def plan_exchange(
         which is not additive along a path, is improved through the area.
     time_limit
         Wall-clock budget (s) for CREDS and the rounds together.
+    record
+        Also keep the routes after every round (``info["exchange"]["history"]``,
+        starting with CREDS'; for tests and plots).
+    pair_exact, pair_partners
+        The exact ``pair`` move is tried on two routes holding at most
+        ``pair_exact`` fires together (default :data:`PAIR_EXACT`; 0 turns it
+        off), by each UAV with no cheap move left with its ``pair_partners``
+        idle neighbours of best single-move score (default :data:`PAIR_PARTNERS`).
     **creds_options
         Options of :func:`creds.planner.plan_creds` (``cost``, ``rules``,
         ``w1``, ``w2``, ``max_iter``, ``bundle``, ``max_bundle``).
@@ -1115,6 +1132,7 @@ def plan_exchange(
         return locked_ok + sum(len(p) for p in paths), float(sum(figures))
 
     trace = [totals()]
+    history: list[list[list[int]]] = [_routes(agents, paths)] if record else []
     eps = 1e-9 * max(1.0, abs(trace[0][1]))
     counts = dict.fromkeys(MOVES, 0)
     msg = dict.fromkeys(("route", "offer", "proposal", "accept", "claim"), 0)
@@ -1128,7 +1146,7 @@ def plan_exchange(
     ev = _Eval(prob, cost)
     links = [(i, k) for i in range(m) for k in nbrs[i] if i < k]
     pair_evals = 0
-    pair_cache: dict[tuple[tuple[int, ...], tuple[int, ...]], list[_PairMove]] = {}
+    pair_cache: dict[tuple[int, int, tuple[int, ...], tuple[int, ...]], list[_PairMove]] = {}
     pair_kinds = enabled & {"cross", "chain", "pair"}
     while rounds < max_rounds:
         if time_limit is not None and time.perf_counter() - started > time_limit:
@@ -1163,7 +1181,7 @@ def plan_exchange(
                 for _s, w in ranked[:pair_partners]:
                     chosen_links.add((min(i, w), max(i, w)))
             for i, k in sorted(chosen_links):
-                ck = (tuple(paths[i]), tuple(paths[k]))
+                ck = (i, k, tuple(paths[i]), tuple(paths[k]))
                 if ck not in pair_cache:
                     pair_cache[ck] = _pair_moves(ev, routes, i, k, eps, pair_kinds, pair_exact)
                     pair_evals += 1
@@ -1175,6 +1193,8 @@ def plan_exchange(
             converged = True
             pair_log.append([])
             trace.append(totals())
+            if record:
+                history.append(_routes(agents, paths))
             break
         chosen, props, _steps = _match(cands, m)
         msg["proposal"] += props
@@ -1192,6 +1212,9 @@ def plan_exchange(
                 continue
             before = {j for i in new for j in paths[i]}
             after = {j for p in new.values() for j in p}
+            if not set(new) <= set(key[3]) or not after - before <= set(unassigned):
+                rejected += 1  # never happens: a move changes only its UAVs, takes only free fires
+                continue
             for j in sorted(after - before):
                 unassigned.remove(j)
                 msg["claim"] += comp_links[next(iter(new))]
@@ -1211,11 +1234,12 @@ def plan_exchange(
             _ = key
         pair_log.append(executed)
         trace.append(totals())
+        if record:
+            history.append(_routes(agents, paths))
         if not changed:
             converged = True  # the only improving moves were rounding noise
             break
-    out_routes = [([a.locked] if a.locked is not None else []) + p
-                  for a, p in zip(agents, paths, strict=True)]
+    out_routes = _routes(agents, paths)
     exchange_info: dict[str, Any] = {
         "rounds": rounds, "max_rounds": int(max_rounds), "converged": bool(converged),
         "time_limit_hit": time_hit, "graph": graph_kind, "objective_cost": cost.name,
@@ -1225,6 +1249,8 @@ def plan_exchange(
         "trace": [[int(c), float(f)] for c, f in trace], "pairs": pair_log,
         "unassigned_observable": len(unassigned), "fallback": False,
     }
+    if record:
+        exchange_info["history"] = history
     info: dict[str, Any] = {
         "iterations": int(run.info.get("iterations", 0)) + rounds,
         "converged": bool(run.info.get("converged", False)) and bool(converged),
