@@ -14,7 +14,9 @@ this module stores one exact run (``kind="solve"``, group
   ``unknown`` counts instances where no plan saves every fire but the count
   bound still allows it (a time-out), so the true ceiling lies between the
   optimal success % and that plus ``unknown``;
-* the FO missions' success % of CREDS and the baseline beside it;
+* the FO missions' success % of CREDS and the baseline beside it (and of any
+  other heuristic stored beside them, e.g. ``creds-exchange``), with how many
+  percentage points each is below the ceiling;
 * **CREDS' certified area gap**: ``(area - optimum) / optimum`` of the static
   CREDS plan, over the instances whose optimum is proven and which CREDS
   solves with the optimum's count (the one gap definition of
@@ -43,8 +45,9 @@ STATIC_METHODS = ("creds", "baseline")
 
 def ceiling_tasks(runs: int, method: str, time_limit: float, *, spread_rate: float | None = None,
                   set_seed: int = 0, fires: Sequence[int] = FIRES,
-                  teams: Sequence[str] = TEAMS) -> list[Task]:
-    """Exact runs and static heuristic plans of every FO study instance."""
+                  teams: Sequence[str] = TEAMS,
+                  static_methods: Sequence[str] = STATIC_METHODS) -> list[Task]:
+    """Exact runs and static heuristic plans (``static_methods``) of every FO study instance."""
     sr = generators.PAPER_SPREAD_RATE if spread_rate is None else spread_rate
     tasks = []
     for team in teams:
@@ -53,7 +56,7 @@ def ceiling_tasks(runs: int, method: str, time_limit: float, *, spread_rate: flo
                 inst = generators.paper(n, team, run=k, set_seed=set_seed, spread_rate=sr)
                 tasks.append(make_task(inst, method, kind="solve", seed=0,
                                        group=f"{team}-exact-{n}", time_limit=time_limit))
-                for m in STATIC_METHODS:
+                for m in static_methods:
                     tasks.append(make_task(inst, m, kind="solve", seed=k,
                                            group=f"{team}-static-{n}"))
     return tasks
@@ -70,6 +73,8 @@ def ceiling_table(df: pd.DataFrame, missions: pd.DataFrame | None = None) -> pd.
     groups = df["instance_group"].astype(str)
     ex = df[groups.str.match(r"^(homogeneous|heterogeneous)-exact-\d+$")]
     st = df[groups.str.match(r"^(homogeneous|heterogeneous)-static-\d+$")]
+    # the paper's two first, then any other heuristic stored beside them (creds-exchange)
+    methods = [*STATIC_METHODS, *sorted(set(st["method"]) - set(STATIC_METHODS))]
     for (grp), g in ex.groupby("instance_group", sort=False):
         team, _, n = str(grp).split("-")
         n_fires = int(n)
@@ -78,14 +83,15 @@ def ceiling_table(df: pd.DataFrame, missions: pd.DataFrame | None = None) -> pd.
         saved_all = (g["mitigated"] == g["n_fires"]) & ok
         proven = (g["status"] == "optimal") & ok
         count_open = ok & ~saved_all & (g["bound_mitigated"].fillna(g["n_fires"]) >= g["n_fires"])
+        ceiling = 100.0 * float(saved_all.sum()) / max(1, len(g))
         row = {"team": team, "fires": n_fires, "instances": int(len(g)),
-               "optimal success %": 100.0 * float(saved_all.sum()) / max(1, len(g)),
+               "optimal success %": ceiling,
                "proven": int(proven.sum()), "unknown": int(count_open.sum()),
                "errors": int((~ok).sum()),
                "exact median s": float(g.loc[ok, "runtime_s"].median()) if ok.any() else float("nan")}
         opt = g[proven].set_index("instance_hash")
         s = st[st["instance_group"] == f"{team}-static-{n}"]
-        for m in STATIC_METHODS:
+        for m in methods:
             sm = s[s["method"] == m].drop_duplicates("instance_hash", keep="last")
             sm = sm.set_index("instance_hash")
             both = sm.index.intersection(opt.index)
@@ -100,11 +106,13 @@ def ceiling_table(df: pd.DataFrame, missions: pd.DataFrame | None = None) -> pd.
                                               if sm.at[h, "mitigated"] < opt.at[h, "mitigated"]))
         if missions is not None and len(missions):
             for obs in ("FO", "PO"):
-                for m in STATIC_METHODS:
+                for m in [*methods, *sorted(set(missions["method"]) - set(methods))]:
                     mm = missions[(missions["team"] == team) & (missions["obs"] == obs)
                                   & (missions["n_fires"] == n_fires) & (missions["method"] == m)]
-                    row[f"{m} {obs} mission success %"] = (100.0 * float(mm["success"].mean())
-                                                           if len(mm) else float("nan"))
+                    rate = 100.0 * float(mm["success"].mean()) if len(mm) else float("nan")
+                    row[f"{m} {obs} mission success %"] = rate
+                    if obs == "FO":  # percentage points below the optimal ceiling
+                        row[f"{m} FO below ceiling (pp)"] = ceiling - rate
         rows.append(row)
     out = pd.DataFrame(rows)
     if len(out):

@@ -52,6 +52,10 @@ TEAMS = ("homogeneous", "heterogeneous")
 OBS = {"FO": "full", "PO": "partial"}
 FIRES = (15, 20, 25)
 METHODS = ("baseline", "creds")
+#: The paper's two (the reproduction) and, beside them, the toolkit's decentralized
+#: improvement of CREDS (issue 14; docs/planner.md, "creds-exchange").
+EXCHANGE = "creds-exchange"
+DEFAULT_METHODS = (*METHODS, EXCHANGE)
 SCAL_RATIOS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10)
 SCAL_QUENCH = (15.0, 20.0, 25.0, 30.0)
 SCAL_SPEED = (15.0, 20.0, 25.0, 30.0)
@@ -116,18 +120,22 @@ def scalability_tasks(runs: int, *, spread_rate: float | None = None, set_seed: 
 def run_study(db: str | os.PathLike[str], *, runs: int, scal_runs: int, jobs: int = 1,
               scheduler: Any = None, resume: bool = True, progress: bool | None = None,
               spread_rate: float | None = None, exact: str | None = None,
-              exact_time_limit: float = 60.0) -> dict[str, Any]:
+              exact_time_limit: float = 60.0,
+              methods: Sequence[str] = DEFAULT_METHODS) -> dict[str, Any]:
     """Run (or resume) every mission of the study into ``db``; returns counts and timing.
 
-    With ``exact`` (an exact method, e.g. ``routes``), every FO study instance is
-    also solved exactly with ``exact_time_limit`` seconds, beside the static CREDS
-    and baseline plans (:mod:`analysis.ceiling`): the optimal ceiling.
+    ``methods``: the planners of the study missions (default: the paper's two
+    and ``creds-exchange``). With ``exact`` (an exact method, e.g. ``routes``),
+    every FO study instance is also solved exactly with ``exact_time_limit``
+    seconds, beside the static plans of CREDS, the baseline and the other
+    ``methods`` (:mod:`analysis.ceiling`): the optimal ceiling.
     """
-    tasks = study_tasks(runs, spread_rate=spread_rate)
+    tasks = study_tasks(runs, spread_rate=spread_rate, methods=methods)
     if exact:
-        from .ceiling import ceiling_tasks
+        from .ceiling import STATIC_METHODS, ceiling_tasks
 
-        tasks += ceiling_tasks(runs, exact, exact_time_limit, spread_rate=spread_rate)
+        tasks += ceiling_tasks(runs, exact, exact_time_limit, spread_rate=spread_rate,
+                               static_methods=tuple(dict.fromkeys((*STATIC_METHODS, *methods))))
     if scal_runs > 0:
         tasks += scalability_tasks(scal_runs, spread_rate=spread_rate)
     t0 = time.perf_counter()
@@ -320,7 +328,7 @@ def _order(t: pd.DataFrame) -> pd.DataFrame:
     """Rows in the paper's order: homogeneous first, FO before PO, fires, baseline before CREDS."""
     if t.empty:
         return t
-    key = {"team": list(TEAMS), "obs": list(OBS), "method": list(METHODS)}
+    key = {"team": list(TEAMS), "obs": list(OBS), "method": list(DEFAULT_METHODS)}
     cols = [c for c in ("team", "obs", "n_fires", "method") if c in t.columns]
     return t.sort_values(cols, key=lambda s: s.map(
         {v: i for i, v in enumerate(key[s.name])}) if s.name in key else s).reset_index(drop=True)
@@ -497,6 +505,15 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
                   to_markdown(_fmt_succ(tabs["success"]), 1), ""]
     if df["instance_group"].astype(str).str.contains(r"-exact-\d+$").any():
         lines += _ceiling_section(df, outp, paths)
+    pair = paired_table(df, EXCHANGE, "creds")
+    if len(pair):
+        pair.to_csv(outp / "paper_paired.csv", index=False)
+        paths["paper_paired.csv"] = outp / "paper_paired.csv"
+        lines += [f"## {EXCHANGE} against CREDS on the same missions (paired)", "",
+                  f"Both planners on the same instances and mission seeds (FO and PO). `b` = "
+                  f"missions {EXCHANGE} succeeds and CREDS fails, `c` = the reverse; `p` is the "
+                  "two-sided exact McNemar p-value (`analysis.stats.mcnemar_exact`: an exact "
+                  "binomial test of b among b + c at 1/2).", "", to_markdown(pair, 3), ""]
     if len(tabs["indices"]):
         lines += ["## Mean performance indices — paper Tables `tab_HOMOresults`, `tab_HETEROresults`",
                   "", to_markdown(_fmt_ind(tabs["indices"])), ""]
@@ -532,6 +549,34 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
     return paths
 
 
+def paired_table(df: pd.DataFrame, first: str, second: str) -> pd.DataFrame:
+    """Per (team, obs, fires): success of two methods on the same missions, exact McNemar.
+
+    Missions are paired by instance hash and mission seed; only missions run
+    by both methods count. Empty if either method has no study mission.
+    """
+    from .stats import mcnemar_exact
+
+    d = _split_group(df)
+    d = d[d["method"].isin((first, second))]
+    if d.empty or set(d["method"]) != {first, second}:
+        return pd.DataFrame()
+    rows = []
+    for (team, obs, n), g in d.groupby(["team", "obs", "nf"], sort=True):
+        w = (g.assign(ok=g["success"].astype(bool))
+             .pivot_table(index=["instance_hash", "seed"], columns="method", values="ok",
+                          aggfunc="last").dropna())
+        if w.empty or first not in w.columns or second not in w.columns:
+            continue
+        a, c2 = w[first].astype(bool), w[second].astype(bool)
+        test = mcnemar_exact(int((a & ~c2).sum()), int((~a & c2).sum()))
+        rows.append({"team": team, "obs": obs, "n_fires": int(n), "pairs": int(len(w)),
+                     f"{first} success %": 100.0 * float(a.mean()),
+                     f"{second} success %": 100.0 * float(c2.mean()),
+                     "b": test.b, "c": test.c, "p (exact McNemar)": test.p_value})
+    return _order(pd.DataFrame(rows))
+
+
 def _ceiling_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
     """The optimal ceiling table (:mod:`analysis.ceiling`) beside the missions' success."""
     from .ceiling import ceiling_table
@@ -549,9 +594,13 @@ def _ceiling_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> li
                      for x in ex["params"]} - {None})
     cols = ["team", "fires", "instances", "optimal success %", "proven", "unknown",
             "creds FO mission success %", "baseline FO mission success %",
+            f"{EXCHANGE} FO mission success %", f"{EXCHANGE} FO below ceiling (pp)",
             "creds PO mission success %", "baseline PO mission success %",
+            f"{EXCHANGE} PO mission success %",
             "creds gap to optimum % (mean)", "creds gap n", "creds worse count",
-            "baseline gap to optimum % (mean)", "baseline gap n", "exact median s"]
+            "baseline gap to optimum % (mean)", "baseline gap n",
+            f"{EXCHANGE} gap to optimum % (mean)", f"{EXCHANGE} gap n", f"{EXCHANGE} worse count",
+            "exact median s"]
     cols = [c for c in cols if c in tab.columns]
     return ["## The optimal ceiling (FO static optimum)", "",
             f"Every FO study instance solved exactly by `{methods}` "

@@ -142,15 +142,20 @@ KMAX = 8
 
 @njit(cache=True)
 def _subset_dp(f, d0, D, ign, a0, sp, dl, irc, tqc, still, v, t0, base,  # type: ignore[no-untyped-def]
-               allowed, area, cap, rest, lt, la, lp, cnt):
-    """Exact best figure per subset of ``f`` fires for one UAV (label-setting over subsets).
+               allowed, area, cap, rest, lo_other, base_other, lt, la, lp, cnt):
+    """Exact best figure per subset of ``f`` fires for one UAV of a pair (label-setting).
 
     States are (subset mask, last fire) with Pareto labels (free time, figure);
     masks are processed in increasing order, a topological order of the
-    subsets. A label is dropped once its figure plus ``rest`` (a lower bound
-    of the fires outside the subset) reaches ``cap``. Returns the best figure
-    per mask (``inf`` if none), the best label per mask and the labels'
-    parents (``state * KMAX + label``, ``-1`` for the origin) to rebuild paths.
+    subsets. Every fire must end up with this UAV or the other one, so a
+    label is dropped when a fire outside its subset can be done by neither
+    (this UAV cannot start it in time even next, the other not at all:
+    ``lo_other = inf``), or when its figure plus a lower bound of the rest
+    reaches ``cap``: the larger of ``rest[mask]`` (given per mask) and
+    ``base_other`` plus, per fire left, the lesser of ``lo_other`` and its
+    term if this UAV flew to it next. Returns the best figure per mask
+    (``inf`` if none), the best label per mask and the labels' parents
+    (``state * KMAX + label``, ``-1`` for the origin) to rebuild paths.
     """
     nstate = (1 << f) * f
     # lt, la, lp: (>= nstate, KMAX) work arrays (free time, figure, parent = state * KMAX +
@@ -159,12 +164,15 @@ def _subset_dp(f, d0, D, ign, a0, sp, dl, irc, tqc, still, v, t0, base,  # type:
     best = np.full(1 << f, np.inf)
     bref = np.full(1 << f, -1, dtype=np.int64)
     best[0] = base
+    tsb = np.empty(f)
+    trm = np.empty(f)
     for mask in range(1 << f):
         for last in range(-1, f):
             if last < 0:
                 if mask != 0:
                     continue
                 nl = 1
+                sid = -1
             else:
                 if not (mask >> last) & 1:
                     continue
@@ -172,43 +180,54 @@ def _subset_dp(f, d0, D, ign, a0, sp, dl, irc, tqc, still, v, t0, base,  # type:
                 nl = cnt[sid]
                 if nl == 0:
                     continue
-                # record best of this mask
                 for x in range(nl):
                     if la[sid, x] < best[mask]:
                         best[mask] = la[sid, x]
                         bref[mask] = sid * KMAX + x
-            for b in range(f):
-                if (mask >> b) & 1 or not allowed[b]:
-                    continue
+            for x in range(nl):
                 if last < 0:
-                    d = d0[b] / v
+                    t = t0
+                    acc = base
+                    par = -1
                 else:
-                    d = D[last, b] / v
-                m2 = mask | (1 << b)
-                s2 = m2 * f + b
-                for x in range(nl):
-                    if last < 0:
-                        t = t0
-                        acc = base
-                        par = -1
-                    else:
-                        t = lt[sid, x]
-                        acc = la[sid, x]
-                        par = sid * KMAX + x
-                    ts = t + d
-                    if ts < ign[b]:
-                        ts = ign[b]
-                    if not ts < dl[b]:
+                    t = lt[sid, x]
+                    acc = la[sid, x]
+                    par = sid * KMAX + x
+                lbsum = base_other
+                dead = False
+                for b in range(f):
+                    if (mask >> b) & 1:
                         continue
+                    trm[b] = np.inf
+                    if allowed[b]:
+                        d = d0[b] if last < 0 else D[last, b]
+                        ts = t + d / v
+                        if ts < ign[b]:
+                            ts = ign[b]
+                        if ts < dl[b]:
+                            r = a0[b] + sp[b] * ts
+                            tsb[b] = ts
+                            trm[b] = math.pi * r * r if area else ts
+                    cb = trm[b] if trm[b] < lo_other[b] else lo_other[b]
+                    if cb == np.inf:
+                        dead = True
+                        break
+                    lbsum += cb
+                if dead or acc + lbsum >= cap:
+                    continue
+                for b in range(f):
+                    if (mask >> b) & 1 or trm[b] == np.inf:
+                        continue
+                    nacc = acc + trm[b]
+                    cb = trm[b] if trm[b] < lo_other[b] else lo_other[b]
+                    m2 = mask | (1 << b)
+                    if nacc + lbsum - cb >= cap or nacc + rest[m2] >= cap:
+                        continue
+                    ts = tsb[b]
                     r = a0[b] + sp[b] * ts
-                    if area:
-                        nacc = acc + math.pi * r * r
-                    else:
-                        nacc = acc + ts
-                    if nacc + rest[m2] >= cap:
-                        continue
                     rho = r * irc[b]
                     nt = ts + tqc[b] * (-math.log1p(-rho) - rho) + still[b] * r * r
+                    s2 = m2 * f + b
                     c = cnt[s2]
                     dom = False
                     for y in range(c):
@@ -623,7 +642,8 @@ class _Eval:
             lt, la, lp, cnt = self.work[slot]
             res.append(_subset_dp(f, d0, D, ign, a0, sp, dl, irc, tqc, still, float(self.v[u]),
                                   float(self.t0[u]), float(self.base[u]), self.cand_mask[u, fa],
-                                  self.area, cur - eps, rest, lt, la, lp, cnt))
+                                  self.area, cur - eps, rest, lo_i if side == 0 else lo_k,
+                                  float(self.base[other]), lt, la, lp, cnt))
         out = [res[1], res[0]]
         masks = np.arange(1 << f)
         (bi, refi, pari), (bk, refk, park) = out
@@ -665,7 +685,12 @@ class _Eval:
         return before, accs
 
     def lower(self, i: int, j: int) -> float:
-        """A lower bound of fire ``j``'s term on UAV ``i``'s path (flown to first, from its origin)."""
+        """A lower bound of fire ``j``'s term on UAV ``i``'s path (flown to first, from its origin).
+
+        ``inf`` if UAV ``i`` may not take ``j`` or cannot start it in time even so.
+        """
+        if not self.cand_mask[i, j]:
+            return _INF
         ts = self.t0[i] + self.d0[i][j] / self.v[i]
         if ts < self.ign[j]:
             ts = self.ign[j]

@@ -96,7 +96,7 @@ there is none, a best-known value (a lower estimate of the gap) and a
 proven bound (an upper estimate). Column `ref` names the references used.
 Example: creds compare lib:tiny/tiny-2x4-u0.json --methods creds,baseline""")
 @click.argument("instances", nargs=-1, required=True, metavar="INSTANCE...")
-@click.option("--methods", "-m", default="creds,baseline,routes", show_default=True,
+@click.option("--methods", "-m", default="creds,creds-exchange,baseline,routes", show_default=True,
               help="Comma-separated method names.")
 @click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True)
 @click.option("--time-limit", type=SECONDS, default=None,

@@ -16,9 +16,10 @@ from .common import FiniteFloat
 
 \b
 Homogeneous and heterogeneous teams, FO and PO, 15/20/25 fires, CREDS and
-the baseline, --runs missions per case (the paper: 100); the FO convergence
-table; the scalability figure (failure % vs fires per UAV, several quench
-rates at 20 m/s and speeds at 20 m^2/s, --scal-runs missions per point).
+the baseline (and creds-exchange beside them, paired against CREDS: --methods),
+--runs missions per case (the paper: 100); the FO convergence table; the
+scalability figure (failure % vs fires per UAV, several quench rates at
+20 m/s and speeds at 20 m^2/s, --scal-runs missions per point).
 Writes DIR/paper.md (our tables beside the paper's, with differences),
 DIR/paper_*.csv and DIR/paper_*.png. Runs go into --db and are resumed:
 rerunning the command only runs what is missing.""")
@@ -46,11 +47,21 @@ rerunning the command only runs what is missing.""")
                    "the optimal ceiling table.")
 @click.option("--exact-time-limit", type=FiniteFloat(min=0, min_open=True, max=1e6),
               default=60.0, show_default=True, help="Seconds per exact solve.")
+@click.option("--methods", default="baseline,creds,creds-exchange", show_default=True,
+              help="Planners of the study missions: the paper's two (the reproduction) and "
+                   "creds-exchange beside them (paired against CREDS); any registered heuristic.")
 def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: int | None,
             scheduler: str | None, spread_rate: float | None, name: str, notes: str | None,
             no_run: bool, verify: int, progress: bool | None, exact: str | None,
-            exact_time_limit: float) -> None:
-    from analysis.paper import run_study, write_outputs
+            exact_time_limit: float, methods: str) -> None:
+    from analysis import registry
+    from analysis.paper import DEFAULT_METHODS, run_study, write_outputs
+
+    chosen = tuple(dict.fromkeys(m.strip() for m in methods.split(",") if m.strip()))
+    bad = [m for m in chosen if m not in registry.names("heuristic")]
+    if not chosen or bad:
+        raise ValueError(f"--methods: {', '.join(bad) or 'none given'}: not a registered "
+                         f"heuristic; choose from {', '.join(registry.names('heuristic'))}")
 
     scal = runs // 2 if scal_runs is None else scal_runs
     dbp = db or str(Path(out) / "paper.db")
@@ -65,9 +76,9 @@ def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: in
         cmd += f" --spread-rate {spread_rate:g}"
     if notes:
         cmd += f" --notes {notes}"
+    if chosen != DEFAULT_METHODS:
+        cmd += f" --methods {','.join(chosen)}"
     if exact:
-        from analysis import registry
-
         if exact not in registry.names("exact"):
             raise ValueError(f"--exact: {exact!r} is not an exact method; choose one of "
                              f"{', '.join(registry.names('exact'))}")
@@ -77,7 +88,7 @@ def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: in
         Path(out).mkdir(parents=True, exist_ok=True)
         info = run_study(dbp, runs=runs, scal_runs=scal, jobs=jobs or os.cpu_count() or 1,
                          scheduler=scheduler, progress=progress, spread_rate=spread_rate,
-                         exact=exact, exact_time_limit=exact_time_limit)
+                         exact=exact, exact_time_limit=exact_time_limit, methods=chosen)
         click.echo(f"study: {info['run_now']} runs now, {info['already_stored']} already stored, "
                    f"{info['failed']} failed, {info['elapsed_s']:.0f} s", err=True)
     from .common import quiet_progress
