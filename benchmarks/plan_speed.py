@@ -18,7 +18,14 @@ For every size and method, ``--instances`` instances (seeds 0..) are planned
 
 Peak memory is measured in one separate run per instance with
 ``tracemalloc`` (numpy allocations included), reported as the maximum.
-Targets (issue 3): 5x25 at most 10 ms median, 50x500 at most 10 s.
+Targets (issue 13), for every method: 5x25 at most 1.5 ms median, 20x100 at
+most 10 ms, 50x500 at most 150 ms, over at least 100 runs per row (the
+default: 5 instances x 20 repeats). The planners' kernels are compiled once
+per machine and loaded at import (:mod:`creds.kernels`), before any timing.
+
+``tracemalloc`` sees every numpy array the planner allocates from Python
+(beliefs, bundles, schedules, problem matrices), not the few path-length
+scratch arrays a compiled kernel allocates for itself.
 
 Run::
 
@@ -45,7 +52,8 @@ from typing import Any
 import numpy as np
 
 SIZES = ((5, 25), (10, 50), (20, 100), (50, 500))
-TARGETS_MS = {(5, 25): 10.0, (50, 500): 10_000.0}
+#: Issue 13's targets (median plan ms), for creds, baseline and greedy alike.
+TARGETS_MS = {(5, 25): 1.5, (20, 100): 10.0, (50, 500): 150.0}
 TEAM = (26.0, 26.0, 16.0, 16.0, 16.0)
 
 
@@ -107,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="comma-separated MxN sizes")
     ap.add_argument("--instances", type=int, default=5, help="instances per size")
     ap.add_argument("--repeats", type=int, default=None,
-                    help="timed runs per instance (default: 20 up to 100 fires, 1 above)")
+                    help="timed runs per instance (default: 20)")
     ap.add_argument("--spread-rate", type=float, default=None,
                     help="fire spread rate, m/s (default: the paper preset)")
     ap.add_argument("--json", default=None, help="also write the rows to this file")
@@ -128,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
     print("-" * len(head))
     for method in args.methods.split(","):
         for m, n in sizes:
-            reps = args.repeats if args.repeats is not None else (20 if n <= 100 else 1)
+            reps = args.repeats if args.repeats is not None else 20
             r = measure(method, m, n, args.instances, reps, args.spread_rate)
             rows.append(r)
             tgt = "" if r["target_ms"] is None else (

@@ -297,6 +297,8 @@ def build_problem(
     ign = instance.ignition_time - t_now
     spreading = s > 0
     crit = instance.critical_radius
+    with np.errstate(divide="ignore", invalid="ignore"):
+        coef = np.where(spreading, crit / np.where(spreading, s, 1.0), 0.0)  # rc / s
     rc = np.where(spreading, crit, r0 + _NO_DEADLINE_SLACK)
     dl = (instance.deadlines - t_now) - FEAS_TOL
     pos = st.positions
@@ -317,7 +319,8 @@ def build_problem(
             locked_ok[i] = True
             sj = float(s[lock])
             r = float(r0[lock]) + sj * (ts - float(ign[lock]))
-            c = ts + physics.quench_time_rc(r, float(crit[i, lock]), float(q[i]), sj)
+            c = ts + physics.quench_time_coef(r, float(crit[i, lock]), float(coef[i, lock]),
+                                              float(q[i]), sj)
             base[i, :cost.n_terms] = [float(x) for x in cost.terms(
                 ts, c, float(origin_time[i]), r, float(rc[i, lock]))]  # type: ignore[arg-type]
             origin_time[i] = c
@@ -334,7 +337,8 @@ def build_problem(
         ci = np.flatnonzero(ok[i]).astype(np.int64)
         cand[i, :len(ci)] = ci
         cands.append(ci)
-    kp = kernels.as_kproblem(dist=dist, ign=ign, r0=r0, s=s, d0=d0, dl=dl, crit=crit, rc=rc,
+    kp = kernels.as_kproblem(dist=dist, ign=ign, r0=r0, s=s, d0=d0, dl=dl, crit=crit, coef=coef,
+                             rc=rc,
                              v=v, q=q, origin_time=origin_time, base=base, cand=cand,
                              ncand=counts, kind=max(kind, 0))
     prob = Problem(instance=instance, t_now=t_now, r0=r0, s=s, ign=ign, a0=r0 - s * ign,
@@ -416,7 +420,8 @@ def _schedule_python(prob: Problem, agent: AgentView, cost: PathCost,
         else:
             sj = float(kp.s[j])
             r = float(kp.r0[j]) + sj * (ts - float(kp.ign[j]))
-            tq = physics.quench_time_rc(r, float(kp.crit[i, j]), agent.quench_rate, sj)
+            tq = physics.quench_time_coef(r, float(kp.crit[i, j]), float(kp.coef[i, j]),
+                                          agent.quench_rate, sj)
         c = ts + tq
         terms = cost.terms(ts, c, t, r, float(kp.rc[i, j]))  # type: ignore[arg-type]
         for q in range(nt):

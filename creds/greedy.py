@@ -2,8 +2,8 @@
 
 One planner sees every UAV: at each step it evaluates, for every UAV, the
 marginal cost of inserting every unassigned fire at every position of that
-UAV's path (the same vectorised :func:`creds.costs.insertion_costs` and the
-same costs as CREDS), and commits the single cheapest (UAV, fire, position).
+UAV's path (the same compiled insertion kernel, :func:`creds.kernels.insertion`,
+and the same costs as CREDS), and commits the single cheapest (UAV, fire, position).
 It stops when no insertion keeps a path feasible. This is the sequential
 greedy algorithm that CBBA's consensus approximates; comparing the two
 isolates what decentralization costs.
@@ -14,12 +14,14 @@ from __future__ import annotations
 import time
 from typing import Any
 
-import numpy as np
 import numpy.typing as npt
 
 from instances import Instance, MissionState, Plan, Result, Status, check_objective, make_result
 
-from .costs import PathCost, build_problem, get_cost, insertion_costs, schedule
+from . import kernels
+from .costs import COSTS, PathCost, build_problem, get_cost
+
+kernels.warm_up()  # load the compiled kernels now, so that no planning call pays for it
 
 OPTIONS = ("cost",)
 
@@ -37,36 +39,18 @@ def plan_greedy(
     """
     cost_obj = get_cost(cost)
     prob = build_problem(instance, cost_obj, state, observed)
-    m, n = instance.n_uavs, instance.n_fires
-    paths: list[list[int]] = [[] for _ in range(m)]
-    scheds = [schedule(prob, a, cost_obj, ()) for a in prob.agents]
-    assigned = np.zeros(n, dtype=bool)
-    cache: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]] | None] = [None] * m
-    steps = 0
-    while True:
-        best_c, best = np.inf, None
-        for i, a in enumerate(prob.agents):
-            if a.candidates.size == 0:
-                continue
-            if cache[i] is None:
-                cache[i] = insertion_costs(prob, a, cost_obj, scheds[i])
-            C, eta = cache[i]  # type: ignore[misc]
-            Cm = np.where(assigned[a.candidates], np.inf, C)
-            k = int(np.argmin(Cm))
-            if Cm[k] < best_c:
-                best_c, best = float(Cm[k]), (i, int(a.candidates[k]), int(eta[k]))
-        if best is None:
-            break
-        i, j, pos = best
-        paths[i].insert(pos, j)
-        assigned[j] = True
-        scheds[i] = schedule(prob, prob.agents[i], cost_obj, paths[i])
-        cache[i] = None
-        steps += 1
-    routes = [([a.locked] if a.locked is not None else []) + paths[i]
+    if prob.kind < 0:
+        raise ValueError(f"plan_greedy runs the compiled kernels of the built-in costs "
+                         f"({', '.join(COSTS)}); a custom PathCost works with "
+                         f"creds.costs.schedule and insertion_costs")
+    m = instance.n_uavs
+    S = kernels.new_state(m, instance.n_fires, prob.kp.cand.shape[1])
+    kernels.reset_schedules(prob.kp, S)
+    steps = kernels.greedy(prob.kp, S)
+    routes = [([a.locked] if a.locked is not None else []) + S.path[i, :S.plen[i]].tolist()
               for i, a in enumerate(prob.agents)]
-    return Plan(routes), {"cost": cost_obj.name, "steps": steps,
-                          "path_costs": [float(s.cost) for s in scheds]}
+    return Plan(routes), {"cost": cost_obj.name, "steps": int(steps),
+                          "path_costs": [float(c) for c in S.scost.tolist()]}
 
 
 def solve(

@@ -2,7 +2,7 @@
 
 What is compiled here, and where its rules are documented:
 
-* the physics: :func:`instances.physics.quench_time_rc` itself is compiled
+* the physics: :func:`instances.physics.quench_time_coef` itself is compiled
   (``njit`` of the very function), so the planner's quench times are the
   evaluator's bit for bit; the radius is ``r0 + s (ts - t0)`` as in
   :func:`instances.physics.radius_at`;
@@ -49,8 +49,15 @@ BoolArray = npt.NDArray[np.bool_]
 KINDS = {"dpmc": 0, "baseline": 1, "area": 2, "sum_start": 3}
 SQRT_PI = math.sqrt(math.pi)
 NONE = -1
+#: Safety margin (s) of the feasibility test of :func:`insertion`: a start must exceed
+#: the latest feasible start by this much to be skipped, far above any rounding.
+_SLACK_MARGIN = 1e-6
+#: Halvings of the latest-start bisection (intervals of hours end below 1e-9 s).
+_BISECT = 56
+#: Candidates x path length above which the latest starts are computed.
+_PRUNE_WORK = 160
 
-_quench = njit(cache=True)(physics.quench_time_rc)
+_quench = njit(cache=True)(physics.quench_time_coef)
 
 
 class KProblem(NamedTuple):
@@ -58,7 +65,8 @@ class KProblem(NamedTuple):
 
     Per fire: ``dist`` (n, n), ``ign``, ``r0``, ``s``. Per UAV and fire:
     ``d0`` (distance from the UAV's origin), ``dl`` (deadline minus
-    ``FEAS_TOL``), ``crit`` (critical radius, physics), ``rc`` (the slack
+    ``FEAS_TOL``), ``crit`` (critical radius, physics), ``coef`` (``crit / s``,
+    0 where the fire does not spread), ``rc`` (the slack
     radius of the DPMC term: ``crit``, or ``r0 + 1e6`` for a fire that does
     not spread). Per UAV: ``v``, ``q``, ``origin_time``, ``base`` (the
     locked task's terms, ``(m, 2)``). Candidates: ``cand`` ``(m, K)`` padded,
@@ -72,6 +80,7 @@ class KProblem(NamedTuple):
     d0: FloatArray
     dl: FloatArray
     crit: FloatArray
+    coef: FloatArray
     rc: FloatArray
     v: FloatArray
     q: FloatArray
@@ -176,7 +185,7 @@ def path_schedule(P: KProblem, i: int, path: IntArray, L: int, before: FloatArra
         else:
             sj = P.s[j]
             r = P.r0[j] + sj * (ts - P.ign[j])
-            tq = _quench(r, P.crit[i, j], q, sj)
+            tq = _quench(r, P.crit[i, j], P.coef[i, j], q, sj)
         c = ts + tq
         e0, e1 = _terms(kind, ts, c, t, r, P.rc[i, j])
         acc0 += e0
@@ -208,6 +217,54 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
     kind = P.kind
     v = P.v[i]
     q = P.q[i]
+    dli = P.dl[i]
+    criti = P.crit[i]
+    coefi = P.coef[i]
+    rci = P.rc[i]
+    # the path's tasks, and the travel time between consecutive ones, read once
+    p_ign = np.empty(L)
+    p_dl = np.empty(L)
+    p_s = np.empty(L)
+    p_r0 = np.empty(L)
+    p_crit = np.empty(L)
+    p_coef = np.empty(L)
+    p_rc = np.empty(L)
+    p_tt = np.empty(L)
+    p_start = np.empty(L)
+    for kk in range(L):
+        jj = path[kk]
+        p_ign[kk] = P.ign[jj]
+        p_dl[kk] = dli[jj]
+        p_s[kk] = P.s[jj]
+        p_r0[kk] = P.r0[jj]
+        p_crit[kk] = criti[jj]
+        p_coef[kk] = coefi[jj]
+        p_rc[kk] = rci[jj]
+        p_tt[kk] = P.dist[path[kk - 1], jj] / v if kk > 0 else P.d0[i, jj] / v
+    # latest[kk]: the path's tasks kk.. stay feasible iff task kk starts before latest[kk]
+    # (an upper estimate: completion times grow with the start, so the bound is found by
+    # bisection, from the last task back). A candidate whose insertion makes the next
+    # task start later than that (by a margin far above rounding) is skipped
+    # unpropagated. Computed only where it saves work (many candidates, long paths).
+    latest = np.full(L + 1, math.inf)
+    for kk in range(L):
+        arrive = before[kk] + p_tt[kk]
+        p_start[kk] = p_ign[kk] if arrive < p_ign[kk] else arrive
+    if L >= 2 and P.ncand[i] * L > _PRUNE_WORK:
+        latest[L - 1] = p_dl[L - 1]
+        for kk in range(L - 2, -1, -1):
+            target = latest[kk + 1] - p_tt[kk + 1]  # completion of kk must be before this
+            lo = p_start[kk]
+            hi = p_dl[kk]
+            s2 = p_s[kk]
+            for _ in range(_BISECT):
+                mid = 0.5 * (lo + hi)
+                r2 = p_r0[kk] + s2 * (mid - p_ign[kk])
+                if mid + _quench(r2, p_crit[kk], p_coef[kk], q, s2) < target:
+                    lo = mid
+                else:
+                    hi = mid
+            latest[kk] = hi
     for k in range(P.ncand[i]):
         j = P.cand[i, k]
         best = math.inf
@@ -216,41 +273,49 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
             C[k] = math.inf
             eta[k] = 0
             continue
-        dlj = P.dl[i, j]
+        dlj = dli[j]
         ignj = P.ign[j]
         sj = P.s[j]
+        r0j = P.r0[j]
+        critj = criti[j]
+        coefj = coefi[j]
+        rcj = rci[j]
+        distj = P.dist[j]
         for e in range(L + 1):
-            prev = path[e - 1] if e > 0 else -1
-            d = P.d0[i, j] if prev < 0 else P.dist[prev, j]
             t = before[e]
+            if not t < dlj:
+                break  # the UAV is free only after the deadline here and at every later position
+            d = P.d0[i, j] if e == 0 else distj[path[e - 1]]
             ts = t + d / v
             if ts < ignj:
                 ts = ignj
             if not ts < dlj:
                 continue
-            r = P.r0[j] + sj * (ts - ignj)
-            c = ts + _quench(r, P.crit[i, j], q, sj)
-            e0, e1 = _terms(kind, ts, c, t, r, P.rc[i, j])
+            r = r0j + sj * (ts - ignj)
+            c = ts + _quench(r, critj, coefj, q, sj)
+            e0, e1 = _terms(kind, ts, c, t, r, rcj)
+            if e < L:
+                first = c + distj[path[e]] / v
+                if first > latest[e] + _SLACK_MARGIN:
+                    continue  # the suffix cannot stay feasible (see latest above)
             acc0 = prefix[0, e] + e0
             acc1 = prefix[1, e] + e1
             ok = True
-            pj = j
             for kk in range(e, L):
-                jj = path[kk]
-                ts2 = c + P.dist[pj, jj] / v
-                if ts2 < P.ign[jj]:
-                    ts2 = P.ign[jj]
-                if not ts2 < P.dl[i, jj]:
+                ts2 = c + (distj[path[kk]] / v if kk == e else p_tt[kk])
+                ign2 = p_ign[kk]
+                if ts2 < ign2:
+                    ts2 = ign2
+                if not ts2 < p_dl[kk]:
                     ok = False
                     break
-                s2 = P.s[jj]
-                r2 = P.r0[jj] + s2 * (ts2 - P.ign[jj])
-                c2 = ts2 + _quench(r2, P.crit[i, jj], q, s2)
-                e0, e1 = _terms(kind, ts2, c2, c, r2, P.rc[i, jj])
+                s2 = p_s[kk]
+                r2 = p_r0[kk] + s2 * (ts2 - ign2)
+                c2 = ts2 + _quench(r2, p_crit[kk], p_coef[kk], q, s2)
+                e0, e1 = _terms(kind, ts2, c2, c, r2, p_rc[kk])
                 acc0 += e0
                 acc1 += e1
                 c = c2
-                pj = jj
             if not ok:
                 continue
             total = _combine(kind, acc0, acc1)
@@ -407,6 +472,56 @@ def release_all(P: KProblem, S: KState, Y: FloatArray, Z: IntArray,
     for i in range(S.blen.shape[0]):
         out += release(P, S, i, Y, Z, changed_rows)
     return out
+
+
+@njit(cache=True)
+def greedy(P: KProblem, S: KState) -> int:
+    """Centralized sequential greedy insertion (:mod:`creds.greedy`); return the steps.
+
+    At each step every UAV's marginal costs (recomputed only where its path
+    changed) are scanned, and the cheapest (UAV, fire, position) among fires
+    not yet assigned is committed; ties go to the lower UAV index, then the
+    lower fire index. Stops when no insertion keeps a path feasible.
+    """
+    m = S.blen.shape[0]
+    n = S.inb.shape[1]
+    assigned = np.zeros(n, dtype=np.bool_)
+    for i in range(m):
+        for p in range(S.plen[i]):
+            assigned[S.path[i, p]] = True
+    steps = 0
+    while True:
+        best = math.inf
+        bi = -1
+        bk = -1
+        for i in range(m):
+            if P.ncand[i] == 0:
+                continue
+            if not S.cvalid[i]:
+                insertion(P, i, S.path[i], S.plen[i], S.before[i], S.prefix[i], S.scost[i],
+                          S.inb[i], S.C[i], S.eta[i])
+                S.cvalid[i] = True
+            for k in range(P.ncand[i]):
+                if assigned[P.cand[i, k]]:
+                    continue
+                c = S.C[i, k]
+                if c < best:
+                    best = c
+                    bi = i
+                    bk = k
+        if bi < 0:
+            return steps
+        j = P.cand[bi, bk]
+        e = S.eta[bi, bk]
+        L = S.plen[bi]
+        for kk in range(L, e, -1):
+            S.path[bi, kk] = S.path[bi, kk - 1]
+        S.path[bi, e] = j
+        S.plen[bi] = L + 1
+        S.inb[bi, j] = True
+        assigned[j] = True
+        refresh(P, S, bi)
+        steps += 1
 
 
 # ----------------------------------------------------------------------------- consensus
@@ -578,7 +693,8 @@ def _tiny_problem() -> KProblem:
     n, m = 2, 2
     f = np.ones((m, n))
     return KProblem(dist=np.ones((n, n)), ign=np.zeros(n), r0=np.ones(n), s=np.full(n, 0.05),
-                    d0=f * 10.0, dl=f * 1e4, crit=f * 50.0, rc=f * 50.0, v=np.ones(m) * 10.0,
+                    d0=f * 10.0, dl=f * 1e4, crit=f * 50.0, coef=f * 1000.0, rc=f * 50.0,
+                    v=np.ones(m) * 10.0,
                     q=np.ones(m) * 20.0, origin_time=np.zeros(m), base=np.zeros((m, 2)),
                     cand=np.array([[0, 1], [0, 1]], dtype=np.int64),
                     ncand=np.array([2, 2], dtype=np.int64), kind=0)
@@ -595,6 +711,7 @@ def warm_up() -> None:
     rows = np.ones(m, dtype=np.bool_)
     bundle_phase(P, S, Y, Z, rows, True, -1)
     conflicts(S, n)
+    greedy(P, new_state(m, n, 2))
     indptr = np.array([0, 1, 2], dtype=np.int64)
     indices = np.array([1, 0], dtype=np.int64)
     paper_round(Y, Z, Y.copy(), Z.copy(), indptr, indices, rows)

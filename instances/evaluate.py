@@ -142,7 +142,7 @@ def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) 
     area_start = [nan] * n
     qtime = [nan] * n
     fxs, fys, r0s, ss, t0s = sc["fx"], sc["fy"], sc["r0"], sc["s"], sc["t0"]
-    quench = physics.quench_time_rc
+    quench = physics.quench_time_coef
     for i, route in enumerate(plan.routes):
         t = ready[i]
         px, py = pos[i]
@@ -150,6 +150,7 @@ def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) 
         q = sc["quench_rate"][i]
         dl = sc["deadlines"][i]
         rcs = sc["critical_radius"][i]
+        coefs = sc["quench_coef"][i]
         for j in route:
             uav[j] = i
             fx, fy = fxs[j], fys[j]
@@ -161,7 +162,7 @@ def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) 
                 continue  # missed: skipped, the UAV stays where it is
             s = ss[j]
             r = r0s[j] + s * (ts - t0)  # physics.radius_at (ts >= t0 here)
-            tq = quench(r, rcs[j], q, s)
+            tq = quench(r, rcs[j], coefs[j], q, s)
             start[j] = ts
             area_start[j] = math.pi * r * r
             qtime[j] = tq

@@ -226,8 +226,8 @@ class Instance:
         """The per-fire and per-UAV data as Python lists (cached), for scalar hot loops.
 
         Keys: ``fx``, ``fy``, ``r0``, ``s``, ``t0`` (per fire), ``speed``,
-        ``quench_rate``, ``uav_xy`` (per UAV), ``deadlines`` and ``critical_radius``
-        (``m`` lists of ``n``).
+        ``quench_rate``, ``uav_xy`` (per UAV), ``deadlines``, ``critical_radius``
+        and ``quench_coef`` (``r_c / s``) (``m`` lists of ``n``).
         """
         return {
             "fx": self.fire_xy[:, 0].tolist(), "fy": self.fire_xy[:, 1].tolist(),
@@ -235,7 +235,15 @@ class Instance:
             "t0": self.ignition_time.tolist(), "speed": self.speed.tolist(),
             "quench_rate": self.quench_rate.tolist(), "deadlines": self.deadlines.tolist(),
             "critical_radius": self.critical_radius.tolist(), "uav_xy": self.uav_xy.tolist(),
+            "quench_coef": self._quench_coef.tolist(),
         }
+
+    @property
+    def _quench_coef(self) -> FloatArray:
+        """``(m, n)`` ``r_c / s`` (0 where a fire does not spread): see ``physics.quench_time_coef``."""
+        s = self.spread_rate[None, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(s > 0, self.critical_radius / np.where(s > 0, s, 1.0), 0.0)
 
     @property
     def initial_area(self) -> FloatArray:

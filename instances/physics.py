@@ -70,18 +70,19 @@ def deadline(r0: ArrayLike, s: ArrayLike, t0: ArrayLike, q: ArrayLike) -> FloatA
         return np.where(s > 0, t0 + (rc - r0) / safe_s, np.inf)
 
 
-def quench_time_rc(r: float, rc: float, q: float, s: float) -> float:
-    """Quench time from radius ``r`` given the critical radius ``rc`` (Python floats, s).
+def quench_time_coef(r: float, rc: float, coef: float, q: float, s: float) -> float:
+    """Quench time from radius ``r`` (Python floats, s): *the* rule.
 
-    ``(rc / s) * g(rho)`` with ``rho = r / rc`` and ``g(rho) = -ln(1 - rho) - rho``;
-    ``inf`` where ``r >= rc``; ``pi r^2 / q`` where ``s == 0`` (``rc`` unused).
-    Below ``rho = 1e-2``, ``g`` is its series ``sum_{k>=2} rho^k / k`` (14
-    terms, Horner form); above, ``-log1p(-rho) - rho`` with the C library's
-    ``log1p``.
+    ``coef * g(rho)`` with ``coef = rc / s`` (passed in so that a caller can
+    compute it once per UAV and fire: the same number), ``rho = r / rc`` and
+    ``g(rho) = -ln(1 - rho) - rho``; ``inf`` where ``r >= rc``; ``pi r^2 / q``
+    where ``s == 0`` (``rc`` and ``coef`` unused). Below ``rho = 1e-2``, ``g``
+    is its series ``sum_{k>=2} rho^k / k`` (14 terms, Horner form); above,
+    ``-log1p(-rho) - rho`` with the C library's ``log1p``.
 
-    This is *the* rule. :func:`quench_time_from_radius` performs the same
-    operations on arrays (bit for bit), and the compiled kernels of
-    :mod:`creds.kernels` compile this very function.
+    :func:`quench_time_from_radius` performs the same operations on arrays
+    (bit for bit), and the compiled kernels of :mod:`creds.kernels` compile
+    this very function.
     """
     if not s > 0.0:
         return math.pi * (r * r) / q
@@ -95,7 +96,12 @@ def quench_time_rc(r: float, rc: float, q: float, s: float) -> float:
         g = acc * rho * rho
     else:
         g = -math.log1p(-rho) - rho
-    return (rc / s) * g
+    return coef * g
+
+
+def quench_time_rc(r: float, rc: float, q: float, s: float) -> float:
+    """:func:`quench_time_coef` given the critical radius ``rc`` (s)."""
+    return quench_time_coef(r, rc, rc / s if s > 0.0 else 0.0, q, s)
 
 
 def quench_time_scalar(r: float, q: float, s: float) -> float:
