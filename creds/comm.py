@@ -18,6 +18,20 @@ if TYPE_CHECKING:  # networkx is imported where a graph is built: planning on th
 
 BoolArray = npt.NDArray[np.bool_]
 
+#: Sizes (bytes) of message fields, for every decentralized method's message count:
+#: an index (UAV or fire), a float (bid, cost, time), a header (sender and round).
+IDX_BYTES, FLOAT_BYTES, HEADER_BYTES = 4, 8, 8
+
+
+def beliefs_message_bytes(n_fires: int, n_uavs: int, rules: str) -> int:
+    """Size of one consensus message: the sender's row of bids and winners (and timestamps).
+
+    ``HEADER + n (FLOAT + IDX)``, plus ``m FLOAT`` timestamps under the
+    ``cbba`` rules.
+    """
+    size = HEADER_BYTES + n_fires * (FLOAT_BYTES + IDX_BYTES)
+    return size + (n_uavs * FLOAT_BYTES if rules == "cbba" else 0)
+
 
 def complete(m: int) -> nx.Graph:
     """Every UAV talks to every other (the paper's setting)."""

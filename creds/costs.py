@@ -11,7 +11,10 @@ tuple of numbers (its *terms*), the terms are summed along the path, and a
   execution times (travel, any wait for a pop-up ignition, quench), i.e. the
   completion time of the path;
 * :class:`AreaCost` and :class:`SumStartCost`: the evaluator's ``area`` and
-  ``sum_start`` figures along the path (extras for ablations).
+  ``sum_start`` figures along the path (extras; ``sum_start`` is also DPMC's
+  start-time factor alone);
+* :class:`DeadlineSlackCost` (``slack``): DPMC's deadline-slack factor alone
+  (an ablation).
 
 A path in which some task does not start strictly before its deadline has
 infinite cost. The marginal cost of task ``j`` is the best insertion over all
@@ -132,6 +135,20 @@ class Baseline(PathCost):
         return sums[0]
 
 
+class DeadlineSlackCost(PathCost):
+    """DPMC's first factor alone: ``sqrt(pi) sum (r_c - r)``, the summed deadline slack (ablation)."""
+
+    name = "slack"
+    n_terms = 1
+    kind = 4
+
+    def terms(self, ts, c, c_prev, r, rc):  # type: ignore[no-untyped-def]
+        return [rc - r]
+
+    def combine(self, sums):  # type: ignore[no-untyped-def]
+        return SQRT_PI * sums[0]
+
+
 class AreaCost(PathCost):
     """Sum of fire areas at the start of mitigation (the evaluator's ``area``)."""
 
@@ -160,13 +177,14 @@ class SumStartCost(PathCost):
         return sums[0]
 
 
-_BUILTIN = (DPMC, Baseline, AreaCost, SumStartCost)
+_BUILTIN = (DPMC, Baseline, AreaCost, SumStartCost, DeadlineSlackCost)
 
 COSTS: dict[str, type[PathCost]] = {
     "dpmc": DPMC,
     "baseline": Baseline,
     "area": AreaCost,
     "sum_start": SumStartCost,
+    "slack": DeadlineSlackCost,
 }
 
 

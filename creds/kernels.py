@@ -46,7 +46,7 @@ IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 
 #: Built-in path costs with a compiled kernel: name -> kind code.
-KINDS = {"dpmc": 0, "baseline": 1, "area": 2, "sum_start": 3}
+KINDS = {"dpmc": 0, "baseline": 1, "area": 2, "sum_start": 3, "slack": 4}
 SQRT_PI = math.sqrt(math.pi)
 NONE = -1
 #: Safety margin (s) of the feasibility test of :func:`insertion`: a start must exceed
@@ -135,13 +135,16 @@ def new_state(m: int, n: int, kmax: int) -> KState:
 @njit(cache=True)
 def _terms(kind: int, ts: float, c: float, c_prev: float, r: float, rc: float
            ) -> tuple[float, float]:
-    """The per-task terms of a built-in cost (``creds.costs``: DPMC, Baseline, AreaCost, SumStartCost)."""
+    """The per-task terms of a built-in cost (``creds.costs``: DPMC, Baseline, AreaCost,
+    SumStartCost, DeadlineSlackCost)."""
     if kind == 0:
         return rc - r, ts
     if kind == 1:
         return c - c_prev, 0.0
     if kind == 2:
         return np.pi * r * r, 0.0
+    if kind == 4:
+        return rc - r, 0.0
     return ts, 0.0
 
 
@@ -149,6 +152,8 @@ def _terms(kind: int, ts: float, c: float, c_prev: float, r: float, rc: float
 def _combine(kind: int, a0: float, a1: float) -> float:
     if kind == 0:
         return SQRT_PI * a0 * a1
+    if kind == 4:
+        return SQRT_PI * a0
     return a0
 
 

@@ -31,6 +31,11 @@ path never delays the others (travel obeys the triangle inequality and the
 quench time grows with the start time). So every fire in a returned route is
 mitigated by the evaluator (except a locked task that is already too late,
 which the evaluator skips).
+
+Messages: in every iteration every UAV sends its beliefs row to each
+neighbour, so ``info["messages"]`` is iterations x directed links and
+``info["bytes"]`` that times :func:`creds.comm.beliefs_message_bytes` (a
+header, a bid and a winner per fire, and the timestamps under the CBBA rules).
 """
 
 from __future__ import annotations
@@ -260,6 +265,7 @@ def plan_creds(
     it = 0
     snapshots: list[_Snapshot] = []
     quiet = False  # the last round changed no belief and released nothing
+    rounds_skipped = 0  # rounds whose (unchanged) outcome was not recomputed
     while True:
         it += 1
         added = kernels.bundle_phase(kp, S, Y, Z, rows, single, mb)
@@ -267,7 +273,9 @@ def plan_creds(
         if paper and added == 0 and quiet:
             # the beliefs are those the previous round produced and left unchanged, so
             # this round (a deterministic function of them) would change nothing either
+            # (the messages are still sent: a UAV cannot know that)
             msg_changed, released = 0, 0
+            rounds_skipped += 1
         else:
             if paper:
                 msg_changed = kernels.paper_round(Y, Z, Ys, Zs, indptr, indices, rows)
@@ -296,6 +304,8 @@ def plan_creds(
             if it >= cap + w2:
                 break
     stats: dict[str, list[int]] = {k: [int(r[q]) for r in rec] for q, k in enumerate(names)}
+    links = int(adj.sum())  # directed links: one message per link and round
+    msg_bytes = comm.beliefs_message_bytes(n, m, used_rules)
 
     if snapshots:
         chosen = min(snapshots, key=lambda s: (s.infeasible, s.cost, s.iteration))
@@ -319,6 +329,10 @@ def plan_creds(
         "final_conflicts_resolved": int(chosen.conflicts_resolved),
         "unassigned_observable": int(chosen.infeasible),
         "bundles": [[int(j) for j in b] for b in chosen.bundles],
+        "messages": it * links,
+        "bytes": it * links * msg_bytes,
+        "message_bytes": int(msg_bytes),
+        "rounds_not_recomputed": int(rounds_skipped),
         "stats": stats,
     }
     return CredsRun(plan=Plan(routes), info=info)
