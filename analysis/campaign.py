@@ -194,9 +194,7 @@ def run_task(task: Task) -> dict[str, Any]:
     try:
         from analysis import registry
 
-        inst = Instance.from_dict(task.instance)
-        if inst.content_hash != task.instance_hash:
-            raise RuntimeError("instance document does not match its content hash")
+        inst = _instance(task)
         row["method_kind"] = registry.METHODS[task.method].kind if task.method in registry.METHODS else None
         if task.kind == "solve":
             row.update(_run_solve(inst, task))
@@ -209,6 +207,22 @@ def run_task(task: Task) -> dict[str, Any]:
                    runtime_s=time.perf_counter() - t0)
     row["finished_at"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     return row
+
+
+_INSTANCES: dict[str, Instance] = {}  # per process: the runs of one instance parse it once
+
+
+def _instance(task: Task) -> Instance:
+    """The task's instance, parsed and checked against its content hash (cached per process)."""
+    inst = _INSTANCES.get(task.instance_hash)
+    if inst is None:
+        inst = Instance.from_dict(task.instance)
+        if inst.content_hash != task.instance_hash:
+            raise RuntimeError("instance document does not match its content hash")
+        if len(_INSTANCES) >= 64:
+            _INSTANCES.pop(next(iter(_INSTANCES)))
+        _INSTANCES[task.instance_hash] = inst
+    return inst
 
 
 def _run_solve(inst: Instance, task: Task) -> dict[str, Any]:
@@ -398,7 +412,7 @@ def run_campaign(tasks: Sequence[Task], store: ResultsStore, *, jobs: int = 1,
     docs = {t.instance_hash: t.instance for t in todo}
 
     def sink(row: dict[str, Any]) -> None:
-        doc = docs.get(row["instance_hash"])
+        doc = docs.pop(row["instance_hash"], None)  # each instance document stored once
         if doc is not None:
             store.add_instance(row["instance_hash"], doc)
         if store.add(row):

@@ -11,8 +11,12 @@ version, :meth:`ResultsStore.versions`).
 
 Robustness rules:
 
-* WAL journal, ``synchronous=FULL``: a row committed is a row kept, even if
-  the process is killed the next instant;
+* WAL journal, ``synchronous=NORMAL``: a row committed is a row kept, even
+  if the process is killed the next instant (SQLite's WAL mode makes every
+  commit durable against a crash of the application; only an OS crash or a
+  power cut can lose the last commits, never corrupt the file). ``FULL``
+  would also fsync every commit: 4 ms a row on this machine's disk, which
+  the parent of a campaign paid per run;
 * one writer: the campaign's parent process writes, workers only return rows;
 * the key is a ``UNIQUE`` column and rows go in with ``INSERT OR IGNORE``, so a
   run can never be stored twice;
@@ -160,7 +164,7 @@ class ResultsStore:
             if not fresh:
                 self._check_format()
             self._con.execute("PRAGMA journal_mode=WAL")
-            self._con.execute("PRAGMA synchronous=FULL")
+            self._con.execute("PRAGMA synchronous=NORMAL")
             self._con.executescript(_SCHEMA)
             self._con.execute("INSERT OR IGNORE INTO meta (key, value) VALUES ('format', ?)",
                               (STORE_FORMAT,))

@@ -112,6 +112,7 @@ def quench_time_scalar(r: float, q: float, s: float) -> float:
 
 
 _LOG1P = np.frompyfunc(math.log1p, 1, 1)
+_SCALARS = (float, int, np.floating, np.integer)
 
 
 def _neg_log1m_minus(rho: FloatArray) -> FloatArray:
@@ -135,8 +136,10 @@ def quench_time_from_radius(r: ArrayLike, q: ArrayLike, s: ArrayLike) -> FloatAr
     """Time for a UAV of area rate ``q`` to quench a fire of radius ``r`` (s).
 
     ``inf`` where ``r >= r_c`` (the UAV cannot win); ``pi r^2 / q`` where
-    ``s == 0``.
+    ``s == 0``. Three scalars take :func:`quench_time_scalar` (the same bits).
     """
+    if isinstance(r, _SCALARS) and isinstance(q, _SCALARS) and isinstance(s, _SCALARS):
+        return np.float64(quench_time_scalar(float(r), float(q), float(s)))  # type: ignore[return-value]
     r, q, s = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (r, q, s)))
     out = np.full(r.shape, np.inf)
     still = s == 0
