@@ -6,7 +6,12 @@ Measures the wall-clock time of fresh processes of
 * ``creds solve lib:paper-example`` (default method ``creds``; target: at most 0.8 s),
 
 each ``--runs`` times (default 7, at least 5), and reports the median, the
-minimum and the maximum. One untimed run of each warms the file cache first.
+minimum and the maximum. It also reads the ``runtime_s`` that a fresh
+``creds solve --json`` reports for a 5x25 paper instance
+(``lib:paper/paper-hetero-5x25-set0-run0``; target, issue 13: at most 3 ms):
+the planner's own time in a process that has just started, with whatever
+warm-up its compiled kernels need (loading them from the on-disk cache, at
+import) counted in the whole-process figure above instead. One untimed run of each warms the file cache first.
 The machine, its load average before and after and the number of runs are
 printed and written with the figures to ``benchmarks/results/startup.json``
 (or ``--out``), so a quoted figure always says under what load it was taken.
@@ -41,6 +46,11 @@ CASES = (
     ("help", ["--help"], 0.3),
     ("solve paper-example", ["solve", "lib:paper-example"], 0.8),
 )
+
+
+#: A 5x25 instance of the shipped paper library and the issue's target for its runtime_s.
+RUNTIME_INSTANCE = "lib:paper/paper-hetero-5x25-set0-run0"
+RUNTIME_TARGET_S = 0.003
 
 
 def creds_command() -> list[str]:
@@ -102,6 +112,19 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         print(f"{label:<22} median {med:6.3f} s  min {min(times):6.3f}  max {max(times):6.3f}  "
               f"target <= {target} s: {'met' if med <= target else 'NOT met'}", flush=True)
+    cmd = [*base, "solve", RUNTIME_INSTANCE, "--json"]
+    time_once(cmd)
+    rts = []
+    for _ in range(args.runs):
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=True)
+        rts.append(float(json.loads(proc.stdout)["runtime_s"]))
+    med = statistics.median(rts)
+    rows.append({"command": "creds " + " ".join(cmd[len(base):]), "runs": args.runs,
+                 "runtime_s_median": med, "runtime_s_max": max(rts),
+                 "target_s": RUNTIME_TARGET_S, "meets_target": med <= RUNTIME_TARGET_S})
+    print(f"{'runtime_s 5x25 (fresh)':<22} median {1e3 * med:6.2f} ms  max {1e3 * max(rts):6.2f}"
+          f"  target <= {1e3 * RUNTIME_TARGET_S:g} ms: "
+          f"{'met' if med <= RUNTIME_TARGET_S else 'NOT met'}", flush=True)
     load_after = load_average()
     print(f"load average after: {load_after}")
     out = Path(args.out)

@@ -733,14 +733,16 @@ def warm_up() -> None:
 
 
 def as_kproblem(**arrays: Any) -> KProblem:
-    """A :class:`KProblem` with every array contiguous and of the kernel's dtype."""
+    """A :class:`KProblem` with every array contiguous, writable and of the kernel's dtype."""
     out: dict[str, Any] = {}
     for name in KProblem._fields:
         val = arrays[name]
         if name == "kind":
             out[name] = int(val)
         elif name in ("cand", "ncand"):
-            out[name] = np.ascontiguousarray(val, dtype=np.int64)
+            out[name] = np.require(val, dtype=np.int64, requirements=("C", "W"))
         else:
-            out[name] = np.ascontiguousarray(val, dtype=np.float64)
+            # writable, like the warm-up's arrays: a read-only array (an instance's frozen
+            # data) is another type to numba and would compile a second specialization
+            out[name] = np.require(val, dtype=np.float64, requirements=("C", "W"))
     return KProblem(**out)
