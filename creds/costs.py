@@ -336,7 +336,7 @@ def build_problem(
         if ts < dl[i, lock]:
             locked_ok[i] = True
             sj = float(s[lock])
-            r = float(r0[lock]) + sj * (ts - float(ign[lock]))
+            r = physics.radius_scalar(float(r0[lock]), sj, float(ign[lock]), ts)
             c = ts + physics.quench_time_coef(r, float(crit[i, lock]), float(coef[i, lock]),
                                               float(q[i]), sj)
             base[i, :cost.n_terms] = [float(x) for x in cost.terms(
@@ -437,7 +437,7 @@ def _schedule_python(prob: Problem, agent: AgentView, cost: PathCost,
             r, tq = float(kp.r0[j]), 0.0
         else:
             sj = float(kp.s[j])
-            r = float(kp.r0[j]) + sj * (ts - float(kp.ign[j]))
+            r = physics.radius_scalar(float(kp.r0[j]), sj, float(kp.ign[j]), ts)
             tq = physics.quench_time_coef(r, float(kp.crit[i, j]), float(kp.coef[i, j]),
                                           agent.quench_rate, sj)
         c = ts + tq

@@ -2,10 +2,10 @@
 
 What is compiled here, and where its rules are documented:
 
-* the physics: :func:`instances.physics.quench_time_coef` itself is compiled
-  (``njit`` of the very function), so the planner's quench times are the
-  evaluator's bit for bit; the radius is ``r0 + s (ts - t0)`` as in
-  :func:`instances.physics.radius_at`;
+* the physics: :func:`instances.physics.quench_time_coef` and
+  :func:`instances.physics.radius_scalar` themselves are compiled (``njit`` of
+  the very functions), so the planner's radii and quench times are the
+  evaluator's bit for bit;
 * path schedules and marginal insertion costs (:mod:`creds.costs`,
   ``docs/planner.md``, "Costs") for the built-in costs (:data:`KINDS`);
 * REDS' bundle step and release (:mod:`creds.reds`, Algorithm 1);
@@ -58,6 +58,7 @@ _BISECT = 56
 _PRUNE_WORK = 160
 
 _quench = njit(cache=True)(physics.quench_time_coef)
+_radius = njit(cache=True)(physics.radius_scalar)
 
 
 class KProblem(NamedTuple):
@@ -189,7 +190,7 @@ def path_schedule(P: KProblem, i: int, path: IntArray, L: int, before: FloatArra
             tq = 0.0
         else:
             sj = P.s[j]
-            r = P.r0[j] + sj * (ts - P.ign[j])
+            r = _radius(P.r0[j], sj, P.ign[j], ts)
             tq = _quench(r, P.crit[i, j], P.coef[i, j], q, sj)
         c = ts + tq
         e0, e1 = _terms(kind, ts, c, t, r, P.rc[i, j])
@@ -264,7 +265,7 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
             s2 = p_s[kk]
             for _ in range(_BISECT):
                 mid = 0.5 * (lo + hi)
-                r2 = p_r0[kk] + s2 * (mid - p_ign[kk])
+                r2 = _radius(p_r0[kk], s2, p_ign[kk], mid)
                 if mid + _quench(r2, p_crit[kk], p_coef[kk], q, s2) < target:
                     lo = mid
                 else:
@@ -296,7 +297,7 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
                 ts = ignj
             if not ts < dlj:
                 continue
-            r = r0j + sj * (ts - ignj)
+            r = _radius(r0j, sj, ignj, ts)
             c = ts + _quench(r, critj, coefj, q, sj)
             e0, e1 = _terms(kind, ts, c, t, r, rcj)
             if e < L:
@@ -315,7 +316,7 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
                     ok = False
                     break
                 s2 = p_s[kk]
-                r2 = p_r0[kk] + s2 * (ts2 - ign2)
+                r2 = _radius(p_r0[kk], s2, ign2, ts2)
                 c2 = ts2 + _quench(r2, p_crit[kk], p_coef[kk], q, s2)
                 e0, e1 = _terms(kind, ts2, c2, c, r2, p_rc[kk])
                 acc0 += e0

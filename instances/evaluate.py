@@ -143,6 +143,7 @@ def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) 
     qtime = [nan] * n
     fxs, fys, r0s, ss, t0s = sc["fx"], sc["fy"], sc["r0"], sc["s"], sc["t0"]
     quench = physics.quench_time_coef
+    radius = physics.radius_scalar
     for i, route in enumerate(plan.routes):
         t = ready[i]
         px, py = pos[i]
@@ -161,7 +162,7 @@ def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) 
             if not ts < dl[j]:
                 continue  # missed: skipped, the UAV stays where it is
             s = ss[j]
-            r = r0s[j] + s * (ts - t0)  # physics.radius_at (ts >= t0 here)
+            r = radius(r0s[j], s, t0, ts)
             tq = quench(r, rcs[j], coefs[j], q, s)
             start[j] = ts
             area_start[j] = math.pi * r * r

@@ -40,6 +40,11 @@ def radius_at(r0: ArrayLike, s: ArrayLike, t0: ArrayLike, t: ArrayLike) -> Float
     return r0 + s * np.maximum(t - t0, 0.0)
 
 
+def radius_scalar(r0: float, s: float, t0: float, t: float) -> float:
+    """:func:`radius_at` for Python floats (the evaluator's and the kernels' rule, same bits)."""
+    return r0 + s * max(t - t0, 0.0)
+
+
 def area_at(r0: ArrayLike, s: ArrayLike, t0: ArrayLike, t: ArrayLike) -> FloatArray:
     """Area ``pi r(t)^2`` of an unquenched fire at absolute time ``t`` (m^2)."""
     return np.pi * radius_at(r0, s, t0, t) ** 2
