@@ -1,0 +1,380 @@
+"""CBBA with a time-discounted reward: the standard decentralized peer of CREDS.
+
+The Consensus-Based Bundle Algorithm (Choi, Brunet and How 2009) as most of
+its users run it: each UAV ``i`` scores its path ``p_i`` by the
+time-discounted reward
+
+``S_i(p_i) = sum_{j in p_i} lambda^((t_start_ij - t_now) / 60) R_j``
+
+(``lambda`` = ``discount`` per minute, ``R_j = 1``: every fire is worth the
+same, and worth less the later it is started). One iteration:
+
+1. *bundle building* -- every UAV, from its own beliefs only, repeatedly adds
+   the fire of largest marginal gain ``c_ij = max_eta S_i(p_i (+)_eta j) -
+   S_i(p_i)`` among those it can outbid (``c_ij > y_ij``, ties to the lower
+   UAV index), inserted at its best position ``eta``; only positions where
+   every start of the path stays strictly before its deadline count (the
+   schedule rules of :func:`creds.costs.schedule`: travel at ``v_i``, wait for
+   an ignition, quench time from the radius at the start). The bid is
+   ``min(c_ij, previous bid of the bundle)`` (the bid warping of Johnson,
+   Ponda, Choi and How 2010, which gives the diminishing marginal gains
+   CBBA's convergence proof needs);
+2. *consensus* -- one synchronous round of the CBBA table with timestamps
+   over the communication graph (:func:`creds.consensus.consensus_round`,
+   ``rules="cbba"``; bids are stored as ``-bid`` since the table keeps the
+   lowest);
+3. *release* -- a UAV that was outbid on a bundle task drops it and every
+   task it added after it (resetting those later tasks' bids).
+
+Converged when, in every connected component of the graph, all UAVs hold the
+same winners and the winners have not changed for ``w1`` consecutive
+iterations; otherwise the run stops at ``max_iter`` (default ``3 m + 6 d`` for
+graph diameter ``d``, at least 30) and every fire held by several UAVs stays
+only with the UAV its holders' beliefs name (else the highest bidder), so the
+plan is conflict-free (dropping a task never delays a path).
+
+As for CREDS: a UAV bids only on fires it observes (``observed``), locked
+tasks of a :class:`~instances.MissionState` stay first in their routes and are
+not auctioned, and ``info["messages"]`` counts one beliefs row per directed
+link and iteration, ``info["bytes"]`` their size
+(:func:`creds.comm.beliefs_message_bytes` with the timestamps of the CBBA
+table).
+
+Written with Python floats and lists on the small per-UAV arrays: each UAV's
+marginal gains are recomputed only when its path changed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from instances import Instance, MissionState, Plan, Result, Status, check_objective, make_result
+from instances.physics import quench_time_coef
+
+from . import comm
+from .consensus import NONE, Beliefs, consensus_round
+from .costs import build_problem, get_cost
+
+if TYPE_CHECKING:
+    import networkx as nx
+
+#: Options accepted by :func:`solve` (see :func:`plan_cbba`).
+OPTIONS = ("graph", "comm_range", "discount", "w1", "max_iter", "max_bundle")
+
+
+class _Agent:
+    """One UAV's data as Python lists (times relative to the planning clock)."""
+
+    __slots__ = ("i", "v", "q", "origin", "d0", "dl", "crit", "coef", "cand")
+
+    def __init__(self, i: int, v: float, q: float, origin: float, d0: list[float],
+                 dl: list[float], crit: list[float], coef: list[float], cand: list[int]):
+        self.i, self.v, self.q, self.origin = i, v, q, origin
+        self.d0, self.dl, self.crit, self.coef, self.cand = d0, dl, crit, coef, cand
+
+
+class _World:
+    """Fire data as Python lists, shared by the agents."""
+
+    def __init__(self, dist: list[list[float]], ign: list[float], r0: list[float],
+                 s: list[float], k: float):
+        self.dist, self.ign, self.r0, self.s, self.k = dist, ign, r0, s, k
+
+
+def _path_times(w: _World, a: _Agent, path: list[int]) -> tuple[list[float], list[float]] | None:
+    """Free time before each task (``len(path) + 1`` values) and start times; ``None`` if infeasible."""
+    before = [a.origin]
+    starts = []
+    t = a.origin
+    prev = -1
+    for j in path:
+        d = a.d0[j] if prev < 0 else w.dist[prev][j]
+        ts = t + d / a.v
+        if ts < w.ign[j]:
+            ts = w.ign[j]
+        if not ts < a.dl[j]:
+            return None
+        sj = w.s[j]
+        r = w.r0[j] + sj * (ts - w.ign[j])
+        t = ts + quench_time_coef(r, a.crit[j], a.coef[j], a.q, sj)
+        starts.append(ts)
+        before.append(t)
+        prev = j
+    return before, starts
+
+
+def _score(w: _World, starts: list[float]) -> float:
+    return sum(math.exp(w.k * ts) for ts in starts)
+
+
+def _gains(w: _World, a: _Agent, path: list[int], before: list[float], starts: list[float],
+           skip: set[int]) -> dict[int, tuple[float, int]]:
+    """Best marginal gain and position of every candidate not in ``path`` (feasible insertions only)."""
+    L = len(path)
+    k = w.k
+    # score of the suffix from position e on, as it is now
+    tail = [0.0] * (L + 1)
+    for e in range(L - 1, -1, -1):
+        tail[e] = tail[e + 1] + math.exp(k * starts[e])
+    out: dict[int, tuple[float, int]] = {}
+    dist, ign, r0, s = w.dist, w.ign, w.r0, w.s
+    v, q = a.v, a.q
+    for j in a.cand:
+        if j in skip:
+            continue
+        best, best_e = -math.inf, -1
+        dj = dist[j]
+        for e in range(L + 1):
+            d = a.d0[j] if e == 0 else dist[path[e - 1]][j]
+            ts = before[e] + d / v
+            if ts < ign[j]:
+                ts = ign[j]
+            if not ts < a.dl[j]:
+                continue
+            sj = s[j]
+            t = ts + quench_time_coef(r0[j] + sj * (ts - ign[j]), a.crit[j], a.coef[j], q, sj)
+            gain = math.exp(k * ts) - tail[e]
+            prev = j
+            ok = True
+            for x in range(e, L):
+                jj = path[x]
+                tx = t + (dj[jj] if prev == j else dist[prev][jj]) / v
+                if tx < ign[jj]:
+                    tx = ign[jj]
+                if not tx < a.dl[jj]:
+                    ok = False
+                    break
+                if tx == starts[x]:  # not delayed: the rest of the path is unchanged
+                    gain += tail[x]
+                    break
+                sx = s[jj]
+                gain += math.exp(k * tx)
+                t = tx + quench_time_coef(r0[jj] + sx * (tx - ign[jj]), a.crit[jj], a.coef[jj], q, sx)
+                prev = jj
+            if ok and gain > best:
+                best, best_e = gain, e
+        if best_e >= 0:
+            out[j] = (best, best_e)
+    return out
+
+
+def plan_cbba(
+    instance: Instance,
+    *,
+    graph: nx.Graph | None = None,
+    comm_range: float | None = None,
+    discount: float = 0.9,
+    w1: int = 2,
+    max_iter: int | None = None,
+    max_bundle: int | None = None,
+    state: MissionState | None = None,
+    observed: npt.ArrayLike | None = None,
+    time_limit: float | None = None,
+) -> tuple[Plan, dict[str, Any]]:
+    """Run CBBA with the time-discounted reward; return the plan and run statistics.
+
+    Parameters
+    ----------
+    instance
+        The problem.
+    graph, comm_range
+        Communication graph (networkx, nodes = UAV indices or ids; complete by
+        default) or, instead, the range (m) within which UAVs at their
+        planning positions communicate.
+    discount
+        ``lambda``, the reward's discount per minute, in ``(0, 1]``.
+    w1
+        Converged after this many consecutive iterations with agreed,
+        unchanged winners.
+    max_iter
+        Iteration cap (default ``max(30, 3 m + 6 d)``, ``d`` the diameter).
+    max_bundle
+        Optional limit on a UAV's bundle length.
+    state, observed
+        Mid-mission state and the ``(m, n)`` mask of the fires each UAV observes.
+    time_limit
+        Wall-clock budget (s); when exceeded the current beliefs are used.
+
+    Raises
+    ------
+    ValueError
+        On an invalid option value.
+    """
+    started = time.perf_counter()
+    if not (0.0 < float(discount) <= 1.0):
+        raise ValueError(f"discount must be in (0, 1], got {discount!r}")
+    if int(w1) < 1:
+        raise ValueError(f"w1 must be at least 1, got {w1!r}")
+    if max_iter is not None and int(max_iter) < 1:
+        raise ValueError(f"max_iter must be at least 1, got {max_iter!r}")
+    if max_bundle is not None and int(max_bundle) < 1:
+        raise ValueError(f"max_bundle must be at least 1, got {max_bundle!r}")
+    if graph is not None and comm_range is not None:
+        raise ValueError("give either graph or comm_range, not both")
+    m, n = instance.n_uavs, instance.n_fires
+    prob = build_problem(instance, get_cost("sum_start"), state, observed)
+    if comm_range is not None:
+        positions = instance.uav_xy if state is None else state.positions
+        graph_kind = f"range({float(comm_range):g} m)"
+        adj = comm.adjacency(comm.range_limited(positions, float(comm_range)), m)
+    else:
+        graph_kind = "complete" if graph is None else "custom"
+        adj = comm.adjacency(graph, m, instance.uav_ids)
+    comps = comm.components(adj)
+    label = np.zeros(m, dtype=np.int64)
+    for c, members in enumerate(comps):
+        label[list(members)] = c
+    cap = int(max_iter) if max_iter is not None else max(30, 3 * m + 6 * comm.diameter(adj))
+    mb = math.inf if max_bundle is None else int(max_bundle)
+    kp = prob.kp
+    world = _World(kp.dist.tolist(), kp.ign.tolist(), kp.r0.tolist(), kp.s.tolist(),
+                   math.log(float(discount)) / 60.0)
+    agents = [_Agent(i, float(kp.v[i]), float(kp.q[i]), float(kp.origin_time[i]), kp.d0[i].tolist(),
+                     kp.dl[i].tolist(), kp.crit[i].tolist(), kp.coef[i].tolist(),
+                     [int(j) for j in prob.agents[i].candidates])
+              for i in range(m)]
+    beliefs = Beliefs(m, n)
+    Y, Z = beliefs.Y, beliefs.Z
+    bundles: list[list[int]] = [[] for _ in range(m)]  # in order of addition
+    paths: list[list[int]] = [[] for _ in range(m)]
+    bids: list[list[float]] = [[] for _ in range(m)]  # the bid of each bundle task (warped)
+    cache: list[tuple[list[float], list[float], dict[int, tuple[float, int]]] | None] = [None] * m
+    prev_Z = Z.copy()
+    stable, it = 0, 0
+    converged = time_hit = False
+    added_total = released_total = 0
+    while True:
+        it += 1
+        # 1. bundle building, each UAV on its own beliefs
+        for a in agents:
+            i = a.i
+            while len(bundles[i]) < mb:
+                c = cache[i]
+                if c is None:
+                    times = _path_times(world, a, paths[i])
+                    assert times is not None  # every held path is feasible
+                    c = (times[0], times[1], _gains(world, a, paths[i], times[0], times[1],
+                                                    set(paths[i])))
+                    cache[i] = c
+                cap_bid = bids[i][-1] if bids[i] else math.inf
+                best_j, best_g, best_e = -1, -math.inf, -1
+                Yi, Zi = Y[i], Z[i]
+                for j, (g, e) in c[2].items():
+                    b = min(g, cap_bid)
+                    if not b > 0.0:
+                        continue
+                    yj = -float(Yi[j]) if Yi[j] < math.inf else -math.inf
+                    zj = int(Zi[j])
+                    if b > yj or (b == yj and zj != NONE and i < zj):
+                        if g > best_g or (g == best_g and j < best_j):
+                            best_j, best_g, best_e = j, g, e
+                if best_j < 0:
+                    break
+                b = min(best_g, cap_bid)
+                paths[i].insert(best_e, best_j)
+                bundles[i].append(best_j)
+                bids[i].append(b)
+                Y[i, best_j], Z[i, best_j] = -b, i
+                cache[i] = None
+                added_total += 1
+        # 2. consensus over the graph
+        consensus_round(beliefs, adj, it, "cbba")
+        # 3. release: from the first bundle task lost, drop it and everything added after it
+        for i in range(m):
+            bd = bundles[i]
+            lost = next((k for k, j in enumerate(bd) if Z[i, j] != i), None)
+            if lost is None:
+                continue
+            for j in bd[lost + 1:]:
+                if Z[i, j] == i:
+                    Y[i, j], Z[i, j] = np.inf, NONE
+            dropped = set(bd[lost:])
+            released_total += len(dropped)
+            bundles[i] = bd[:lost]
+            bids[i] = bids[i][:lost]
+            paths[i] = [j for j in paths[i] if j not in dropped]
+            cache[i] = None
+        agree = all(bool(np.all(Z[list(c)] == Z[c[0]])) for c in comps)
+        changed = bool(np.any(Z != prev_Z))
+        prev_Z = Z.copy()
+        stable = stable + 1 if (agree and not changed) else 0
+        if stable >= w1:
+            converged = True
+            break
+        if time_limit is not None and time.perf_counter() - started > time_limit:
+            time_hit = True
+            break
+        if it >= cap:
+            break
+    # conflict-free: a fire held by several UAVs stays with the winner of the holders' beliefs
+    holders: dict[int, list[int]] = {}
+    for i in range(m):
+        for j in paths[i]:
+            holders.setdefault(j, []).append(i)
+    for j, hs in holders.items():
+        if len(hs) < 2:
+            continue
+        named = [int(Z[i, j]) for i in hs if int(Z[i, j]) in hs]
+        keep = min(named) if named else min(hs, key=lambda i: (float(Y[i, j]), i))
+        for i in hs:
+            if i != keep:
+                paths[i] = [x for x in paths[i] if x != j]
+    st = state if state is not None else MissionState.initial(instance)
+    routes = []
+    for i in range(m):
+        lock = st.locked[i]
+        routes.append(([int(lock)] if lock is not None else []) + [int(j) for j in paths[i]])
+    links = int(adj.sum())
+    msg_bytes = comm.beliefs_message_bytes(n, m, "cbba")
+    info: dict[str, Any] = {
+        "rules": "cbba",
+        "score": "time-discounted reward",
+        "discount": float(discount),
+        "graph": graph_kind,
+        "components": len(comps),
+        "w1": int(w1),
+        "max_iter": int(cap),
+        "iterations": int(it),
+        "converged": bool(converged),
+        "time_limit_hit": bool(time_hit),
+        "added": int(added_total),
+        "released": int(released_total),
+        "messages": it * links,
+        "bytes": it * links * msg_bytes,
+        "message_bytes": int(msg_bytes),
+    }
+    return Plan(tuple(tuple(r) for r in routes)), info
+
+
+def solve(
+    instance: Instance,
+    *,
+    objective: str = "area",
+    time_limit: float | None = None,
+    seed: int = 0,
+    state: MissionState | None = None,
+    observed: npt.ArrayLike | None = None,
+    **options: Any,
+) -> Result:
+    """CBBA with a time-discounted reward, as a registry method (options of :func:`plan_cbba`).
+
+    Deterministic (ties by UAV and fire index), so ``seed`` is unused;
+    ``objective`` is recorded (CBBA maximises its own score).
+    """
+    check_objective(objective)
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        raise ValueError(f"unknown option(s) {', '.join(unknown)}; valid: {', '.join(OPTIONS)}")
+    started = time.perf_counter()
+    plan, info = plan_cbba(instance, state=state, observed=observed, time_limit=time_limit,
+                           **options)
+    return make_result(instance, plan, "cbba", Status.FEASIBLE, started=started,
+                       objective=objective, info=info, state=state)
+
+
+__all__ = ["OPTIONS", "plan_cbba", "solve"]

@@ -1,0 +1,158 @@
+"""CBBA with a time-discounted reward (creds/cbba.py): convergence, conflict-freedom, feasibility, contract.
+
+Seeded random instances (1-6 UAVs, 3-18 fires), graphs (complete, line,
+ring, random geometric), observation masks and mid-mission states with
+locked tasks.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from analysis import registry
+from creds import comm
+from creds.cbba import _gains, _path_times, _World, plan_cbba, solve
+from creds.costs import build_problem, get_cost
+from instances import MissionState, Plan, evaluate, generators
+
+GRAPHS = ("complete", "line", "ring", "geometric")
+
+
+def _graph(kind: str, m: int, seed: int):  # type: ignore[no-untyped-def]
+    if kind == "line":
+        return comm.line(m)
+    if kind == "ring":
+        return comm.ring(m) if m > 2 else comm.line(m)
+    if kind == "geometric":
+        return comm.random_geometric(m, 0.6, seed=seed, connected=True)
+    return None
+
+
+def _case(k: int):  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(700 + k)
+    m = 1 + k % 6
+    n = 3 + (k * 7) % 16
+    team = [float(x) for x in rng.choice([14.0, 16.0, 20.0, 26.0], m)]
+    inst = generators.uniform(m, n, 300 + k, spread_rate=(0.05, 0.2), speed=team,
+                              quench_rate=team[::-1])
+    graph = _graph(GRAPHS[k % 4], m, k)
+    mask = rng.random((m, n)) < 0.75 if k % 3 == 1 else None
+    state = None
+    if k % 4 == 3 and n >= 4:
+        fires = rng.permutation(n)
+        locked: list[int | None] = [None] * m
+        locked[0] = int(fires[1])
+        state = MissionState.at(inst, 30.0, positions=inst.uav_xy + rng.uniform(-50, 50, (m, 2)),
+                                ready_times=30.0 + rng.uniform(0, 20, m), done=[int(fires[0])],
+                                locked=locked)
+        if mask is not None:
+            mask[0, locked[0]] = True
+    return inst, graph, mask, state
+
+
+@pytest.mark.parametrize("k", range(40))
+def test_converges_conflict_free_feasible_observed_locked_first(k: int) -> None:
+    inst, graph, mask, state = _case(k)
+    plan, info = plan_cbba(inst, graph=graph, observed=mask, state=state)
+    assert info["converged"], info
+    routes = plan.routes
+    flat = [j for r in routes for j in r]
+    assert len(flat) == len(set(flat)), "a fire in two routes"
+    ev = evaluate(inst, plan, state)
+    locked = state.locked if state is not None else (None,) * inst.n_uavs
+    for i, r in enumerate(routes):
+        if locked[i] is not None:
+            assert r and r[0] == locked[i]
+        for j in r[(1 if locked[i] is not None else 0):]:
+            assert not ev.fire_missed[j], f"fire {j} routed to UAV {i} but missed"
+            if mask is not None:
+                assert mask[i, j]
+            if state is not None:
+                assert j not in state.done
+    adj = comm.adjacency(graph, inst.n_uavs, inst.uav_ids)
+    assert info["messages"] == info["iterations"] * int(adj.sum())
+    assert info["bytes"] == info["messages"] * comm.beliefs_message_bytes(inst.n_fires, inst.n_uavs,
+                                                                          "cbba")
+
+
+@pytest.mark.parametrize("kind", GRAPHS)
+def test_paper_instance_every_graph_saves_what_it_plans(kind: str) -> None:
+    inst = generators.paper(20, "heterogeneous", run=4)
+    plan, info = plan_cbba(inst, graph=_graph(kind, inst.n_uavs, 4))
+    assert info["converged"]
+    assert sum(len(r) for r in plan.routes) >= 15
+    assert not evaluate(inst, plan).fire_missed[[j for r in plan.routes for j in r]].any()
+
+
+def test_gains_match_rescheduling_every_insertion() -> None:
+    inst = generators.paper(12, "heterogeneous", run=2)
+    prob = build_problem(inst, get_cost("sum_start"))
+    kp = prob.kp
+    from creds.cbba import _Agent
+
+    w = _World(kp.dist.tolist(), kp.ign.tolist(), kp.r0.tolist(), kp.s.tolist(), math.log(0.9) / 60)
+    a = _Agent(0, float(kp.v[0]), float(kp.q[0]), float(kp.origin_time[0]), kp.d0[0].tolist(),
+               kp.dl[0].tolist(), kp.crit[0].tolist(), kp.coef[0].tolist(),
+               [int(j) for j in prob.agents[0].candidates])
+    path = a.cand[:3]
+    times = _path_times(w, a, path)
+    assert times is not None
+    base = sum(math.exp(w.k * t) for t in times[1])
+    got = _gains(w, a, path, times[0], times[1], set(path))
+    for j in a.cand[3:]:
+        best = -math.inf
+        for e in range(len(path) + 1):
+            p2 = path[:e] + [j] + path[e:]
+            t2 = _path_times(w, a, p2)
+            if t2 is not None:
+                best = max(best, sum(math.exp(w.k * t) for t in t2[1]) - base)
+        if best == -math.inf:
+            assert j not in got
+        else:
+            assert got[j][0] == pytest.approx(best, rel=1e-12, abs=1e-12)
+
+
+def test_options_are_validated_and_deterministic() -> None:
+    inst = generators.paper(15, "homogeneous", run=0)
+    for bad in ({"discount": 0.0}, {"discount": 1.5}, {"w1": 0}, {"max_iter": 0},
+                {"max_bundle": 0}, {"bogus": 1}):
+        with pytest.raises(ValueError):
+            solve(inst, **bad)
+    with pytest.raises(ValueError, match="either graph or comm_range"):
+        solve(inst, graph=comm.line(5), comm_range=100.0)
+    a, b = solve(inst, seed=1), solve(inst, seed=2)
+    assert a.plan.routes == b.plan.routes
+    assert solve(inst, max_bundle=1).plan.routes != a.plan.routes
+    assert max(len(r) for r in solve(inst, max_bundle=2).plan.routes) <= 2
+
+
+def test_range_limited_graph_plans_per_component() -> None:
+    inst = generators.paper(15, "homogeneous", run=3)
+    res = solve(inst, comm_range=1.0)  # nobody in range: every UAV alone
+    assert res.info["components"] == inst.n_uavs
+    assert res.info["messages"] == 0
+    flat = [j for r in res.plan.routes for j in r]
+    assert len(flat) == len(set(flat))  # conflicts resolved at the end
+
+
+def test_registry_method_cli_and_mission(capsys) -> None:  # type: ignore[no-untyped-def]
+    from analysis.cli import main
+    from creds.mission import simulate
+
+    assert "cbba" in registry.names("heuristic")
+    assert registry.spec("cbba").kind == "heuristic"
+    assert main(["solve", "lib:paper-example", "--method", "cbba", "--json"]) == 0
+    assert '"cbba"' in capsys.readouterr().out
+    assert main(["solve", "lib:paper-example", "--method", "cbba", "--option", "bogus=1"]) == 2
+    capsys.readouterr()
+    inst = generators.paper(15, "heterogeneous", run=1)
+    res = simulate(inst, registry.get("cbba"), "partial", seed=1, sharing="none",
+                   record_trace=False, report_messages=True)
+    assert res.replans and all(r.iterations is not None for r in res.replans)
+    assert res.metrics()["messages"] > 0
+    assert json.dumps(res.metrics())
+    assert Plan(res.replans[0].routes)
