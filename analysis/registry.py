@@ -96,6 +96,8 @@ GREEDY = MethodSpec("greedy", "creds.greedy:solve", "heuristic",
                     "centralized sequential greedy insertion over all UAVs with the DPMC cost")
 EXCHANGE = MethodSpec("creds-exchange", "creds.exchange:solve", "heuristic",
                       "CREDS, then decentralized pairwise moves/swaps/re-orders between linked UAVs")
+CBBA = MethodSpec("cbba", "creds.cbba:solve", "heuristic",
+                  "CBBA (bundles + timestamped consensus) with a time-discounted reward, the field's peer")
 MILP = MethodSpec("milp", "exact.milp:solve", "exact",
                   "arc-flow MILP (cvxpy + HiGHS) with tangent cuts on the quench time")
 CPSAT = MethodSpec("cpsat", "exact.cpsat:solve", "exact",
@@ -105,8 +107,8 @@ ROUTES = MethodSpec("routes", "exact.routes:solve", "exact",
 ENUMERATE = MethodSpec("enumerate", "exact.enumeration:solve", "exact",
                        "brute force over assignments and orders (at most 8 fires)")
 
-BUILTINS: tuple[MethodSpec, ...] = (EDF, CREDS, BASELINE, GREEDY, EXCHANGE, MILP, CPSAT, ROUTES,
-                                    ENUMERATE)
+BUILTINS: tuple[MethodSpec, ...] = (EDF, CREDS, BASELINE, GREEDY, EXCHANGE, CBBA, MILP, CPSAT,
+                                    ROUTES, ENUMERATE)
 
 #: Heuristics whose plans start every exact method (those registered here): every built-in
 #: heuristic (milliseconds each at the paper's size), so that an exact method's plan is

@@ -254,17 +254,17 @@ def plan_cbba(
         for a in agents:
             i = a.i
             while len(bundles[i]) < mb:
-                c = cache[i]
-                if c is None:
+                entry = cache[i]
+                if entry is None:
                     times = _path_times(world, a, paths[i])
                     assert times is not None  # every held path is feasible
-                    c = (times[0], times[1], _gains(world, a, paths[i], times[0], times[1],
-                                                    set(paths[i])))
-                    cache[i] = c
+                    entry = (times[0], times[1], _gains(world, a, paths[i], times[0], times[1],
+                                                        set(paths[i])))
+                    cache[i] = entry
                 cap_bid = bids[i][-1] if bids[i] else math.inf
                 best_j, best_g, best_e = -1, -math.inf, -1
                 Yi, Zi = Y[i], Z[i]
-                for j, (g, e) in c[2].items():
+                for j, (g, e) in entry[2].items():
                     b = min(g, cap_bid)
                     if not b > 0.0:
                         continue
