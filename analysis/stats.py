@@ -77,4 +77,54 @@ def mcnemar_paired(first: Iterable[bool], second: Iterable[bool]) -> McNemar:
     return mcnemar_exact(*discordant(first, second))
 
 
-__all__ = ["McNemar", "discordant", "mcnemar_exact", "mcnemar_paired"]
+class PairedTest(NamedTuple):
+    """Result of :func:`wilcoxon_paired`.
+
+    Attributes
+    ----------
+    p_value
+        Two-sided p-value of the Wilcoxon signed-rank test (``nan`` with no
+        non-zero difference).
+    n
+        Number of pairs.
+    median_diff
+        Median of ``first - second`` over the pairs (``nan`` without pairs).
+    """
+
+    p_value: float
+    n: int
+    median_diff: float
+
+
+def wilcoxon_paired(first: Iterable[float], second: Iterable[float]) -> PairedTest:
+    """Two-sided Wilcoxon signed-rank test of paired values (e.g. completion times on the same missions).
+
+    Pairs where either value is not finite are dropped. scipy's
+    ``wilcoxon`` (exact distribution for small samples without ties, normal
+    approximation otherwise; zero differences dropped, ``zero_method="wilcox"``).
+
+    Raises
+    ------
+    ValueError
+        If the two sequences differ in length.
+    """
+    a, b = [float(x) for x in first], [float(x) for x in second]
+    if len(a) != len(b):
+        raise ValueError(f"paired values need equal lengths, got {len(a)} and {len(b)}")
+    pairs = [(x, y) for x, y in zip(a, b, strict=True) if math.isfinite(x) and math.isfinite(y)]
+    n = len(pairs)
+    if n == 0:
+        return PairedTest(math.nan, 0, math.nan)
+    diffs = sorted(x - y for x, y in pairs)
+    med = diffs[n // 2] if n % 2 else 0.5 * (diffs[n // 2 - 1] + diffs[n // 2])
+    if not any(d != 0.0 for d in diffs):
+        return PairedTest(math.nan, n, med)
+    from scipy.stats import wilcoxon
+
+    res = wilcoxon([x for x, _ in pairs], [y for _, y in pairs], zero_method="wilcox",
+                   alternative="two-sided")
+    return PairedTest(float(res.pvalue), n, med)
+
+
+__all__ = ["McNemar", "PairedTest", "discordant", "mcnemar_exact", "mcnemar_paired",
+           "wilcoxon_paired"]
