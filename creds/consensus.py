@@ -27,13 +27,16 @@ Two rule sets:
     relayed over several hops (a third UAV's claim, a release) is handled
     correctly on any connected graph.
 
-Both are vectorised over receivers and tasks: one numpy pass per sender.
+Both run as compiled kernels (:func:`creds.kernels.paper_round`,
+:func:`creds.kernels.cbba_round`), task by task in the order described.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
+
+from . import kernels
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -104,105 +107,25 @@ def consensus_round(beliefs: Beliefs, adj: BoolArray, rnd: int, rules: str = "pa
     """
     if rules not in RULES:
         raise ValueError(f"unknown consensus rules {rules!r}; choose one of {', '.join(RULES)}")
-    m = beliefs.m
-    Ys, Zs = beliefs.Y.copy(), beliefs.Z.copy()
-    Y, Z, S = beliefs.Y, beliefs.Z, beliefs.S
-    cbba = rules == "cbba"
-    if cbba:
-        Ss = S.copy()
-        Ss[np.arange(m), np.arange(m)] = rnd  # a sender's own information is current
-    receivers = _receivers(adj)
-    for k in range(m):
-        R = receivers[k]
-        if R.size == 0:
-            continue
-        yk, zk = Ys[k][None, :], Zs[k][None, :]
-        yi, zi = Y[R], Z[R]
-        if cbba:
-            upd, rst = _cbba(k, R, yk, zk, yi, zi, Ss[k], S)
-        else:
-            upd, rst = _paper(k, yk, zk, yi, zi)
-        Y[R] = np.where(rst, np.inf, np.where(upd, yk, yi))
-        Z[R] = np.where(rst, NONE, np.where(upd, zk, zi))
-        if cbba:
-            # timestamps: k's information is fresh; relayed information keeps its age
-            S[R, :m] = np.maximum(S[R, :m], Ss[k, :m][None, :])
-            S[R, k] = rnd
-    diff = (Z != Zs) | (Y != Ys)
-    beliefs.changed_rows = diff.any(axis=1)
-    return int(diff.sum())
+    indptr, indices = csr(adj)
+    rows = np.zeros(beliefs.m, dtype=bool)
+    Y, Z = beliefs.Y, beliefs.Z
+    if rules == "cbba":
+        S = beliefs.S
+        out = kernels.cbba_round(Y, Z, S, np.empty_like(Y), np.empty_like(Z), np.empty_like(S),
+                                 indptr, indices, float(rnd), rows)
+    else:
+        out = kernels.paper_round(Y, Z, np.empty_like(Y), np.empty_like(Z), indptr, indices,
+                                  rows)
+    beliefs.changed_rows = rows
+    return int(out)
 
 
-_RECEIVERS: dict[tuple[int, bytes], list[IntArray]] = {}
-
-
-def _receivers(adj: BoolArray) -> list[IntArray]:
-    """Per sender, the receivers (neighbours); cached per adjacency matrix."""
-    key = (len(adj), np.packbits(adj).tobytes())
-    out = _RECEIVERS.get(key)
-    if out is None:
-        if len(_RECEIVERS) > 256:
-            _RECEIVERS.clear()
-        out = [np.flatnonzero(adj[:, k]) for k in range(len(adj))]
-        _RECEIVERS[key] = out
-    return out
-
-
-def _paper(k: int, yk: FloatArray, zk: IntArray, yi: FloatArray, zi: IntArray
-           ) -> tuple[BoolArray, BoolArray]:
-    claim = zk == k
-    mine = zi == k
-    # a claim carries a finite bid, so "better" needs no finiteness test here
-    upd = claim & (mine | (zi == NONE) | (yk < yi) | ((yk == yi) & (k < zi)))
-    rst = mine & ~claim
-    return upd, rst
-
-
-def _cbba(k: int, R: IntArray, yk: FloatArray, zk: IntArray, yi: FloatArray, zi: IntArray,
-          sk: FloatArray, S: FloatArray) -> tuple[BoolArray, BoolArray]:
-    """Table 1 of Choi, Brunet and How (2009), min-bid form, for receivers ``R`` of sender ``k``."""
-    i = R[:, None]
-    zk_b = np.broadcast_to(zk, zi.shape)
-    # s_k,m and s_i,m for m = the sender's and the receiver's believed winners
-    s_k_zk = sk[zk_b]
-    s_i_zk = S[i, zk_b]
-    s_k_zi = sk[zi]
-    s_i_zi = S[i, zi]
-    newer_zk = s_k_zk > s_i_zk  # k knows more recent news of its winner than i
-    newer_zi = s_k_zi > s_i_zi  # k knows more recent news of i's winner than i
-
-    zk_k = zk_b == k
-    zk_i = zk_b == i
-    zk_none = zk_b == NONE
-    zk_m = ~(zk_k | zk_i | zk_none)
-    zi_i = zi == i
-    zi_k = zi == k
-    zi_none = zi == NONE
-    zi_other = ~(zi_i | zi_k | zi_none)
-    zi_same = zi == zk_b  # receiver's winner is the sender's third party m
-    beat = better(yk, zk_b, yi, zi)
-
-    upd = np.zeros(zi.shape, dtype=bool)
-    rst = np.zeros(zi.shape, dtype=bool)
-    # 1. sender claims the task itself
-    upd |= zk_k & zi_i & beat
-    upd |= zk_k & zi_k
-    upd |= zk_k & zi_other & (newer_zi | beat)
-    upd |= zk_k & zi_none
-    # 2. sender thinks the receiver won
-    rst |= zk_i & zi_k
-    rst |= zk_i & zi_other & newer_zi
-    # 3. sender thinks a third UAV m won
-    upd |= zk_m & zi_i & newer_zk & beat
-    upd |= zk_m & zi_k & newer_zk
-    rst |= zk_m & zi_k & ~newer_zk
-    upd |= zk_m & zi_other & zi_same & newer_zk
-    n_case = zk_m & zi_other & ~zi_same
-    upd_n = n_case & ((newer_zk & newer_zi) | (newer_zk & beat))
-    upd |= upd_n
-    rst |= n_case & ~upd_n & newer_zi & (s_i_zk > s_k_zk)
-    upd |= zk_m & zi_none & newer_zk
-    # 4. sender knows no winner
-    upd |= zk_none & zi_k
-    upd |= zk_none & zi_other & newer_zi
-    return upd, rst & ~upd
+def csr(adj: BoolArray) -> tuple[IntArray, IntArray]:
+    """Receivers of every sender (column ``k`` of ``adj``), ascending, as CSR arrays."""
+    m = len(adj)
+    lists = [np.flatnonzero(adj[:, k]) for k in range(m)]
+    indptr = np.zeros(m + 1, dtype=np.int64)
+    indptr[1:] = np.cumsum([len(x) for x in lists])
+    indices = np.concatenate(lists).astype(np.int64) if m else np.zeros(0, dtype=np.int64)
+    return indptr, indices

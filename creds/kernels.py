@@ -9,7 +9,8 @@ What is compiled here, and where its rules are documented:
 * path schedules and marginal insertion costs (:mod:`creds.costs`,
   ``docs/planner.md``, "Costs") for the built-in costs (:data:`KINDS`);
 * REDS' bundle step and release (:mod:`creds.reds`, Algorithm 1);
-* the paper's consensus rules (:mod:`creds.consensus`, Algorithm 2);
+* the consensus rounds (:mod:`creds.consensus`): the paper's rules
+  (Algorithm 2) and CBBA's rule table with timestamps;
 * the mission's motion and sensing (:mod:`creds.mission`): positions along
   straight segments and the first time a UAV comes within sensing range.
 
@@ -577,6 +578,98 @@ def paper_round(Y: FloatArray, Z: IntArray, Ys: FloatArray, Zs: IntArray, indptr
 
 
 @njit(cache=True)
+def cbba_round(Y: FloatArray, Z: IntArray, S: FloatArray, Ys: FloatArray, Zs: IntArray,
+               Ss: FloatArray, indptr: IntArray, indices: IntArray, rnd: float,
+               changed_rows: BoolArray) -> int:
+    """One synchronous round of CBBA's rule table with timestamps, in place.
+
+    Table 1 of Choi, Brunet and How (2009), min-bid form (``creds.consensus``).
+    ``S[i, k]`` is the round of the latest information UAV ``i`` holds that
+    originated from ``k``; its last column (index ``m``) stands for "no
+    winner" and stays ``-inf``. Every UAV sends the rows it held at the start
+    of the round (copied into ``Ys``, ``Zs``, ``Ss``; its own timestamp set
+    to ``rnd``); receivers apply the senders in increasing order: per task,
+    update (adopt the sender's bid and winner), reset (no winner) or leave;
+    then ``S[i] = max(S[i], S_k)`` and ``S[i, k] = rnd``. Returns the number
+    of (UAV, task) entries whose winner or bid changed; sets ``changed_rows``.
+    """
+    m, n = Y.shape
+    Ys[:, :] = Y
+    Zs[:, :] = Z
+    Ss[:, :] = S
+    for k in range(m):
+        Ss[k, k] = rnd
+    for k in range(m):
+        for p in range(indptr[k], indptr[k + 1]):
+            i = indices[p]
+            for j in range(n):
+                zk = Zs[k, j]
+                zi = Z[i, j]
+                yk = Ys[k, j]
+                yi = Y[i, j]
+                ck = m if zk == NONE else zk
+                ci = m if zi == NONE else zi
+                s_k_zk = Ss[k, ck]
+                s_i_zk = S[i, ck]
+                newer_zk = s_k_zk > s_i_zk
+                newer_zi = Ss[k, ci] > S[i, ci]
+                beat = yk < yi or (yk == yi and math.isfinite(yk) and zk < zi)
+                upd = False
+                rst = False
+                zi_other = zi != i and zi != k and zi != NONE
+                if zk == k:  # 1. the sender claims the task itself
+                    if zi == i:
+                        upd = beat
+                    elif zi == k or zi == NONE:
+                        upd = True
+                    else:
+                        upd = newer_zi or beat
+                elif zk == i:  # 2. the sender thinks the receiver won
+                    if zi == k:
+                        rst = True
+                    elif zi_other:
+                        rst = newer_zi
+                elif zk != NONE:  # 3. the sender thinks a third UAV won
+                    if zi == i:
+                        upd = newer_zk and beat
+                    elif zi == k:
+                        upd = newer_zk
+                        rst = not newer_zk
+                    elif zi_other:
+                        if zi == zk:
+                            upd = newer_zk
+                        else:
+                            upd = (newer_zk and newer_zi) or (newer_zk and beat)
+                            rst = (not upd) and newer_zi and s_i_zk > s_k_zk
+                    else:
+                        upd = newer_zk
+                else:  # 4. the sender knows no winner
+                    if zi == k:
+                        upd = True
+                    elif zi_other:
+                        upd = newer_zi
+                if upd:
+                    Y[i, j] = yk
+                    Z[i, j] = zk
+                elif rst:
+                    Y[i, j] = math.inf
+                    Z[i, j] = NONE
+            for c in range(m):
+                if Ss[k, c] > S[i, c]:
+                    S[i, c] = Ss[k, c]
+            S[i, k] = rnd
+    total = 0
+    for i in range(m):
+        row = 0
+        for j in range(n):
+            if Z[i, j] != Zs[i, j] or Y[i, j] != Ys[i, j]:
+                row += 1
+        changed_rows[i] = row > 0
+        total += row
+    return total
+
+
+@njit(cache=True)
 def team_stats(S: KState, Z: IntArray, prevZ: IntArray, comp: IntArray, n: int
                ) -> tuple[int, bool, bool]:
     """``(assigned, agree, changed)`` after a round; ``prevZ`` becomes ``Z``.
@@ -721,6 +814,8 @@ def warm_up() -> None:
     indptr = np.array([0, 1, 2], dtype=np.int64)
     indices = np.array([1, 0], dtype=np.int64)
     paper_round(Y, Z, Y.copy(), Z.copy(), indptr, indices, rows)
+    St = np.zeros((m, m + 1))
+    cbba_round(Y, Z, St, Y.copy(), Z.copy(), St.copy(), indptr, indices, 1.0, rows)
     release_all(P, S, Y, Z, rows)
     team_stats(S, Z, Z.copy(), np.zeros(m, dtype=np.int64), n)
     C = np.zeros(2)

@@ -53,7 +53,7 @@ from . import comm, kernels
 
 if TYPE_CHECKING:
     import networkx as nx
-from .consensus import NONE, RULES, Beliefs, better, consensus_round
+from .consensus import NONE, RULES, Beliefs, better, csr
 from .costs import COSTS, PathCost, Problem, build_problem, get_cost
 
 kernels.warm_up()  # load the compiled kernels now, so that no planning call pays for it
@@ -79,16 +79,6 @@ class _Snapshot:
     cost: float
     conflicts_resolved: int
     bundles: list[list[int]]
-
-
-def _csr(adj: npt.NDArray[np.bool_]) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    """Receivers of every sender (column ``k`` of ``adj``), ascending, as CSR arrays."""
-    m = len(adj)
-    lists = [np.flatnonzero(adj[:, k]) for k in range(m)]
-    indptr = np.zeros(m + 1, dtype=np.int64)
-    indptr[1:] = np.cumsum([len(x) for x in lists])
-    indices = np.concatenate(lists).astype(np.int64) if m else np.zeros(0, dtype=np.int64)
-    return indptr, indices
 
 
 def _snapshot(prob: Problem, S: kernels.KState, beliefs: Beliefs, it: int,
@@ -235,7 +225,9 @@ def plan_creds(
     Y, Z = beliefs.Y, beliefs.Z
     rows = beliefs.changed_rows
     Ys, Zs = np.empty_like(Y), np.empty_like(Z)
-    indptr, indices = _csr(adj)
+    indptr, indices = csr(adj)
+    S_ts = beliefs.S
+    Ss = np.empty_like(S_ts)
     comp_label = np.zeros(m, dtype=np.int64)
     for c, members in enumerate(comps):
         comp_label[list(members)] = c
@@ -280,9 +272,8 @@ def plan_creds(
             if paper:
                 msg_changed = kernels.paper_round(Y, Z, Ys, Zs, indptr, indices, rows)
             else:
-                msg_changed = consensus_round(beliefs, adj, it, used_rules)
-                rows[:] = beliefs.changed_rows
-                beliefs.changed_rows = rows
+                msg_changed = kernels.cbba_round(Y, Z, S_ts, Ys, Zs, Ss, indptr, indices,
+                                                 float(it), rows)
             released = kernels.release_all(kp, S, Y, Z, rows)
         quiet = msg_changed == 0 and released == 0
         assigned, agree, changed = kernels.team_stats(S, Z, prev_Z, comp_label, n)
