@@ -246,6 +246,14 @@ def test_round_cap_and_zero_rounds():
     assert k == sorted(k, reverse=True)  # (-count, area) never increases
 
 
+def test_time_limit_stops_the_rounds():
+    inst = library.load("paper/paper-hetero-5x25-set0-run3")
+    res = solve(inst, time_limit=1e-9)
+    ex = res.info["exchange"]
+    assert ex["time_limit_hit"] and ex["rounds"] == 0 and not ex["converged"]
+    assert not res.info["converged"]
+
+
 def test_improves_creds_on_paper_instance():
     # CREDS saves 24 of 25 here; a plan saving all 25 exists (instances/library/paper/best.csv)
     inst = library.load("paper/paper-hetero-5x25-set0-run3")
