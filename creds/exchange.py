@@ -345,6 +345,15 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
     sub = np.empty(L + 1, dtype=np.int64)
     tb = np.empty(L + 1)
     ab = np.empty(L + 1)
+    sts = np.empty(L + 1)  # start of each task of the row's path
+    waited = np.zeros(L + 1, dtype=np.bool_)  # it waited for its ignition
+    # over the tasks from position e up to the next one that waited (where a delay may be
+    # absorbed): sum of s r and s^2 (an area delayed by d grows by pi (2 s r d + s^2 d^2)),
+    # number of tasks, least slack to the deadline
+    sA = np.zeros(L + 2)
+    sB = np.zeros(L + 2)
+    sN = np.zeros(L + 2)
+    slk = np.full(L + 2, np.inf)
     fig_full = 0.0
     for row in range(L + 1):
         Ls = 0
@@ -360,6 +369,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
             j = sub[x]
             d = d0[u, j] if last < 0 else D[last, j]
             ts = t + d / vu
+            waited[x] = ts < ign[j]
             if ts < ign[j]:
                 ts = ign[j]
             if not ts < dl[u, j]:
@@ -374,6 +384,18 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
             last = j
             tb[x + 1] = t
             ab[x + 1] = acc
+            sts[x] = ts
+        for x in range(Ls - 1, -1, -1):
+            j = sub[x]
+            r = a0[j] + sp[j] * sts[x]
+            nxt = x + 1 < Ls and not waited[x + 1]
+            sA[x] = sp[j] * r + (sA[x + 1] if nxt else 0.0)
+            sB[x] = sp[j] * sp[j] + (sB[x + 1] if nxt else 0.0)
+            sN[x] = 1.0 + (sN[x + 1] if nxt else 0.0)
+            sl = dl[u, j] - sts[x]
+            if nxt and slk[x + 1] < sl:
+                sl = slk[x + 1]
+            slk[x] = sl
         fig = ab[Ls]
         if row == 0:
             fig_full = fig
@@ -395,9 +417,44 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                 t = tb[e]
                 acc = ab[e]
                 last = sub[e - 1] if e > 0 else -1
+                # the inserted fire first
+                d = d0[u, j] if last < 0 else D[last, j]
+                ts = t + d / vu
+                if ts < ign[j]:
+                    ts = ign[j]
+                if not ts < dl[u, j]:
+                    continue
+                r = a0[j] + sp[j] * ts
+                if area:
+                    acc += math.pi * r * r
+                else:
+                    acc += ts
+                if acc + (ab[Ls] - ab[e]) >= best:  # the rest of the path only gets later
+                    continue
+                rho = r * irc[u, j]
+                t = ts + tq[u, j] * (-math.log1p(-rho) - rho) + still[u, j] * r * r
+                last = j
+                if e < Ls:
+                    # the next task is delayed by dd, and so is every task after it up to one
+                    # that waited for its ignition: prune on its deadline slack and on the
+                    # least growth of their areas (both exact bounds, with a rounding margin)
+                    nx = sub[e]
+                    ns = t + D[j, nx] / vu
+                    if ns < ign[nx]:
+                        ns = ign[nx]
+                    dd = ns - sts[e]
+                    if dd > 0.0:
+                        if dd > slk[e] + 1e-9:
+                            continue
+                        if area:
+                            grow = math.pi * dd * (2.0 * sA[e] + dd * sB[e])
+                        else:
+                            grow = dd * sN[e]
+                        if acc + (ab[Ls] - ab[e]) + grow * (1.0 - 1e-12) >= best:
+                            continue
                 ok = True
-                for x in range(e - 1, Ls):
-                    jj = j if x == e - 1 else sub[x]
+                for x in range(e, Ls):
+                    jj = sub[x]
                     d = d0[u, jj] if last < 0 else D[last, jj]
                     ts = t + d / vu
                     if ts < ign[jj]:
