@@ -49,13 +49,41 @@ from .report import load, pm, to_markdown
 from .store import ResultsStore
 
 TEAMS = ("homogeneous", "heterogeneous")
+#: The paper's two observabilities; PO is the paper's per-UAV ``D_i`` (own detections only).
 OBS = {"FO": "full", "PO": "partial"}
+#: PO with detections relayed hop by hop over the range-limited graph (and the planners'
+#: consensus on that graph): the option beside the paper's definition.
+RANGE = "POR"
+OBS_ORDER = ("FO", "PO", RANGE)
+#: Communication range (m) and relay hop time (s) of the range-limited study.
+COMM_RANGE = 500.0
+HOP_DT = 1.0
+#: Mission settings per observability label (:func:`creds.mission.simulate` keywords).
+MISSION: dict[str, dict[str, Any]] = {"FO": {"report_messages": True},
+                                      "PO": {"sharing": "none", "report_messages": True},
+                                      RANGE: {"sharing": "hops", "comm_range": COMM_RANGE,
+                                              "hop_dt": HOP_DT, "report_messages": True}}
 FIRES = (15, 20, 25)
 METHODS = ("baseline", "creds")
 #: The paper's two (the reproduction) and, beside them, the toolkit's decentralized
 #: improvement of CREDS (issue 14; docs/planner.md, "creds-exchange").
 EXCHANGE = "creds-exchange"
-DEFAULT_METHODS = (*METHODS, EXCHANGE)
+#: The field's standard decentralized peer (CBBA, time-discounted reward; :mod:`creds.cbba`).
+PEER = "cbba"
+DEFAULT_METHODS = (*METHODS, EXCHANGE, PEER)
+#: Methods of the range-limited study.
+RANGE_METHODS = ("baseline", "creds", PEER)
+#: DPMC ablations: ``creds`` with one factor of the cost alone ("dpmc" = both = the creds rows).
+ABLATION_COSTS = ("slack", "sum_start")
+ABLATION_FIRES = (20, 25)
+#: The spread-rate sweep (FO) on independent fire-centre sets, and the calibration on it.
+SWEEP_RATES = (0.05, 0.06, 0.065, 0.07, 0.075, 0.08, 0.09)
+CAL_SETS = (11, 12, 13)
+CAL_FIT_SET = 11
+SWEEP_METHODS = ("baseline", "creds", PEER)
+#: Believed / true spread rate of the robustness study (FO).
+BELIEF_FACTORS = (0.8, 0.9, 1.0, 1.1, 1.2)
+BELIEF_FIRES = (20, 25)
 SCAL_RATIOS = (1, 2, 3, 4, 5, 6, 7, 8, 9, 10)
 SCAL_QUENCH = (15.0, 20.0, 25.0, 30.0)
 SCAL_SPEED = (15.0, 20.0, 25.0, 30.0)
@@ -77,9 +105,60 @@ def paper_options(n_uavs: int) -> dict[str, Any]:
     return {"max_iter": 3 * int(n_uavs)}
 
 
+def method_options(method: str, n_uavs: int, *, comm_range: float | None = None) -> dict[str, Any]:
+    """Planner options of a study mission: the paper's cap for the REDS planners, the graph.
+
+    CBBA keeps its own cap (:func:`creds.cbba.plan_cbba`). On the range-limited
+    graph the planners get ``comm_range`` and keep their own caps too (news
+    needs up to ``d`` rounds to cross a graph of diameter ``d``).
+    """
+    opts = {} if method == PEER else paper_options(n_uavs)
+    if comm_range is not None:
+        opts.pop("max_iter", None)
+        opts["comm_range"] = float(comm_range)
+    return opts
+
+
 def study_tasks(runs: int, *, spread_rate: float | None = None, set_seed: int = 0,
-                methods: Sequence[str] = METHODS, fires: Sequence[int] = FIRES) -> list[Task]:
-    """Missions of the main study; group ``<team>-<FO|PO>-<n_fires>``."""
+                methods: Sequence[str] = METHODS, fires: Sequence[int] = FIRES,
+                range_runs: int = 0, range_methods: Sequence[str] = RANGE_METHODS,
+                peer_runs: int | None = None) -> list[Task]:
+    """Missions of the main study; group ``<team>-<FO|PO|POR>-<n_fires>``.
+
+    FO and PO (the paper's per-UAV ``D_i``) for every method, ``runs`` runs
+    (PO of the methods other than the paper's two: ``peer_runs``, default
+    ``runs``); with ``range_runs`` > 0 also POR (range-limited hop-by-hop
+    sharing) for the ``range_methods`` (those of ``methods``), ``range_runs``
+    runs.
+    """
+    peer_runs = runs if peer_runs is None else peer_runs
+    sr = generators.PAPER_SPREAD_RATE if spread_rate is None else spread_rate
+    tasks = []
+    for team in TEAMS:
+        for n in fires:
+            for k in range(max(runs, range_runs, peer_runs)):
+                inst = generators.paper(n, team, run=k, set_seed=set_seed, spread_rate=sr)
+                for tag, obs in (*OBS.items(), (RANGE, "partial")):
+                    if tag == RANGE:
+                        if k >= range_runs:
+                            continue
+                        ms = [m for m in methods if m in range_methods]
+                    else:
+                        ms = [m for m in methods
+                              if k < (peer_runs if tag == "PO" and m not in METHODS else runs)]
+                    cr = COMM_RANGE if tag == RANGE else None
+                    for m in ms:
+                        tasks.append(make_task(inst, m, kind="mission", seed=k,
+                                               group=f"{team}-{tag}-{n}", observability=obs,
+                                               options=method_options(m, inst.n_uavs, comm_range=cr),
+                                               mission=MISSION[tag]))
+    return tasks
+
+
+def ablation_tasks(runs: int, *, spread_rate: float | None = None, set_seed: int = 0,
+                   costs: Sequence[str] = ABLATION_COSTS,
+                   fires: Sequence[int] = ABLATION_FIRES) -> list[Task]:
+    """CREDS with one DPMC factor alone (FO and PO); group ``abl-<cost>-<team>-<FO|PO>-<n>``."""
     sr = generators.PAPER_SPREAD_RATE if spread_rate is None else spread_rate
     tasks = []
     for team in TEAMS:
@@ -87,10 +166,50 @@ def study_tasks(runs: int, *, spread_rate: float | None = None, set_seed: int = 
             for k in range(runs):
                 inst = generators.paper(n, team, run=k, set_seed=set_seed, spread_rate=sr)
                 for tag, obs in OBS.items():
+                    for c in costs:
+                        tasks.append(make_task(inst, "creds", kind="mission", seed=k,
+                                               group=f"abl-{c}-{team}-{tag}-{n}", observability=obs,
+                                               options=dict(paper_options(inst.n_uavs), cost=c),
+                                               mission=MISSION[tag]))
+    return tasks
+
+
+def sweep_tasks(runs: int, *, rates: Sequence[float] = SWEEP_RATES,
+                sets: Sequence[int] = CAL_SETS, methods: Sequence[str] = SWEEP_METHODS,
+                fires: Sequence[int] = FIRES) -> list[Task]:
+    """FO missions per spread rate on independent fire-centre sets; group ``sweep-set<s>-r<rate>-<team>-<n>``."""
+    tasks = []
+    for s_ in sets:
+        for r in rates:
+            for team in TEAMS:
+                for n in fires:
+                    for k in range(runs):
+                        inst = generators.paper(n, team, run=k, set_seed=s_, spread_rate=r)
+                        for m in methods:
+                            tasks.append(make_task(inst, m, kind="mission", seed=k,
+                                                   group=f"sweep-set{s_}-r{r:g}-{team}-{n}",
+                                                   observability="full",
+                                                   options=method_options(m, inst.n_uavs),
+                                                   mission=MISSION["FO"]))
+    return tasks
+
+
+def belief_tasks(runs: int, *, spread_rate: float | None = None, set_seed: int = 0,
+                 factors: Sequence[float] = BELIEF_FACTORS, methods: Sequence[str] = SWEEP_METHODS,
+                 fires: Sequence[int] = BELIEF_FIRES) -> list[Task]:
+    """FO missions whose planner believes ``factor x`` the true spread rate; group ``belief-f<f>-<team>-<n>``."""
+    sr = generators.PAPER_SPREAD_RATE if spread_rate is None else spread_rate
+    tasks = []
+    for f in factors:
+        for team in TEAMS:
+            for n in fires:
+                for k in range(runs):
+                    inst = generators.paper(n, team, run=k, set_seed=set_seed, spread_rate=sr)
                     for m in methods:
-                        tasks.append(make_task(inst, m, kind="mission", seed=k,
-                                               group=f"{team}-{tag}-{n}", observability=obs,
-                                               options=paper_options(inst.n_uavs)))
+                        tasks.append(make_task(
+                            inst, m, kind="mission", seed=k, group=f"belief-f{f:g}-{team}-{n}",
+                            observability="full", options=method_options(m, inst.n_uavs),
+                            mission=dict(MISSION["FO"], belief_spread_rate=float(f) * sr)))
     return tasks
 
 
@@ -117,20 +236,61 @@ def scalability_tasks(runs: int, *, spread_rate: float | None = None, set_seed: 
     return tasks
 
 
+def grid(runs: int, scal_runs: int, *, range_runs: int | None = None,
+         ablation_runs: int | None = None, sweep_runs: int | None = None,
+         belief_runs: int | None = None, spread_rate: float | None = None,
+         methods: Sequence[str] = DEFAULT_METHODS) -> tuple[list[Task], dict[str, int]]:
+    """Every mission of the study, and the runs per cell of each part.
+
+    Defaults from ``runs`` (the main tables' runs per cell, FO of every
+    method and PO of the paper's two): PO of creds-exchange and CBBA, the
+    range-limited study and the ablations at ``runs // 2``, the robustness
+    study at ``3 runs // 10``, the spread-rate sweep at ``2 runs // 10`` per
+    fire-centre set (so ``3 x`` that per point, pooled over the three sets).
+    The sweep and the calibration are at the sweep rates, not at
+    ``spread_rate``. (Sized so that the whole grid at ``runs = 100`` takes
+    about 5 minutes on 2 cores: ``benchmarks/mission_speed.py``.)
+    """
+    half = max(runs // 2, 1)
+    counts = {"main": runs, "peers PO": half,
+              "range": half if range_runs is None else range_runs,
+              "ablation": half if ablation_runs is None else ablation_runs,
+              "sweep": max(2 * runs // 10, 1) if sweep_runs is None else sweep_runs,
+              "belief": max(3 * runs // 10, 1) if belief_runs is None else belief_runs,
+              "scalability": scal_runs}
+    tasks = study_tasks(runs, spread_rate=spread_rate, methods=methods,
+                        range_runs=counts["range"], peer_runs=counts["peers PO"])
+    if "creds" in methods and counts["ablation"] > 0:
+        tasks += ablation_tasks(counts["ablation"], spread_rate=spread_rate)
+    sweep_m = [m for m in SWEEP_METHODS if m in methods]
+    if counts["sweep"] > 0 and sweep_m:
+        tasks += sweep_tasks(counts["sweep"], methods=sweep_m)
+    if counts["belief"] > 0 and sweep_m:
+        tasks += belief_tasks(counts["belief"], spread_rate=spread_rate, methods=sweep_m)
+    if scal_runs > 0:
+        tasks += scalability_tasks(scal_runs, spread_rate=spread_rate)
+    return tasks, counts
+
+
 def run_study(db: str | os.PathLike[str], *, runs: int, scal_runs: int, jobs: int = 1,
               scheduler: Any = None, resume: bool = True, progress: bool | None = None,
               spread_rate: float | None = None, exact: str | None = None,
               exact_time_limit: float = 60.0,
-              methods: Sequence[str] = DEFAULT_METHODS) -> dict[str, Any]:
+              methods: Sequence[str] = DEFAULT_METHODS, range_runs: int | None = None,
+              ablation_runs: int | None = None, sweep_runs: int | None = None,
+              belief_runs: int | None = None) -> dict[str, Any]:
     """Run (or resume) every mission of the study into ``db``; returns counts and timing.
 
-    ``methods``: the planners of the study missions (default: the paper's two
-    and ``creds-exchange``). With ``exact`` (an exact method, e.g. ``routes``),
-    every FO study instance is also solved exactly with ``exact_time_limit``
-    seconds, beside the static plans of CREDS, the baseline and the other
-    ``methods`` (:mod:`analysis.ceiling`): the optimal ceiling.
+    ``methods``: the planners of the study missions (default: the paper's two,
+    ``creds-exchange`` and ``cbba``); the parts and their runs: :func:`grid`.
+    With ``exact`` (an exact method, e.g. ``routes``), every FO study
+    instance is also solved exactly with ``exact_time_limit`` seconds, beside
+    the static plans of CREDS, the baseline and the other ``methods``
+    (:mod:`analysis.ceiling`): the optimal ceiling.
     """
-    tasks = study_tasks(runs, spread_rate=spread_rate, methods=methods)
+    tasks, counts = grid(runs, 0, range_runs=range_runs, ablation_runs=ablation_runs,
+                         sweep_runs=sweep_runs, belief_runs=belief_runs,
+                         spread_rate=spread_rate, methods=methods)
     if exact:
         from .ceiling import STATIC_METHODS, ceiling_tasks
 
@@ -138,6 +298,7 @@ def run_study(db: str | os.PathLike[str], *, runs: int, scal_runs: int, jobs: in
                                static_methods=tuple(dict.fromkeys((*STATIC_METHODS, *methods))))
     if scal_runs > 0:
         tasks += scalability_tasks(scal_runs, spread_rate=spread_rate)
+    counts["scalability"] = scal_runs
     t0 = time.perf_counter()
     sr = generators.PAPER_SPREAD_RATE if spread_rate is None else spread_rate
     with ResultsStore(db) as st:
@@ -153,14 +314,17 @@ def run_study(db: str | os.PathLike[str], *, runs: int, scal_runs: int, jobs: in
         where = f"Dask scheduler {scheduler}" if scheduler else f"{jobs} local worker processes"
         if s.done:
             st.set_meta("paper_workers", where)
+        st.set_meta("paper_runs", json.dumps(counts, sort_keys=True))
+        if s.done:
+            st.set_meta("paper_last_invocation_s", f"{s.elapsed_s:.1f}")
     if s.interrupted:
         raise KeyboardInterrupt
     return {"tasks": len(tasks), "run_now": s.done, "already_stored": s.skipped,
-            "failed": s.failed, "elapsed_s": time.perf_counter() - t0}
+            "failed": s.failed, "elapsed_s": time.perf_counter() - t0, "runs": counts}
 
 
 def _split_group(df: pd.DataFrame) -> pd.DataFrame:
-    d = df[df["instance_group"].str.match(r"^(homogeneous|heterogeneous)-(FO|PO)-\d+$")].copy()
+    d = df[df["instance_group"].str.match(r"^(homogeneous|heterogeneous)-(FO|PO|POR)-\d+$")].copy()
     parts = d["instance_group"].str.split("-", expand=True)
     d["team"], d["obs"], d["nf"] = parts[0], parts[1], parts[2].astype(int)
     return d
@@ -202,7 +366,8 @@ def tables(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
         lo, hi = wilson(int(ok.sum()), len(g))
         ps = p["success_rate"] if p else np.nan
         succ.append(dict(base, success_ours=sr, ci95_low=lo, ci95_high=hi, success_paper=ps,
-                         diff=sr - ps, paper_in_ci=bool(lo <= ps <= hi) if p else False))
+                         diff=sr - ps,
+                         paper_in_ci=bool(lo - 1e-9 <= ps <= hi + 1e-9) if p else None))
         good = g[ok]
         rec = dict(base, successes=len(good))
         for col, key, scale in (("completion_time", "completion_time_min", 60.0),
@@ -235,8 +400,10 @@ def tables(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
         vq = sc["instance_group"].str.extract(r"scal-v([\d.]+)-q([\d.]+)").astype(float)
         sc["speed"], sc["quench_rate"] = vq[0], vq[1]
         sc["ratio"] = sc["n_fires"] / sc["n_uavs"]
+        sc["conv"] = sc["converged"].astype("boolean").astype(float)
         scal = (sc.groupby(["speed", "quench_rate", "ratio"])
-                .agg(runs=("ok", "size"), failure_pct=("ok", lambda s: 100.0 * (1 - s.mean())))
+                .agg(runs=("ok", "size"), failure_pct=("ok", lambda s: 100.0 * (1 - s.mean())),
+                     converged_pct=("conv", lambda s: 100.0 * float(s.mean())))
                 .reset_index())
     return {"success": _order(pd.DataFrame(succ)), "indices": _order(pd.DataFrame(ind)),
             "convergence": _order(pd.DataFrame(conv)), "scalability": scal}
@@ -300,6 +467,32 @@ def claims(tabs: dict[str, pd.DataFrame]) -> pd.DataFrame:
             "mean consensus iterations over the converged FO runs of each method (I_avg of "
             "docs/planner.md; runs stopped at the cap are left out), baseline / CREDS - 1, per "
             "team and fire count")
+    ind = tabs.get("indices", pd.DataFrame())
+    if len(ind):
+        def fer(obs: str, n: int, m: str) -> float:
+            r = ind[(ind.team == "heterogeneous") & (ind.obs == obs) & (ind.n_fires == n)
+                    & (ind.method == m)]
+            return float(r["fer_ours"].iloc[0]) if len(r) else math.nan
+
+        cells = [(o, n) for o in OBS for n in FIRES
+                 if math.isfinite(fer(o, n, "creds")) and math.isfinite(fer(o, n, "baseline"))]
+        add("CREDS has lower or equal FER than the baseline in all heterogeneous cases",
+            [(f"heterogeneous-{o}-{n}: {fer(o, n, 'creds'):.2f} vs {fer(o, n, 'baseline'):.2f}",
+              fer(o, n, "creds") <= fer(o, n, "baseline")) for o, n in cells],
+            "FER = (area at the starts - initial area) / initial area, over the fires started "
+            "(docs/design.md); mean over the successful missions of each method (column FER ours "
+            "of the indices table), CREDS against the baseline, per heterogeneous case")
+    if len(sc) and "converged_pct" in sc:
+        cfg = []
+        for (v, q), g in sc.dropna(subset=["converged_pct"]).groupby(["speed", "quench_rate"]):
+            worst = g.loc[g["converged_pct"].idxmin()]
+            bad = g[g["converged_pct"] < 100.0]
+            cfg.append((f"v{v:g}-q{q:g}: {len(bad)} of {len(g)} ratios below 100%, lowest "
+                        f"{worst['converged_pct']:.0f}% at ratio {worst['ratio']:g}", bad.empty))
+        add("docs/planner.md: DPMC (CREDS) converges in every scalability run", cfg,
+            "convergence rate = % of the FO scalability missions of CREDS (one planner call each) "
+            "converged within the 3m cap (deadlock removal does not count), per fires-per-UAV "
+            "ratio; holds for a speed/quench-rate configuration when it is 100% at every ratio")
     if len(sc):
         mean_fail = sc.groupby(["speed", "quench_rate"])["failure_pct"].mean()
         hi_q = mean_fail.get((20.0, float(sc["quench_rate"].max())), math.nan)
@@ -328,7 +521,7 @@ def _order(t: pd.DataFrame) -> pd.DataFrame:
     """Rows in the paper's order: homogeneous first, FO before PO, fires, baseline before CREDS."""
     if t.empty:
         return t
-    key = {"team": list(TEAMS), "obs": list(OBS), "method": list(DEFAULT_METHODS)}
+    key = {"team": list(TEAMS), "obs": list(OBS_ORDER), "method": list(DEFAULT_METHODS)}
     cols = [c for c in ("team", "obs", "n_fires", "method") if c in t.columns]
     return t.sort_values(cols, key=lambda s: s.map(
         {v: i for i, v in enumerate(key[s.name])}) if s.name in key else s).reset_index(drop=True)
@@ -368,7 +561,7 @@ def plot_boxes(df: pd.DataFrame, team: str, path: Path) -> Path:
     from .plots.plot_indices_box import plot_indices_box
 
     d = _split_group(df)
-    d = d[d["team"] == team].copy()
+    d = d[(d["team"] == team) & d["obs"].isin(list(OBS))].copy()
     d["completion_time"] = d["completion_time"] / 60.0
     d["quench_time"] = d["quench_time"] / 60.0
     d["case"] = d["obs"] + " " + d["method"].map({"creds": "CREDS", "baseline": "base"}).fillna(d["method"])
@@ -379,6 +572,79 @@ def plot_boxes(df: pd.DataFrame, team: str, path: Path) -> Path:
         ax.set_ylabel(lab)
     fig.suptitle(f"{team} team: mission indices of the successful runs", fontsize=11)
     fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def _grid_figure(tab: pd.DataFrame, path: Path, draw: Any, suptitle: str) -> Path:
+    """One panel per (team, fires) cell of ``tab``, drawn by ``draw(sub, ax, title)``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cells = [(t, int(n)) for t in TEAMS for n in sorted(tab["n_fires"].unique())
+             if ((tab["team"] == t) & (tab["n_fires"] == n)).any()]
+    nf = sorted({n for _, n in cells})
+    fig, axes = plt.subplots(2, len(nf), figsize=(4.2 * len(nf), 7.2), squeeze=False)
+    for r, team in enumerate(TEAMS):
+        for c, n in enumerate(nf):
+            ax = axes[r][c]
+            sub = tab[(tab["team"] == team) & (tab["n_fires"] == n)]
+            if sub.empty:
+                ax.set_visible(False)
+                continue
+            draw(sub, ax, f"{team}, {n} fires")
+    fig.suptitle(suptitle, fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def plot_sweep(tab: pd.DataFrame, path: Path) -> Path:
+    """The spread-rate sweep: success vs rate per method, one panel per cell (FO)."""
+    from .plots.plot_success_sweep import plot_success_sweep
+
+    return _grid_figure(tab, path, lambda sub, ax, title: plot_success_sweep(sub, ax, title=title),
+                        "FO success rate against the spread rate (95% Wilson bands, sets pooled)")
+
+
+def plot_beliefs(tab: pd.DataFrame, path: Path) -> Path:
+    """Robustness: success and completion time against the believed / true spread rate (FO)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plots.plot_belief import plot_belief
+
+    cells = [(t, int(n)) for t in TEAMS for n in sorted(tab["n_fires"].unique())
+             if ((tab["team"] == t) & (tab["n_fires"] == n)).any()]
+    fig, axes = plt.subplots(2, len(cells), figsize=(4.0 * len(cells), 7.2), squeeze=False)
+    for c, (team, n) in enumerate(cells):
+        sub = tab[(tab["team"] == team) & (tab["n_fires"] == n)]
+        plot_belief(sub, axes[0][c], title=f"{team}, {n} fires")
+        plot_belief(sub, axes[1][c], y="completion_min", ylabel="completion time (min, successes)")
+    fig.suptitle("Planners believing a wrong spread rate (FO; the world's is 0.075 m/s)", fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def plot_calibration_curve(curve: pd.DataFrame, fit_set: int, path: Path) -> Path:
+    """The calibration curve of every fire-centre set (:func:`calibration`)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plots.plot_calibration import plot_calibration
+
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    plot_calibration(curve, ax, fit_set=fit_set)
+    fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)
     return path
 
@@ -402,7 +668,7 @@ def _fmt_succ(t: pd.DataFrame) -> pd.DataFrame:
     out["95% CI (Wilson)"] = [f"{a:.0f}-{b:.0f}" for a, b in zip(t["ci95_low"], t["ci95_high"], strict=True)]
     out["paper"] = t["success_paper"]
     out["diff"] = t["diff"]
-    out["paper in CI"] = t["paper_in_ci"].map({True: "yes", False: "no"})
+    out["paper in CI"] = t["paper_in_ci"].map({True: "yes", False: "no"}).fillna("-")
     return out
 
 
@@ -470,11 +736,15 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
         f"{df['toolkit_version'].dropna().iloc[0] if df['toolkit_version'].notna().any() else '?'}.",
         f"* Spread rate of every fire: {spread} m/s "
         "(`instances.generators.PAPER_SPREAD_RATE`; the paper does not state it).",
-        f"* Runs: {len(study)} study missions, {_span(runs_per_case)} per case "
+        f"* Runs: {len(study)} study missions, {_span(runs_per_case)} per case and method "
         "(the paper: 100); "
         f"{int(df['instance_group'].str.startswith('scal-').sum())} scalability missions; "
         f"{int((df['status'] == 'error').sum())} failed runs.",
     ]
+    if "paper_runs" in meta:
+        rc = json.loads(meta["paper_runs"])
+        lines.append("* Runs per cell of each part: " + ", ".join(f"{k} {v}" for k, v in rc.items())
+                     + f"; {len(df[df['kind'] == 'mission'])} missions in the store in all.")
     if "paper_wall_s" in meta:
         lines.append(f"* Wall clock of all the runs in the store: {float(meta['paper_wall_s']):.0f} s "
                      f"({meta.get('paper_workers', '?')}); sum of per-mission runtimes "
@@ -488,7 +758,8 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
                      f"{run_info.get('elapsed_s', 0.0):.0f} s wall clock.")
     lines += ["", "Each run is one closed-loop mission (`creds.mission.simulate`): FO = every UAV "
               "knows every fire from the start; PO = a UAV knows a fire once it has come within "
-              "300 m of it (detections shared), and searches (OMS) when it knows nothing to do. "
+              "300 m of it, by its own detections only (the paper's `D_i`; `POR`: relayed hop by "
+              "hop over a range-limited graph, below), and searches (OMS) when it knows nothing to do. "
               "Success = every fire quenched. Completion time, quench time and FER are mean ± std "
               "over the **successful** missions; the paper's values marked `*` include failed "
               "missions, whose indices the paper sets to 'a very high value', so they cannot be "
@@ -500,23 +771,30 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
         lines += ["## The paper's claims, checked on our runs", "",
                   "Each claim is checked per case on the tables below, with the definition in its "
                   "`how computed` column.", "", to_markdown(cl), ""]
-    if len(tabs["success"]):
+    su_all = tabs["success"]
+    su_main = su_all[su_all["obs"].isin(list(OBS))] if len(su_all) else su_all
+    if len(su_main):
         lines += ["## Success rate (%) — paper Table `tab_SRresults`", "",
-                  to_markdown(_fmt_succ(tabs["success"]), 1), ""]
+                  "FO and PO as the paper defines them (PO: each UAV plans only the fires it has "
+                  "detected itself, `D_i`). Beside the paper's two methods, creds-exchange and the "
+                  "CBBA peer (no paper value).", "",
+                  to_markdown(_fmt_succ(su_main), 1), ""]
+    lines += _po_section(su_all, outp, paths)
+    lines += _calibration_section(df, outp, paths)
+    lines += _sweep_section(df, outp, paths)
+    lines += _paired_section(df, outp, paths)
+    lines += _ablation_section(df, outp, paths)
     if df["instance_group"].astype(str).str.contains(r"-exact-\d+$").any():
         lines += _ceiling_section(df, outp, paths)
-    pair = paired_table(df, EXCHANGE, "creds")
-    if len(pair):
-        pair.to_csv(outp / "paper_paired.csv", index=False)
-        paths["paper_paired.csv"] = outp / "paper_paired.csv"
-        lines += [f"## {EXCHANGE} against CREDS on the same missions (paired)", "",
-                  f"Both planners on the same instances and mission seeds (FO and PO). `b` = "
-                  f"missions {EXCHANGE} succeeds and CREDS fails, `c` = the reverse; `p` is the "
-                  "two-sided exact McNemar p-value (`analysis.stats.mcnemar_exact`: an exact "
-                  "binomial test of b among b + c at 1/2).", "", to_markdown(pair, 3), ""]
-    if len(tabs["indices"]):
+    ind = tabs["indices"]
+    if len(ind):
         lines += ["## Mean performance indices — paper Tables `tab_HOMOresults`, `tab_HETEROresults`",
-                  "", to_markdown(_fmt_ind(tabs["indices"])), ""]
+                  "", "PO = the paper's `D_i`; the range-limited PO rows (`POR`) are at the end.", "",
+                  to_markdown(_fmt_ind(ind[ind["obs"].isin(list(OBS))])), ""]
+        por = ind[ind["obs"] == RANGE]
+        if len(por):
+            lines += [f"Range-limited sharing (`POR`, {COMM_RANGE:g} m, hops of {HOP_DT:g} s):", "",
+                      to_markdown(_fmt_ind(por)), ""]
     if len(tabs["convergence"]):
         c = tabs["convergence"][["team", "n_fires", "method", "runs", "convergence_ours",
                                  "convergence_paper", "convergence_diff", "converged_runs",
@@ -538,6 +816,15 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
                   f"{_span(tabs['scalability']['runs'].describe())} missions per point (fire centres of set 1, so no point repeats a study run). "
                   "The paper publishes this only as a figure (no numbers), so no difference is "
                   "computed.", "", to_markdown(s, 0), "", "![scalability](paper_scalability.png)", ""]
+        if "converged_pct" in tabs["scalability"]:
+            cvs = tabs["scalability"].pivot_table(index=["speed", "quench_rate"], columns="ratio",
+                                                  values="converged_pct").reset_index()
+            cvs.columns = [str(x) if not isinstance(x, float) else f"ratio {x:g}" for x in cvs.columns]
+            lines += ["Convergence (%) of CREDS in the same scalability missions (one planner call "
+                      "each; converged within the 3m cap, deadlock removal not counted):", "",
+                      to_markdown(cvs, 0), ""]
+    lines += _belief_section(df, outp, paths)
+    lines += _messages_section(df, outp, paths)
     for team in TEAMS:
         if (outp / f"paper_box_{team}.png").exists():
             lines += [f"![{team} box plots](paper_box_{team}.png)", ""]
@@ -575,6 +862,411 @@ def paired_table(df: pd.DataFrame, first: str, second: str) -> pd.DataFrame:
                      f"{second} success %": 100.0 * float(c2.mean()),
                      "b": test.b, "c": test.c, "p (exact McNemar)": test.p_value})
     return _order(pd.DataFrame(rows))
+
+
+def _pairs(a: pd.DataFrame, b: pd.DataFrame, cols: Sequence[str]) -> pd.DataFrame:
+    """Missions of ``a`` and ``b`` joined on (instance hash, seed): columns ``<col>_a``, ``<col>_b``."""
+    keep = ["instance_hash", "seed", *cols]
+    return a[keep].merge(b[keep], on=["instance_hash", "seed"], suffixes=("_a", "_b"))
+
+
+def _paired_row(a: pd.DataFrame, b: pd.DataFrame) -> dict[str, Any]:
+    """McNemar on success and Wilcoxon on completion time and FER (both successful) of paired missions."""
+    from .stats import mcnemar_paired, wilcoxon_paired
+
+    w = _pairs(a, b, ("ok", "completion_time", "fer"))
+    rec: dict[str, Any] = {"pairs": len(w)}
+    if w.empty:
+        return rec
+    sa, sb = w["ok_a"].astype(bool), w["ok_b"].astype(bool)
+    t = mcnemar_paired(sa, sb)
+    rec.update({"success a %": 100.0 * float(sa.mean()), "success b %": 100.0 * float(sb.mean()),
+                "b (a only)": t.b, "c (b only)": t.c, "p McNemar": t.p_value})
+    both = w[sa & sb]
+    ct = wilcoxon_paired(both["completion_time_a"].astype(float) / 60.0,
+                         both["completion_time_b"].astype(float) / 60.0)
+    fe = wilcoxon_paired(both["fer_a"].astype(float), both["fer_b"].astype(float))
+    rec.update({"both ok": ct.n, "completion a-b median (min)": ct.median_diff,
+                "p completion (Wilcoxon)": ct.p_value, "FER a-b median": fe.median_diff,
+                "p FER (Wilcoxon)": fe.p_value})
+    return rec
+
+
+def paired_stats(df: pd.DataFrame, ref: str = "creds") -> pd.DataFrame:
+    """Every study method against ``ref`` on the same missions, per (obs, team, fires).
+
+    ``a`` = the other method, ``b`` = ``ref``; exact McNemar on success (``b
+    (a only)``, ``c (b only)``: discordant pairs) and Wilcoxon signed-rank on
+    completion time and FER over the pairs where both succeeded (median of
+    the paired difference a - b).
+    """
+    d = _split_group(df)
+    rows = []
+    for (team, obs, n), g in d.groupby(["team", "obs", "nf"], sort=True):
+        r = g[g["method"] == ref]
+        if r.empty:
+            continue
+        for m in sorted(set(g["method"]) - {ref}):
+            rows.append({"obs": obs, "team": team, "n_fires": int(n), "a": m, "b": ref,
+                         **_paired_row(g[g["method"] == m], r)})
+    out = pd.DataFrame(rows)
+    if out.empty:
+        return out
+    out["_o"] = out["obs"].map({o: i for i, o in enumerate(OBS_ORDER)})
+    return out.sort_values(["_o", "a", "team", "n_fires"]).drop(columns="_o").reset_index(drop=True)
+
+
+def ablation_table(df: pd.DataFrame) -> pd.DataFrame:
+    """DPMC's factors alone against both (the ``creds`` rows), on the same missions.
+
+    Per (obs, team, fires) and cost: runs, success % (Wilson 95 %), mean
+    completion time and FER of the successful missions, and the paired
+    statistics against ``dpmc`` (:func:`_paired_row`, ``a`` = the ablation).
+    """
+    groups = df["instance_group"].astype(str)
+    ab = df[groups.str.match(r"^abl-[a-z_]+-(homogeneous|heterogeneous)-(FO|PO)-\d+$")].copy()
+    if ab.empty:
+        return pd.DataFrame()
+    parts = ab["instance_group"].str.extract(r"^abl-([a-z_]+)-(\w+)-(FO|PO)-(\d+)$")
+    ab["cost"], ab["team"], ab["obs"], ab["nf"] = parts[0], parts[1], parts[2], parts[3].astype(int)
+    main = _split_group(df)
+    main = main[main["method"] == "creds"]
+    rows = []
+    for (obs, team, n), g in ab.groupby(["obs", "team", "nf"], sort=True):
+        ref = main[(main["team"] == team) & (main["obs"] == obs) & (main["nf"] == n)]
+        ref = ref[ref["seed"].isin(set(g["seed"]))]
+        for cost, sub in [("dpmc", ref), *((c, x) for c, x in g.groupby("cost", sort=True))]:
+            good = sub[sub["ok"]]
+            lo, hi = wilson(int(sub["ok"].sum()), len(sub))
+            rec: dict[str, Any] = {
+                "obs": obs, "team": team, "n_fires": int(n), "cost": cost, "runs": len(sub),
+                "success %": 100.0 * float(sub["ok"].mean()) if len(sub) else math.nan,
+                "95% CI": f"{lo:.0f}-{hi:.0f}",
+                "completion (min)": float(good["completion_time"].mean()) / 60.0 if len(good) else math.nan,
+                "FER": float(good["fer"].mean()) if len(good) else math.nan}
+            if cost != "dpmc":
+                pr = _paired_row(sub, ref)
+                rec.update({"b (alone only)": pr.get("b (a only)"), "c (dpmc only)": pr.get("c (b only)"),
+                            "p McNemar": pr.get("p McNemar"),
+                            "p completion (Wilcoxon)": pr.get("p completion (Wilcoxon)")})
+            rows.append(rec)
+    out = pd.DataFrame(rows)
+    out["_o"] = out["obs"].map({o: i for i, o in enumerate(OBS_ORDER)})
+    out["_t"] = out["team"].map({t: i for i, t in enumerate(TEAMS)})
+    return out.sort_values(["_o", "_t", "n_fires"], kind="stable").drop(columns=["_o", "_t"]) \
+        .reset_index(drop=True)
+
+
+_SWEEP = r"^sweep-set(\d+)-r([\d.]+)-(homogeneous|heterogeneous)-(\d+)$"
+
+
+def _sweep_rows(df: pd.DataFrame) -> pd.DataFrame:
+    groups = df["instance_group"].astype(str)
+    sw = df[groups.str.match(_SWEEP)].copy()
+    if sw.empty:
+        return sw
+    parts = sw["instance_group"].str.extract(_SWEEP)
+    sw["set"], sw["spread_rate"] = parts[0].astype(int), parts[1].astype(float)
+    sw["team"], sw["nf"] = parts[2], parts[3].astype(int)
+    return sw
+
+
+def sweep_table(df: pd.DataFrame) -> pd.DataFrame:
+    """FO success rate per (team, fires, method, spread rate), pooled over the fire-centre sets, with Wilson 95 %."""
+    sw = _sweep_rows(df)
+    if sw.empty:
+        return pd.DataFrame()
+    rows = []
+    for (team, n, m, r), g in sw.groupby(["team", "nf", "method", "spread_rate"], sort=True):
+        k = int(g["ok"].sum())
+        lo, hi = wilson(k, len(g))
+        rows.append({"team": team, "n_fires": int(n), "method": m, "spread_rate": float(r),
+                     "sets": int(g["set"].nunique()), "runs": len(g),
+                     "success_pct": 100.0 * k / len(g), "ci95_low": lo, "ci95_high": hi})
+    out = pd.DataFrame(rows)
+    out["_t"] = out["team"].map({t: i for i, t in enumerate(TEAMS)})
+    return out.sort_values(["_t", "n_fires", "method", "spread_rate"]).drop(columns="_t") \
+        .reset_index(drop=True)
+
+
+def calibration(df: pd.DataFrame, *, fit_set: int = CAL_FIT_SET, boot: int = 1000,
+                seed: int = 0) -> dict[str, Any]:
+    """The spread rate fitted on one fire-centre set and checked on the others (held out).
+
+    The fit minimises the RMS difference (percentage points) between our FO
+    success rates and the paper's over the 12 FO cells of the paper's
+    success table (2 teams x 3 fire counts x CREDS and the baseline), at the
+    sweep's rates. FO only: the PO cells also depend on the search and
+    sharing models, which the paper does not state. Uncertainty: a paired
+    bootstrap over the Monte-Carlo runs of the fit set (``boot`` resamples of
+    the run indices, the same for every cell and rate) gives the distribution
+    of the fitted rate, and the best rates of the held-out sets show how the
+    fit moves with the fire centres.
+
+    Returns a dict: ``curve`` (set, spread_rate, rms_pp, cells), ``fit_set``,
+    ``fit_rate``, ``held_out`` (set, own best rate, RMS at the fitted rate,
+    RMS at its own best), ``boot`` (rate, share of resamples), ``boot_range``
+    (5 % and 95 % quantiles), ``runs`` per cell; empty without sweep runs.
+    """
+    sw = _sweep_rows(df)
+    sw = sw[sw["method"].isin(METHODS)] if len(sw) else sw
+    if sw.empty:
+        return {}
+    pub = {(r["team"], r["n_fires"], r["method"]): float(r["success_rate"])
+           for r in published()["mission_indices"] if r["observability"] == "FO"}
+    cells = sorted(pub)
+    rates = sorted(sw["spread_rate"].unique())
+    curve = []
+    arrays: dict[int, np.ndarray] = {}
+    for s_, g in sw.groupby("set", sort=True):
+        runs = sorted(g["seed"].unique())
+        arr = np.full((len(rates), len(cells), len(runs)), np.nan)
+        kpos = {k: i for i, k in enumerate(runs)}
+        for (r, team, n, m), x in g.groupby(["spread_rate", "team", "nf", "method"]):
+            ci = cells.index((team, int(n), m)) if (team, int(n), m) in pub else -1
+            if ci < 0:
+                continue
+            for k, ok in zip(x["seed"], x["ok"], strict=True):
+                arr[rates.index(r), ci, kpos[k]] = float(ok)
+        arrays[int(s_)] = arr
+        target = np.array([pub[c] for c in cells])
+        ours = 100.0 * np.nanmean(arr, axis=2)
+        for ri, r in enumerate(rates):
+            ok = np.isfinite(ours[ri])
+            rms = float(np.sqrt(np.mean((ours[ri][ok] - target[ok]) ** 2))) if ok.any() else np.nan
+            curve.append({"set": int(s_), "spread_rate": float(r), "rms_pp": rms,
+                          "cells": int(ok.sum())})
+    cv = pd.DataFrame(curve)
+    if fit_set not in arrays:
+        fit_set = min(arrays)
+    best = {s_: float(g.loc[g["rms_pp"].idxmin(), "spread_rate"]) for s_, g in cv.groupby("set")}
+    fit_rate = best[fit_set]
+    held = []
+    for s_ in sorted(arrays):
+        if s_ == fit_set:
+            continue
+        g = cv[cv["set"] == s_].set_index("spread_rate")["rms_pp"]
+        held.append({"set": s_, "best rate": best[s_], "RMS at fitted rate (pp)": float(g[fit_rate]),
+                     "RMS at own best (pp)": float(g[best[s_]])})
+    arr = arrays[fit_set]
+    target = np.array([pub[c] for c in cells])
+    rng = np.random.default_rng(seed)
+    K = arr.shape[2]
+    idx = rng.integers(0, K, size=(boot, K))
+    means = 100.0 * np.nanmean(arr[:, :, idx], axis=3)  # (R, C, B)
+    rms_b = np.sqrt(np.nanmean((means - target[None, :, None]) ** 2, axis=1))  # (R, B)
+    pick = np.array(rates)[np.argmin(rms_b, axis=0)]
+    shares = pd.Series(pick).value_counts(normalize=True).sort_index()
+    return {"curve": cv, "fit_set": fit_set, "fit_rate": fit_rate, "held_out": pd.DataFrame(held),
+            "boot": pd.DataFrame({"rate": shares.index.astype(float), "share": shares.values}),
+            "boot_range": (float(np.quantile(pick, 0.05)), float(np.quantile(pick, 0.95))),
+            "runs": K, "best": best, "boot_n": boot}
+
+
+def belief_table(df: pd.DataFrame) -> pd.DataFrame:
+    """FO missions whose planners believe a wrong spread rate: success (Wilson 95 %), completion, FER."""
+    pat = r"^belief-f([\d.]+)-(homogeneous|heterogeneous)-(\d+)$"
+    groups = df["instance_group"].astype(str)
+    b = df[groups.str.match(pat)].copy()
+    if b.empty:
+        return pd.DataFrame()
+    parts = b["instance_group"].str.extract(pat)
+    b["factor"], b["team"], b["nf"] = parts[0].astype(float), parts[1], parts[2].astype(int)
+    rows = []
+    for (team, n, m, f), g in b.groupby(["team", "nf", "method", "factor"], sort=True):
+        k = int(g["ok"].sum())
+        lo, hi = wilson(k, len(g))
+        good = g[g["ok"]]
+        rows.append({"team": team, "n_fires": int(n), "method": m, "factor": float(f),
+                     "runs": len(g), "success_pct": 100.0 * k / len(g), "ci95_low": lo,
+                     "ci95_high": hi,
+                     "completion_min": float(good["completion_time"].mean()) / 60.0 if len(good) else np.nan,
+                     "fer": float(good["fer"].mean()) if len(good) else np.nan})
+    out = pd.DataFrame(rows)
+    out["_t"] = out["team"].map({t: i for i, t in enumerate(TEAMS)})
+    return out.sort_values(["_t", "n_fires", "method", "factor"]).drop(columns="_t") \
+        .reset_index(drop=True)
+
+
+def messages_table(df: pd.DataFrame) -> pd.DataFrame:
+    """Mean messages, kilobytes and planner calls per mission, per (obs, fires, method), both teams pooled."""
+    d = _split_group(df)
+    if d.empty:
+        return pd.DataFrame()
+    info = d["info"].map(lambda x: json.loads(x) if isinstance(x, str) else (x or {}))
+    d = d.assign(messages=info.map(lambda i: i.get("messages")),
+                 kbytes=info.map(lambda i: (i.get("bytes") / 1000.0) if i.get("bytes") is not None else None),
+                 calls=info.map(lambda i: (i.get("n_replans") or 0) + 1),
+                 relays=info.map(lambda i: i.get("relays")))
+    rows = []
+    for (obs, n, m), g in d.groupby(["obs", "nf", "method"], sort=True):
+        msg = pd.to_numeric(g["messages"], errors="coerce").dropna()
+        if msg.empty:
+            continue
+        rows.append({"obs": obs, "n_fires": int(n), "method": m, "missions": len(g),
+                     "planner calls": float(g["calls"].mean()),
+                     "messages": float(msg.mean()),
+                     "kB": float(pd.to_numeric(g["kbytes"], errors="coerce").mean()),
+                     "relayed detections": float(pd.to_numeric(g["relays"], errors="coerce").mean())})
+    out = pd.DataFrame(rows)
+    if out.empty:
+        return out
+    out["_o"] = out["obs"].map({o: i for i, o in enumerate(OBS_ORDER)})
+    return out.sort_values(["_o", "n_fires", "method"]).drop(columns="_o").reset_index(drop=True)
+
+
+def _csv(t: pd.DataFrame, outp: Path, paths: dict[str, Path], name: str) -> None:
+    p = outp / name
+    t.to_csv(p, index=False)
+    paths[name] = p
+
+
+def _po_section(su: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+    """PO under the paper's ``D_i`` beside PO with range-limited hop-by-hop sharing."""
+    if su.empty or not (su["obs"] == RANGE).any():
+        return []
+    a = su[su["obs"] == "PO"].set_index(["team", "n_fires", "method"])
+    b = su[su["obs"] == RANGE].set_index(["team", "n_fires", "method"])
+    rows = []
+    for key in b.index:
+        ra, rb = (a.loc[key] if key in a.index else None), b.loc[key]
+        rows.append({"team": key[0], "n_fires": key[1], "method": key[2],
+                     "PO D_i runs": int(ra["runs"]) if ra is not None else 0,
+                     "PO D_i success %": float(ra["success_ours"]) if ra is not None else math.nan,
+                     "PO D_i 95% CI": f"{ra['ci95_low']:.0f}-{ra['ci95_high']:.0f}" if ra is not None else "-",
+                     "POR runs": int(rb["runs"]), "POR success %": float(rb["success_ours"]),
+                     "POR 95% CI": f"{rb['ci95_low']:.0f}-{rb['ci95_high']:.0f}",
+                     "paper PO %": float(ra["success_paper"]) if ra is not None else math.nan})
+    t = _order(pd.DataFrame(rows))
+    _csv(t, outp, paths, "paper_po_sharing.csv")
+    return ["## Partial observability: the paper's D_i beside range-limited sharing", "",
+            f"`PO D_i`: a UAV knows only the fires it has detected itself (the seed's `D_i`, "
+            f"`x_ij = 0` for `j` not in `D_i`; `creds.mission.simulate(sharing=\"none\")`); the "
+            f"planners' consensus runs over the complete graph, as in the paper. `POR`: detections "
+            f"are relayed hop by hop over the range-limited graph (UAVs closer than {COMM_RANGE:g} m; "
+            f"one hop per {HOP_DT:g} s tick, `sharing=\"hops\"`, `docs/mission.md`), and the planners' "
+            f"consensus runs over the same range-limited graph at each planning instant "
+            f"(`comm_range={COMM_RANGE:g}`). The PO D_i runs are those of the success table; POR "
+            "runs are the first runs of the same cases (same instances and seeds).", "",
+            to_markdown(t, 1), ""]
+
+
+def _calibration_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+    cal = calibration(df)
+    if not cal:
+        return []
+    cv = cal["curve"]
+    _csv(cv, outp, paths, "paper_calibration.csv")
+    fig = plot_calibration_curve(cv, cal["fit_set"], outp / "paper_calibration.png")
+    paths[fig.name] = fig
+    pv = cv.pivot_table(index="spread_rate", columns="set", values="rms_pp").reset_index()
+    pv.columns = ["spread rate (m/s)" if c == "spread_rate" else f"set {c} RMS (pp)" for c in pv.columns]
+    pv["spread rate (m/s)"] = pv["spread rate (m/s)"].map(lambda r: f"{r:g}")
+    lo, hi = cal["boot_range"]
+    boot = ", ".join(f"{r:g}: {100 * sh:.0f}%" for r, sh in zip(cal["boot"]["rate"], cal["boot"]["share"],
+                                                               strict=True))
+    held = cal["held_out"]
+    return ["## Calibration of the spread rate, held out", "",
+            f"The paper does not state the spread rate. It is fitted on fire-centre set "
+            f"{cal['fit_set']} and checked on the other sets ({', '.join(str(x) for x in held['set'])}: "
+            f"held out), {cal['runs']} runs per cell and set: the RMS difference (percentage points) "
+            "between our FO success rates and the paper's over the 12 FO cells of the success table "
+            "(2 teams x 15/20/25 fires x CREDS and the baseline), at each rate of the sweep "
+            "(`analysis.paper.calibration`). FO only: PO success also depends on the search and "
+            "sharing models the paper does not give, so fitting PO cells would fit those too.", "",
+            f"* Fitted on set {cal['fit_set']}: **{cal['fit_rate']:g} m/s**. Bootstrap over the "
+            f"runs of the fit set ({cal['boot_n']} resamples of the run indices, the same for every "
+            f"cell and rate): 5-95% range of the fitted rate {lo:g}-{hi:g} m/s (share of resamples "
+            f"per rate: {boot}).",
+            "* Held out:", "", to_markdown(held, 3), "",
+            f"* Best rate of every set: {', '.join(f'set {k}: {v:g}' for k, v in sorted(cal['best'].items()))} m/s.",
+            "", to_markdown(pv, 2), "", "![calibration](paper_calibration.png)", ""]
+
+
+def _sweep_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+    sw = sweep_table(df)
+    if sw.empty:
+        return []
+    _csv(sw, outp, paths, "paper_sweep.csv")
+    fig = plot_sweep(sw, outp / "paper_sweep.png")
+    paths[fig.name] = fig
+    pv = sw.assign(cell=sw["success_pct"].map(lambda x: f"{x:.0f}") + " (" +
+                   sw["ci95_low"].map(lambda x: f"{x:.0f}") + "-" +
+                   sw["ci95_high"].map(lambda x: f"{x:.0f}") + ")")
+    pv = pv.pivot_table(index=["team", "n_fires", "method"], columns="spread_rate", values="cell",
+                        aggfunc="first").reset_index()
+    pv.columns = [f"{c:g} m/s" if isinstance(c, float) else str(c) for c in pv.columns]
+    pv = _order(pv.rename(columns={}))
+    runs = int(sw["runs"].min())
+    return ["## Success rate against the spread rate (the primary comparison)", "",
+            f"FO success % (95% Wilson interval) per method and cell at each spread rate, "
+            f"{runs} missions per point ({int(sw['sets'].max())} independent fire-centre sets "
+            f"({', '.join(str(x) for x in CAL_SETS)}) pooled, the runs of the calibration). Since "
+            "the rate is not published and success at 25 fires swings from about 100% to a few "
+            "per cent over this range, a method comparison is read along the whole curve, not at "
+            "one rate; the single-rate tables above stay as the reproduction.", "",
+            "![spread-rate sweep](paper_sweep.png)", "", to_markdown(pv, 0), ""]
+
+
+def _paired_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+    t = paired_stats(df)
+    if t.empty:
+        return []
+    _csv(t, outp, paths, "paper_paired.csv")
+    show = t.drop(columns=["b"]).rename(columns={"a": "method"})
+    return ["## Every method against CREDS on the same missions (paired)", "",
+            "Same instances and mission seeds. Success: `b (a only)` = missions the method saves "
+            "and CREDS does not, `c (b only)` the reverse; `p McNemar` the two-sided exact McNemar "
+            "p-value (`analysis.stats.mcnemar_exact`: exact binomial test of b among b + c at 1/2). "
+            "Indices over the `both ok` missions (both succeeded): median of the paired difference "
+            "method - CREDS and the two-sided Wilcoxon signed-rank p-value "
+            "(`analysis.stats.wilcoxon_paired`). Up to 18 cells (obs x team x fires) and 3 tests "
+            "per method: read the p-values with that multiplicity in mind (a Bonferroni threshold "
+            "over the 18 cells of one method and test is 0.05/18 = 0.0028).", "", to_markdown(show, 3), ""]
+
+
+def _ablation_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+    t = ablation_table(df)
+    if t.empty:
+        return []
+    _csv(t, outp, paths, "paper_ablation.csv")
+    return ["## Ablation of DPMC", "",
+            "CREDS with its path cost's deadline-slack factor alone (`cost=slack`), its start-time "
+            "factor alone (`cost=sum_start`) and both (`dpmc`, the CREDS rows of the main study, "
+            "restricted to the same runs); FO and PO (D_i). Paired against `dpmc` on the same "
+            "missions (McNemar on success, Wilcoxon on completion time of the missions both saved).",
+            "", to_markdown(t, 3), ""]
+
+
+def _belief_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+    t = belief_table(df)
+    if t.empty:
+        return []
+    _csv(t, outp, paths, "paper_belief.csv")
+    fig = plot_beliefs(t, outp / "paper_belief.png")
+    paths[fig.name] = fig
+    pv = t.assign(cell=t["success_pct"].map(lambda x: f"{x:.0f}")).pivot_table(
+        index=["team", "n_fires", "method"], columns="factor", values="cell",
+        aggfunc="first").reset_index()
+    pv.columns = [f"x{c:g}" if isinstance(c, float) else str(c) for c in pv.columns]
+    return ["## Robustness: planners that believe a wrong spread rate", "",
+            "FO missions (set 0, the world's rate 0.075 m/s) whose planner is given the instance "
+            "with every fire at `factor x` the true rate (`simulate(belief_spread_rate=...)`): it "
+            "plans with wrong deadlines and quench times, the world burns at the true rate. "
+            f"{int(t['runs'].min())} runs per point; success % per factor:", "",
+            to_markdown(pv, 0), "", "![robustness](paper_belief.png)", ""]
+
+
+def _messages_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+    t = messages_table(df)
+    if t.empty:
+        return []
+    _csv(t, outp, paths, "paper_messages.csv")
+    return ["## Communication of the decentralized planners", "",
+            "Per mission, mean over both teams' missions: planner calls, messages (one beliefs row "
+            "per directed link and consensus iteration; creds-exchange adds its pair messages), "
+            "kilobytes (`creds.comm` sizes: 8-byte header, 8-byte floats, 4-byte indices) and, "
+            "under POR, detections relayed by a neighbour.", "", to_markdown(t, 1), ""]
 
 
 def _ceiling_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:

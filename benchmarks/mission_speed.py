@@ -1,112 +1,102 @@
-"""Missions per second for the CREDS paper's Monte-Carlo settings.
+"""Wall time of the full ``creds paper`` study, run as the command runs it.
 
-The paper's study is 2 teams x 2 observabilities x 3 fire counts (15, 20, 25)
-x 100 runs x 2 costs (CREDS / DPMC and the baseline) = 2,400 missions. The
-target is the whole study in at most 5 minutes on a 2-core machine.
+The study's missions are those of :func:`analysis.paper.grid` (the command's
+grid: the main tables at ``--runs`` runs per case, FO and PO with the paper's
+per-UAV ``D_i``, for the paper's two methods, creds-exchange and the CBBA
+peer; PO with range-limited sharing, the DPMC ablations and the robustness
+study at ``runs // 2``; the spread-rate sweep on three fire-centre sets at
+``3 runs // 10`` per set; the scalability figure at ``--scal-runs``). They
+are run by :func:`analysis.campaign.run_campaign` into a fresh results store
+with ``--processes`` local workers, exactly as ``creds paper --jobs N`` runs
+them (the exact ceiling, ``--exact``, is not part of it). The target is the
+whole study at 100 runs per case in at most 5 minutes on a 2-core machine.
 
-This script runs the grid with ``--runs`` runs per cell (default 10, i.e. 240
-missions; ``--runs 100`` is the whole study) in ``--processes`` worker
-processes (default 2), without traces (as campaigns run them), and reports
-
-* wall-clock missions per second of the whole batch and the time the
-  2,400-mission study would take at that rate;
-* per cell: median and maximum wall time of one mission (measured inside
-  the worker), success rate, mean number of replans;
-* the summed CPU time of the missions, hence what the study costs on
-  ``--processes`` otherwise idle cores (less sensitive to other jobs).
+Reported: the wall clock, missions per second, and per part of the grid the
+missions and their summed runtime (measured inside the workers; the CPU-bound
+share of each part), and the load average at the end.
 
 Run::
 
-    .venv/bin/python benchmarks/mission_speed.py            # 240 missions
-    .venv/bin/python benchmarks/mission_speed.py --runs 100 # the full study
+    .venv/bin/python benchmarks/mission_speed.py              # runs 10 (a tenth)
+    .venv/bin/python benchmarks/mission_speed.py --runs 100   # the full study
 
-The machine is shared and noisy: rerun and compare medians.
+The machine is shared and noisy: rerun and compare.
 """
 
 from __future__ import annotations
 
 import argparse
-import itertools
 import json
-import multiprocessing as mp
 import os
 import platform
-import statistics
+import re
 import sys
+import tempfile
 import time
-from typing import Any
+from collections import defaultdict
+from pathlib import Path
 
-STUDY = 2400
-TEAMS = ("homogeneous", "heterogeneous")
-OBS = ("full", "partial")
-FIRES = (15, 20, 25)
-PLANNERS = ("creds", "baseline")
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-
-def _one(job: tuple[str, str, int, int, str]) -> dict[str, Any]:
-    from creds.mission import simulate
-    from instances import generators
-
-    team, obs, n_fires, run, planner = job
-    inst = generators.paper(n_fires, team, run)
-    t, c = time.perf_counter(), time.process_time()
-    res = simulate(inst, planner, obs, seed=run, record_trace=False)
-    wall, cpu = time.perf_counter() - t, time.process_time() - c
-    return {"team": team, "obs": obs, "n_fires": n_fires, "run": run, "planner": planner,
-            "wall": wall, "cpu": cpu, "success": res.success, "n_replans": res.n_replans}
+#: Runs per point of the scalability figure in the recorded study command (docs/paper.md).
+SCAL_RUNS = 20
 
 
-def _warm() -> None:
-    import creds.mission  # noqa: F401  (imports numpy, the planners, networkx once per worker)
-    import creds.planner  # noqa: F401
+def _part(group: str) -> str:
+    for pat, name in ((r"-POR-\d+$", "range-limited PO"), (r"^abl-", "ablation"),
+                      (r"^sweep-", "sweep"), (r"^belief-", "robustness"), (r"^scal-", "scalability"),
+                      (r"-PO-\d+$", "main PO (D_i)"), (r"-FO-\d+$", "main FO")):
+        if re.search(pat, group):
+            return name
+    return "other"
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--runs", type=int, default=10, help="runs per cell (100 = the paper's study)")
+    ap.add_argument("--runs", type=int, default=10, help="runs per case (100 = the full study)")
+    ap.add_argument("--scal-runs", type=int, default=None,
+                    help=f"runs per scalability point [default: {SCAL_RUNS} x runs / 100]")
     ap.add_argument("--processes", type=int, default=2, help="worker processes")
-    ap.add_argument("--planners", default=",".join(PLANNERS), help="comma-separated planners")
-    ap.add_argument("--json", dest="json_out", default=None, help="write the per-mission rows here")
+    ap.add_argument("--json", dest="json_out", default=None, help="write the summary here")
     args = ap.parse_args(argv)
-    planners = tuple(p for p in args.planners.split(",") if p)
-    jobs = list(itertools.product(TEAMS, OBS, FIRES, range(args.runs), planners))
-    ctx = mp.get_context("fork" if sys.platform != "win32" else "spawn")
-    with ctx.Pool(args.processes, initializer=_warm) as pool:
-        pool.map(_warm_job, range(args.processes))  # make sure imports are done before timing
-        t0 = time.perf_counter()
-        rows = pool.map(_one, jobs, chunksize=4)
-        wall = time.perf_counter() - t0
-    rate = len(rows) / wall
+    from analysis.campaign import run_campaign
+    from analysis.paper import grid
+    from analysis.store import ResultsStore
+
+    scal = max(SCAL_RUNS * args.runs // 100, 1) if args.scal_runs is None else args.scal_runs
+    tasks, counts = grid(args.runs, scal)
+    with tempfile.TemporaryDirectory(prefix="mission_speed_") as tmp:
+        db = Path(tmp) / "study.db"
+        with ResultsStore(db) as st:
+            t0 = time.perf_counter()
+            s = run_campaign(tasks, st, jobs=args.processes, progress=False)
+            wall = time.perf_counter() - t0
+            df = st.dataframe()
+    parts: dict[str, list[float]] = defaultdict(list)
+    for g, rt in zip(df["instance_group"], df["runtime_s"], strict=True):
+        parts[_part(str(g))].append(float(rt or 0.0))
     print(f"machine: {platform.node()} {os.cpu_count()} cores, python {platform.python_version()}; "
           f"{args.processes} processes")
-    print(f"{len(rows)} missions in {wall:.1f} s: {rate:.2f} missions/s; the {STUDY}-mission "
-          f"study would take {STUDY / rate:.0f} s (target <= 300 s)")
-    print(f"{'planner':9} {'team':13} {'obs':8} {'fires':>5} {'median s':>9} {'max s':>7} "
-          f"{'success':>8} {'replans':>8}")
-    for planner, team, obs, nf in itertools.product(planners, TEAMS, OBS, FIRES):
-        cell = [r for r in rows if (r["planner"], r["team"], r["obs"], r["n_fires"]) == (planner, team, obs, nf)]
-        w = [r["wall"] for r in cell]
-        print(f"{planner:9} {team:13} {obs:8} {nf:5d} {statistics.median(w):9.3f} {max(w):7.3f} "
-              f"{sum(r['success'] for r in cell) / len(cell):8.0%} "
-              f"{statistics.mean(r['n_replans'] for r in cell):8.1f}")
-    cpu = sum(r["cpu"] for r in rows)
-    print(f"median mission wall time {statistics.median(r['wall'] for r in rows):.3f} s, "
-          f"sum of mission wall times {sum(r['wall'] for r in rows):.1f} s, of CPU times {cpu:.1f} s "
-          f"(CPU-bound estimate of the study on {args.processes} free cores: "
-          f"{cpu / len(rows) * STUDY / args.processes:.0f} s)")
+    print(f"grid: {json.dumps(counts, sort_keys=True)}; {len(tasks)} missions, {s.failed} failed")
+    print(f"{len(tasks)} missions in {wall:.1f} s: {len(tasks) / wall:.1f} missions/s "
+          f"(target at --runs 100: <= 300 s)")
+    print(f"{'part':18} {'missions':>8} {'sum runtime s':>14} {'mean ms':>8}")
+    for name, rts in sorted(parts.items(), key=lambda kv: -sum(kv[1])):
+        print(f"{name:18} {len(rts):8d} {sum(rts):14.1f} {1000 * sum(rts) / len(rts):8.1f}")
+    total = sum(sum(v) for v in parts.values())
+    print(f"sum of mission runtimes {total:.1f} s (CPU-bound estimate on {args.processes} free "
+          f"cores: {total / args.processes:.0f} s)")
     try:
         print(f"load average at the end: {os.getloadavg()[0]:.2f}")
     except OSError:
         pass
     if args.json_out:
         with open(args.json_out, "w", encoding="utf-8") as fh:
-            json.dump({"wall_s": wall, "missions": len(rows), "rate": rate, "processes": args.processes,
-                       "rows": rows}, fh, separators=(",", ":"))
+            json.dump({"wall_s": wall, "missions": len(tasks), "grid": counts,
+                       "processes": args.processes,
+                       "parts": {k: {"missions": len(v), "runtime_s": sum(v)} for k, v in parts.items()}},
+                      fh, indent=1)
     return 0
-
-
-def _warm_job(_: int) -> None:
-    _warm()
 
 
 if __name__ == "__main__":

@@ -15,11 +15,16 @@ from .common import FiniteFloat
 @click.command(help="""Rerun the CREDS paper's Monte-Carlo study into --out DIR.
 
 \b
-Homogeneous and heterogeneous teams, FO and PO, 15/20/25 fires, CREDS and
-the baseline (and creds-exchange beside them, paired against CREDS: --methods),
---runs missions per case (the paper: 100); the FO convergence table; the
-scalability figure (failure % vs fires per UAV, several quench rates at
-20 m/s and speeds at 20 m^2/s, --scal-runs missions per point).
+Homogeneous and heterogeneous teams, FO and PO (the paper's per-UAV D_i),
+15/20/25 fires, CREDS and the baseline, and beside them creds-exchange and
+the CBBA peer (--methods), --runs missions per case (the paper: 100); PO with
+range-limited hop-by-hop sharing (--range-runs); the held-out calibration and
+the FO spread-rate sweep on independent fire-centre sets (--sweep-runs per
+set); paired McNemar / Wilcoxon tests against CREDS; the DPMC ablations
+(--ablation-runs); planners believing a wrong spread rate (--belief-runs);
+the FO convergence table; the scalability figure (failure % vs fires per
+UAV, several quench rates at 20 m/s and speeds at 20 m^2/s, --scal-runs
+missions per point).
 Writes DIR/paper.md (our tables beside the paper's, with differences),
 DIR/paper_*.csv and DIR/paper_*.png. Runs go into --db and are resumed:
 rerunning the command only runs what is missing.""")
@@ -47,13 +52,24 @@ rerunning the command only runs what is missing.""")
                    "the optimal ceiling table.")
 @click.option("--exact-time-limit", type=FiniteFloat(min=0, min_open=True, max=1e6),
               default=60.0, show_default=True, help="Seconds per exact solve.")
-@click.option("--methods", default="baseline,creds,creds-exchange", show_default=True,
-              help="Planners of the study missions: the paper's two (the reproduction) and "
-                   "creds-exchange beside them (paired against CREDS); any registered heuristic.")
+@click.option("--methods", default="baseline,creds,creds-exchange,cbba", show_default=True,
+              help="Planners of the study missions: the paper's two (the reproduction), "
+                   "creds-exchange and the CBBA peer beside them (paired against CREDS); any "
+                   "registered heuristic.")
+@click.option("--range-runs", type=click.IntRange(min=0), default=None,
+              help="Runs per case of PO with range-limited sharing [default: --runs // 2].")
+@click.option("--ablation-runs", type=click.IntRange(min=0), default=None,
+              help="Runs per case of the DPMC ablations [default: --runs // 2].")
+@click.option("--sweep-runs", type=click.IntRange(min=0), default=None,
+              help="Runs per case and fire-centre set of the spread-rate sweep and calibration "
+                   "[default: 2 --runs // 10].")
+@click.option("--belief-runs", type=click.IntRange(min=0), default=None,
+              help="Runs per point of the wrong-spread-rate study [default: 3 --runs // 10].")
 def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: int | None,
             scheduler: str | None, spread_rate: float | None, name: str, notes: str | None,
             no_run: bool, verify: int, progress: bool | None, exact: str | None,
-            exact_time_limit: float, methods: str) -> None:
+            exact_time_limit: float, methods: str, range_runs: int | None,
+            ablation_runs: int | None, sweep_runs: int | None, belief_runs: int | None) -> None:
     from analysis import registry
     from analysis.paper import DEFAULT_METHODS, run_study, write_outputs
 
@@ -78,6 +94,10 @@ def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: in
         cmd += f" --notes {notes}"
     if chosen != DEFAULT_METHODS:
         cmd += f" --methods {','.join(chosen)}"
+    for flag, val in (("--range-runs", range_runs), ("--ablation-runs", ablation_runs),
+                      ("--sweep-runs", sweep_runs), ("--belief-runs", belief_runs)):
+        if val is not None:
+            cmd += f" {flag} {val}"
     if exact:
         if exact not in registry.names("exact"):
             raise ValueError(f"--exact: {exact!r} is not an exact method; choose one of "
@@ -88,7 +108,9 @@ def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: in
         Path(out).mkdir(parents=True, exist_ok=True)
         info = run_study(dbp, runs=runs, scal_runs=scal, jobs=jobs or os.cpu_count() or 1,
                          scheduler=scheduler, progress=progress, spread_rate=spread_rate,
-                         exact=exact, exact_time_limit=exact_time_limit, methods=chosen)
+                         exact=exact, exact_time_limit=exact_time_limit, methods=chosen,
+                         range_runs=range_runs, ablation_runs=ablation_runs,
+                         sweep_runs=sweep_runs, belief_runs=belief_runs)
         click.echo(f"study: {info['run_now']} runs now, {info['already_stored']} already stored, "
                    f"{info['failed']} failed, {info['elapsed_s']:.0f} s", err=True)
     from .common import quiet_progress
