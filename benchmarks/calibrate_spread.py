@@ -21,6 +21,15 @@ Run::
 ``--anatomy 0.075 --runs 100`` tabulates which fires the PO 25-fire
 failures lose, and whether they had been detected.
 
+``--held-out DB`` is the sound calibration of ``creds paper``
+(:func:`analysis.paper.calibration`): FO missions of the sweep
+(:func:`analysis.paper.sweep_tasks`, ``--runs`` per cell and fire-centre set,
+sets :data:`analysis.paper.CAL_SETS`) into the results store ``DB``
+(resumed), the rate fitted on one set and reported on the others (held out),
+with a bootstrap over the runs::
+
+    .venv/bin/python benchmarks/calibrate_spread.py --held-out /tmp/cal.db --runs 20
+
 Results go to ``benchmarks/results/calibrate_spread.json`` (per-mission rows
 and the summary); ``docs/calibration.md`` quotes them.
 """
@@ -155,6 +164,26 @@ def summarise(rows: list[dict[str, Any]], rate: float) -> dict[str, Any]:
     return {"rate": rate, "rms_pp": rms, "cells": cells, "checks": checks}
 
 
+def held_out(db: str, runs: int, processes: int) -> int:
+    """Run the sweep into ``db`` and print the held-out calibration."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from analysis.campaign import run_campaign
+    from analysis.paper import METHODS, calibration, sweep_tasks
+    from analysis.report import load, to_markdown
+    from analysis.store import ResultsStore
+
+    with ResultsStore(db) as st:
+        s = run_campaign(sweep_tasks(runs, methods=METHODS), st, jobs=processes, resume=True,
+                         progress=False)
+    print(f"{s.done} missions run, {s.skipped} already stored, {s.elapsed_s:.0f} s")
+    cal = calibration(load(db))
+    lo, hi = cal["boot_range"]
+    print(f"fitted on set {cal['fit_set']}: {cal['fit_rate']:g} m/s (bootstrap 5-95%: {lo:g}-{hi:g}); "
+          f"best per set: {cal['best']}")
+    print(to_markdown(cal["held_out"], 3))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--rates", default="0.04,0.05,0.06,0.07,0.08,0.09,0.10",
@@ -166,7 +195,11 @@ def main(argv: list[str] | None = None) -> int:
                     help="only re-summarise the rows of an earlier run (its --out file)")
     ap.add_argument("--anatomy", metavar="RATE", type=float, default=None,
                     help="only tabulate which fires are lost under PO with 25 fires at RATE")
+    ap.add_argument("--held-out", metavar="DB", default=None,
+                    help="fit on one fire-centre set, report on the others (analysis.paper.calibration)")
     args = ap.parse_args(argv)
+    if args.held_out:
+        return held_out(args.held_out, args.runs, args.processes)
     if args.anatomy is not None:
         failure_anatomy(args.anatomy, args.runs, args.processes)
         return 0
