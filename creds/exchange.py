@@ -50,8 +50,10 @@ type, then UAV index, then fire index). The registry result is re-scored by the
 evaluator; if it were ever lexicographically worse than CREDS' plan, CREDS'
 plan is returned (``info["exchange"]["fallback"]``).
 
-**Messages** (``info["exchange"]``, per round, sizes in bytes: an index is 4,
-a float 8, a message header 8 = sender and round):
+**Messages** (``info["exchange"]``, per round, sizes in bytes with the field
+sizes of :mod:`creds.comm`: an index is 4, a float 8, a message header 8 =
+sender and round; the top-level ``info["messages"]`` / ``info["bytes"]`` add
+CREDS' consensus messages to the exchange's):
 
 * ``route``: a UAV whose route changed (every UAV in round 1) sends its route
   and the removal saving of each task to each neighbour: ``8 + 12 L``;
@@ -59,13 +61,14 @@ a float 8, a message header 8 = sender and round):
   a route answers with its insertion cost of each of the sender's fires into
   its own route and into its route without each of its own fires:
   ``8 + 8 L_s (1 + L_r)``;
-* ``proposal``: a UAV's best pair move, to the partner (``32``: type, two
-  fires, partner, count gain, figure gain), once per matching step in which
-  it is free and has one;
-* ``accept``: the partner's agreement to an executed pair move (``16``);
+* ``proposal``: a UAV's best pair move, to the partner (``40``: header, type,
+  two fires, partner, count gain, figure gain), once per matching step in
+  which it is free and has one;
+* ``accept``: the partner's agreement to an executed pair move (``16``:
+  header, proposal id, partner);
 * ``claim``: a UAV taking an unassigned fire floods its claim through its
   connected component (one message per directed link of the component,
-  ``16`` each), as CREDS' consensus would.
+  ``16`` each: header, fire, claimer), as CREDS' consensus would.
 """
 
 from __future__ import annotations
@@ -121,9 +124,13 @@ MAX_ROUNDS = 100
 PAIR_EXACT = 10
 #: Default number of partners (best-scored idle neighbours) a UAV tries the pair moves with.
 PAIR_PARTNERS = 2
-#: Sizes (bytes) of message fields: index, float, header (sender + round).
-IDX_BYTES, FLOAT_BYTES, HEADER_BYTES = 4, 8, 8
-PROPOSAL_BYTES, ACCEPT_BYTES, CLAIM_BYTES = 32, 16, 16
+#: Sizes (bytes) of the exchange's messages, from the field sizes of :mod:`creds.comm`
+#: (index 4, float 8, header 8): a proposal (header, type, two fires, partner, count
+#: gain, figure gain), an accept (header, proposal id), a claim (header, fire).
+IDX_BYTES, FLOAT_BYTES, HEADER_BYTES = comm.IDX_BYTES, comm.FLOAT_BYTES, comm.HEADER_BYTES
+PROPOSAL_BYTES = HEADER_BYTES + 4 * IDX_BYTES + 2 * FLOAT_BYTES
+ACCEPT_BYTES = HEADER_BYTES + 2 * IDX_BYTES
+CLAIM_BYTES = HEADER_BYTES + 2 * IDX_BYTES
 #: Largest route length for which a UAV also tries every 2-opt segment reversal.
 TWO_OPT_MAX = 12
 
@@ -1336,6 +1343,9 @@ def plan_exchange(
     info: dict[str, Any] = {
         "iterations": int(run.info.get("iterations", 0)) + rounds,
         "converged": bool(run.info.get("converged", False)) and bool(converged),
+        # CREDS' consensus messages and bytes plus the exchange's (same field sizes)
+        "messages": int(run.info.get("messages", 0)) + exchange_info["messages"],
+        "bytes": int(run.info.get("bytes", 0)) + exchange_info["bytes"],
         "creds": run.info, "exchange": exchange_info,
     }
     return ExchangeRun(plan=Plan(out_routes), creds_plan=run.plan, info=info)

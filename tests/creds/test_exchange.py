@@ -229,6 +229,8 @@ def test_registry_result_never_worse_than_creds_and_deterministic(k):
     assert objective_key(res.evaluation) <= objective_key(evaluate(inst, base.plan, state))
     res.plan.validate(inst)
     assert res.info["iterations"] == res.info["creds"]["iterations"] + res.info["exchange"]["rounds"]
+    for key in ("messages", "bytes"):  # CREDS' consensus plus the exchange's
+        assert res.info[key] == res.info["creds"][key] + res.info["exchange"][key]
     assert res.info["converged"] == (res.info["creds"]["converged"]
                                      and res.info["exchange"]["converged"])
 
