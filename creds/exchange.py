@@ -92,6 +92,7 @@ from instances import (
     make_result,
     objective_key,
 )
+from instances.physics import quench_time_coef, radius_scalar
 
 from . import comm
 from .costs import (
@@ -105,6 +106,7 @@ from .costs import (
     insertion_costs_batch,
     schedule,
 )
+from .kernels import _quench, _radius
 from .planner import OPTIONS as CREDS_OPTIONS
 from .planner import plan_creds
 
@@ -148,7 +150,7 @@ except ImportError:  # pragma: no cover - numba is a dependency of the kernels
 KMAX = 8
 
 @njit(cache=True)
-def _subset_dp(f, d0, D, ign, a0, sp, dl, irc, tqc, still, v, t0, base,  # type: ignore[no-untyped-def]
+def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: ignore[no-untyped-def]
                allowed, area, cap, rest, lo_other, base_other, lt, la, lp, cnt):
     """Exact best figure per subset of ``f`` fires for one UAV of a pair (label-setting).
 
@@ -212,7 +214,7 @@ def _subset_dp(f, d0, D, ign, a0, sp, dl, irc, tqc, still, v, t0, base,  # type:
                         if ts < ign[b]:
                             ts = ign[b]
                         if ts < dl[b]:
-                            r = a0[b] + sp[b] * ts
+                            r = _radius(r0[b], sp[b], ign[b], ts)
                             tsb[b] = ts
                             trm[b] = math.pi * r * r if area else ts
                     cb = trm[b] if trm[b] < lo_other[b] else lo_other[b]
@@ -231,9 +233,8 @@ def _subset_dp(f, d0, D, ign, a0, sp, dl, irc, tqc, still, v, t0, base,  # type:
                     if nacc + lbsum - cb >= cap or nacc + rest[m2] >= cap:
                         continue
                     ts = tsb[b]
-                    r = a0[b] + sp[b] * ts
-                    rho = r * irc[b]
-                    nt = ts + tqc[b] * (-math.log1p(-rho) - rho) + still[b] * r * r
+                    r = _radius(r0[b], sp[b], ign[b], ts)
+                    nt = ts + _quench(r, crit[b], coef[b], qv[b], sp[b])
                     s2 = m2 * f + b
                     c = cnt[s2]
                     dom = False
@@ -309,7 +310,7 @@ def _nb_gbound(f, best_other, lo):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def _nb_run(K, u, t, last, acc, seq, L, area):  # type: ignore[no-untyped-def]
     """Figure after flying ``seq[:L]`` from ``last`` (free at ``t``, figure ``acc``); inf if late."""
-    D, d0, dl, irc, tq, still, ign, a0, sp, v = K
+    D, d0, dl, crit, coef, qm, ign, r0, sp, v = K
     vu = v[u]
     for x in range(L):
         j = seq[x]
@@ -319,9 +320,8 @@ def _nb_run(K, u, t, last, acc, seq, L, area):  # type: ignore[no-untyped-def]
             ts = ign[j]
         if not ts < dl[u, j]:
             return np.inf
-        r = a0[j] + sp[j] * ts
-        rho = r * irc[u, j]
-        t = ts + tq[u, j] * (-math.log1p(-rho) - rho) + still[u, j] * r * r
+        r = _radius(r0[j], sp[j], ign[j], ts)
+        t = ts + _quench(r, crit[u, j], coef[u, j], qm[u, j], sp[j])
         if area:
             acc += math.pi * r * r
         else:
@@ -342,7 +342,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
     earliest). ``rem[p]`` is the figure saved by removing ``path[p]``; ``bef``
     and ``accs`` the free time and figure before each position of the path.
     """
-    D, d0, dl, irc, tq, still, ign, a0, sp, v = K
+    D, d0, dl, crit, coef, qm, ign, r0, sp, v = K
     vu = v[u]
     L = len(path)
     n = ins.shape[1]
@@ -381,9 +381,8 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                 ts = ign[j]
             if not ts < dl[u, j]:
                 acc = np.inf
-            r = a0[j] + sp[j] * ts
-            rho = r * irc[u, j]
-            t = ts + tq[u, j] * (-math.log1p(-rho) - rho) + still[u, j] * r * r
+            r = _radius(r0[j], sp[j], ign[j], ts)
+            t = ts + _quench(r, crit[u, j], coef[u, j], qm[u, j], sp[j])
             if area:
                 acc += math.pi * r * r
             else:
@@ -394,7 +393,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
             sts[x] = ts
         for x in range(Ls - 1, -1, -1):
             j = sub[x]
-            r = a0[j] + sp[j] * sts[x]
+            r = _radius(r0[j], sp[j], ign[j], sts[x])
             nxt = x + 1 < Ls and not waited[x + 1]
             sA[x] = sp[j] * r + (sA[x + 1] if nxt else 0.0)
             sB[x] = sp[j] * sp[j] + (sB[x + 1] if nxt else 0.0)
@@ -431,15 +430,14 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                     ts = ign[j]
                 if not ts < dl[u, j]:
                     continue
-                r = a0[j] + sp[j] * ts
+                r = _radius(r0[j], sp[j], ign[j], ts)
                 if area:
                     acc += math.pi * r * r
                 else:
                     acc += ts
                 if acc + (ab[Ls] - ab[e]) >= best:  # the rest of the path only gets later
                     continue
-                rho = r * irc[u, j]
-                t = ts + tq[u, j] * (-math.log1p(-rho) - rho) + still[u, j] * r * r
+                t = ts + _quench(r, crit[u, j], coef[u, j], qm[u, j], sp[j])
                 last = j
                 if e < Ls:
                     # the next task is delayed by dd, and so is every task after it up to one
@@ -469,7 +467,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                     if not ts < dl[u, jj]:
                         ok = False
                         break
-                    r = a0[jj] + sp[jj] * ts
+                    r = _radius(r0[jj], sp[jj], ign[jj], ts)
                     if area:
                         acc += math.pi * r * r
                     else:
@@ -477,8 +475,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                     if acc >= best:
                         ok = False
                         break
-                    rho = r * irc[u, jj]
-                    t = ts + tq[u, jj] * (-math.log1p(-rho) - rho) + still[u, jj] * r * r
+                    t = ts + _quench(r, crit[u, jj], coef[u, jj], qm[u, jj], sp[jj])
                     last = jj
                 if ok and acc < best:
                     best = acc
@@ -630,30 +627,27 @@ class _Eval:
     def __init__(self, prob: Problem, cost: PathCost):
         self.D = np.asarray(prob.dist, dtype=float).tolist()
         self.ign = prob.ign.tolist()
-        self.a0 = prob.a0.tolist()
+        self.r0 = prob.r0.tolist()
         self.s = prob.s.tolist()
         self.area = not isinstance(cost, SumStartCost)
         self.v = [a.speed for a in prob.agents]
         self.d0 = [a.origin_dist.tolist() for a in prob.agents]
         self.dl = [a.deadline.tolist() for a in prob.agents]
-        # quench time from radius r (docs/design.md): tq * (-ln(1 - r inv_rc) - r inv_rc) for a
-        # spreading fire, still * r^2 for one that does not spread
-        crit = np.asarray(prob.instance.critical_radius, dtype=float)
-        spreading = np.asarray(prob.s, dtype=float) > 0
-        safe = np.where(spreading[None, :], crit, 1.0)
-        self.inv_rc = np.where(spreading[None, :], 1.0 / safe, 0.0).tolist()
-        self.tq = np.where(spreading[None, :], safe / np.where(spreading, prob.s, 1.0)[None, :],
-                           0.0).tolist()
-        q = np.asarray(prob.instance.quench_rate, dtype=float)
-        self.still = np.where(spreading[None, :], 0.0, math.pi / q[:, None]).tolist()
+        # the physics of the shared kernels (instances.physics, compiled in creds.kernels):
+        # radius_scalar and quench_time_coef with the critical radius and r_c / s
+        kp = prob.kp
+        self.crit = kp.crit.tolist()
+        self.coef = kp.coef.tolist()
+        self.q = [a.quench_rate for a in prob.agents]
+        qm = np.repeat(np.asarray(self.q, dtype=float)[:, None], prob.n_fires, axis=1)
         self.t0 = [a.origin_time for a in prob.agents]
         self.base = [float(a.base[0]) if len(a.base) else 0.0 for a in prob.agents]
         self.cand = [set(a.candidates.tolist()) for a in prob.agents]
         self.np_D = np.asarray(prob.dist, dtype=float)
-        self.np_fire = np.array([prob.ign, prob.a0, prob.s], dtype=float)  # (3, n)
+        self.np_fire = np.array([prob.ign, prob.r0, prob.s], dtype=float)  # (3, n)
         self.np_uav = np.array([[a.origin_dist for a in prob.agents],
-                                [a.deadline for a in prob.agents], self.inv_rc, self.tq,
-                                self.still], dtype=float)  # (5, m, n)
+                                [a.deadline for a in prob.agents], kp.crit, kp.coef, qm],
+                               dtype=float)  # (5, m, n)
         self.cand_mask = np.zeros((len(prob.agents), prob.n_fires), dtype=bool)
         for a in prob.agents:
             self.cand_mask[a.i, a.candidates] = True
@@ -681,7 +675,7 @@ class _Eval:
             return None
         fa = np.array(fires, dtype=np.int64)
         D = self.np_D[np.ix_(fa, fa)]
-        ign, a0, sp = self.np_fire[:, fa]
+        ign, r0, sp = self.np_fire[:, fa]
         lo_i = np.array([self.lower(i, j) for j in fires])
         lo_k = np.array([self.lower(k, j) for j in fires])
         lbs = np.minimum(lo_i, lo_k)
@@ -689,7 +683,7 @@ class _Eval:
         full = (1 << f) - 1
         res: list[tuple[Any, Any, Any]] = []
         for side, (u, other) in enumerate(((k, i), (i, k))):
-            d0, dl, irc, tqc, still = self.np_uav[:, u, fa]
+            d0, dl, crit, coef, qv = self.np_uav[:, u, fa]
             if side == 0:
                 # k first; a label of k is dropped when its figure, plus i's base and a lower
                 # bound of every fire k has not done yet, cannot beat the current pair
@@ -704,7 +698,7 @@ class _Eval:
                                    np.empty((ns, KMAX), dtype=np.int64),
                                    np.zeros(ns, dtype=np.int64))
             lt, la, lp, cnt = self.work[slot]
-            res.append(_subset_dp(f, d0, D, ign, a0, sp, dl, irc, tqc, still, float(self.v[u]),
+            res.append(_subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, float(self.v[u]),
                                   float(self.t0[u]), float(self.base[u]), self.cand_mask[u, fa],
                                   self.area, cur - eps, rest, lo_i if side == 0 else lo_k,
                                   float(self.base[other]), lt, la, lp, cnt))
@@ -730,8 +724,8 @@ class _Eval:
 
     def states(self, i: int, path: list[int]) -> tuple[list[float], list[float]]:
         """Free time and figure before each position of a feasible path (and after its end)."""
-        v, irc, tqc, st = self.v[i], self.inv_rc[i], self.tq[i], self.still[i]
-        ign, a0, sp, area = self.ign, self.a0, self.s, self.area
+        v, crit, coef, q = self.v[i], self.crit[i], self.coef[i], self.q[i]
+        ign, r0, sp, area = self.ign, self.r0, self.s, self.area
         t, acc = self.t0[i], self.base[i]
         before, accs = [t], [acc]
         row = self.d0[i]
@@ -739,9 +733,8 @@ class _Eval:
             ts = t + row[j] / v
             if ts < ign[j]:
                 ts = ign[j]
-            r = a0[j] + sp[j] * ts
-            rho = r * irc[j]
-            t = ts + tqc[j] * (-math.log1p(-rho) - rho) + st[j] * r * r
+            r = radius_scalar(r0[j], sp[j], ign[j], ts)
+            t = ts + quench_time_coef(r, crit[j], coef[j], q, sp[j])
             acc += math.pi * r * r if area else ts
             row = self.D[j]
             before.append(t)
@@ -760,7 +753,7 @@ class _Eval:
             ts = self.ign[j]
         if not ts < self.dl[i][j]:
             return _INF
-        r = self.a0[j] + self.s[j] * ts
+        r = radius_scalar(self.r0[j], self.s[j], self.ign[j], ts)
         return math.pi * r * r if self.area else ts
 
 
