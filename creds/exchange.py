@@ -361,6 +361,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
     sB = np.zeros(L + 2)
     sN = np.zeros(L + 2)
     slk = np.full(L + 2, np.inf)
+    lat = np.full(L + 1, np.inf)
     fig_full = 0.0
     for row in range(L + 1):
         Ls = 0
@@ -402,6 +403,23 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
             if nxt and slk[x + 1] < sl:
                 sl = slk[x + 1]
             slk[x] = sl
+        # lat[x]: the row's tasks x.. stay feasible iff task x starts before lat[x] (an upper
+        # estimate by bisection, as creds.kernels.insertion does): an insertion that makes
+        # the next task start later than that is infeasible and not propagated
+        lat[Ls - 1 if Ls else 0] = dl[u, sub[Ls - 1]] if Ls else np.inf
+        for x in range(Ls - 2, -1, -1):
+            j = sub[x]
+            target = lat[x + 1] - D[j, sub[x + 1]] / vu
+            lo = sts[x]
+            hi = dl[u, j]
+            for _ in range(56):
+                mid = 0.5 * (lo + hi)
+                rm = _radius(r0[j], sp[j], ign[j], mid)
+                if mid + _quench(rm, crit[u, j], coef[u, j], qm[u, j], sp[j]) < target:
+                    lo = mid
+                else:
+                    hi = mid
+            lat[x] = hi
         fig = ab[Ls]
         if row == 0:
             fig_full = fig
@@ -445,6 +463,8 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                     # least growth of their areas (both exact bounds, with a rounding margin)
                     nx = sub[e]
                     ns = t + D[j, nx] / vu
+                    if ns > lat[e] + 1e-6:
+                        continue
                     if ns < ign[nx]:
                         ns = ign[nx]
                     dd = ns - sts[e]
