@@ -54,7 +54,10 @@ OBS = {"FO": "full", "PO": "partial"}
 #: PO with detections relayed hop by hop over the range-limited graph (and the planners'
 #: consensus on that graph): the option beside the paper's definition.
 RANGE = "POR"
-OBS_ORDER = ("FO", "PO", RANGE)
+#: PO with every detection flooded at once to the whole team (the toolkit's earlier default,
+#: ``sharing="graph"`` on the complete graph): kept small, to show what D_i changes.
+SHARED = "POG"
+OBS_ORDER = ("FO", "PO", RANGE, SHARED)
 #: Communication range (m) and relay hop time (s) of the range-limited study.
 COMM_RANGE = 500.0
 HOP_DT = 1.0
@@ -62,7 +65,8 @@ HOP_DT = 1.0
 MISSION: dict[str, dict[str, Any]] = {"FO": {"report_messages": True},
                                       "PO": {"sharing": "none", "report_messages": True},
                                       RANGE: {"sharing": "hops", "comm_range": COMM_RANGE,
-                                              "hop_dt": HOP_DT, "report_messages": True}}
+                                              "hop_dt": HOP_DT, "report_messages": True},
+                                      SHARED: {"sharing": "graph", "report_messages": True}}
 FIRES = (15, 20, 25)
 METHODS = ("baseline", "creds")
 #: The paper's two (the reproduction) and, beside them, the toolkit's decentralized
@@ -77,7 +81,7 @@ RANGE_METHODS = ("baseline", "creds", PEER)
 ABLATION_COSTS = ("slack", "sum_start")
 ABLATION_FIRES = (20, 25)
 #: The spread-rate sweep (FO) on independent fire-centre sets, and the calibration on it.
-SWEEP_RATES = (0.05, 0.06, 0.065, 0.07, 0.075, 0.08, 0.09)
+SWEEP_RATES = (0.05, 0.06, 0.07, 0.075, 0.08, 0.09)
 CAL_SETS = (11, 12, 13)
 CAL_FIT_SET = 11
 SWEEP_METHODS = ("baseline", "creds", PEER)
@@ -122,27 +126,32 @@ def method_options(method: str, n_uavs: int, *, comm_range: float | None = None)
 def study_tasks(runs: int, *, spread_rate: float | None = None, set_seed: int = 0,
                 methods: Sequence[str] = METHODS, fires: Sequence[int] = FIRES,
                 range_runs: int = 0, range_methods: Sequence[str] = RANGE_METHODS,
-                peer_runs: int | None = None) -> list[Task]:
+                peer_runs: int | None = None, shared_runs: int = 0) -> list[Task]:
     """Missions of the main study; group ``<team>-<FO|PO|POR>-<n_fires>``.
 
     FO and PO (the paper's per-UAV ``D_i``) for every method, ``runs`` runs
     (PO of the methods other than the paper's two: ``peer_runs``, default
     ``runs``); with ``range_runs`` > 0 also POR (range-limited hop-by-hop
     sharing) for the ``range_methods`` (those of ``methods``), ``range_runs``
-    runs.
+    runs; with ``shared_runs`` > 0 also POG (every detection flooded at once
+    to the whole team) for the paper's two methods.
     """
     peer_runs = runs if peer_runs is None else peer_runs
     sr = generators.PAPER_SPREAD_RATE if spread_rate is None else spread_rate
     tasks = []
     for team in TEAMS:
         for n in fires:
-            for k in range(max(runs, range_runs, peer_runs)):
+            for k in range(max(runs, range_runs, peer_runs, shared_runs)):
                 inst = generators.paper(n, team, run=k, set_seed=set_seed, spread_rate=sr)
-                for tag, obs in (*OBS.items(), (RANGE, "partial")):
+                for tag, obs in (*OBS.items(), (RANGE, "partial"), (SHARED, "partial")):
                     if tag == RANGE:
                         if k >= range_runs:
                             continue
                         ms = [m for m in methods if m in range_methods]
+                    elif tag == SHARED:
+                        if k >= shared_runs:
+                            continue
+                        ms = [m for m in methods if m in METHODS]
                     else:
                         ms = [m for m in methods
                               if k < (peer_runs if tag == "PO" and m not in METHODS else runs)]
@@ -243,23 +252,25 @@ def grid(runs: int, scal_runs: int, *, range_runs: int | None = None,
     """Every mission of the study, and the runs per cell of each part.
 
     Defaults from ``runs`` (the main tables' runs per cell, FO of every
-    method and PO of the paper's two): PO of creds-exchange and CBBA, the
-    range-limited study and the ablations at ``runs // 2``, the robustness
-    study at ``3 runs // 10``, the spread-rate sweep at ``2 runs // 10`` per
+    method and PO of the paper's two): PO of creds-exchange and CBBA and the
+    range-limited study at ``runs // 2``, the ablations and the robustness
+    study at ``3 runs // 10``, PO with complete instant sharing (POG) of the
+    paper's two at ``runs // 4``, the spread-rate sweep at ``2 runs // 10`` per
     fire-centre set (so ``3 x`` that per point, pooled over the three sets).
     The sweep and the calibration are at the sweep rates, not at
     ``spread_rate``. (Sized so that the whole grid at ``runs = 100`` takes
     about 5 minutes on 2 cores: ``benchmarks/mission_speed.py``.)
     """
     half = max(runs // 2, 1)
-    counts = {"main": runs, "peers PO": half,
+    counts = {"main": runs, "peers PO": half, "shared PO": max(runs // 4, 1),
               "range": half if range_runs is None else range_runs,
-              "ablation": half if ablation_runs is None else ablation_runs,
+              "ablation": max(3 * runs // 10, 1) if ablation_runs is None else ablation_runs,
               "sweep": max(2 * runs // 10, 1) if sweep_runs is None else sweep_runs,
               "belief": max(3 * runs // 10, 1) if belief_runs is None else belief_runs,
               "scalability": scal_runs}
     tasks = study_tasks(runs, spread_rate=spread_rate, methods=methods,
-                        range_runs=counts["range"], peer_runs=counts["peers PO"])
+                        range_runs=counts["range"], peer_runs=counts["peers PO"],
+                        shared_runs=counts["shared PO"])
     if "creds" in methods and counts["ablation"] > 0:
         tasks += ablation_tasks(counts["ablation"], spread_rate=spread_rate)
     sweep_m = [m for m in SWEEP_METHODS if m in methods]
@@ -324,7 +335,7 @@ def run_study(db: str | os.PathLike[str], *, runs: int, scal_runs: int, jobs: in
 
 
 def _split_group(df: pd.DataFrame) -> pd.DataFrame:
-    d = df[df["instance_group"].str.match(r"^(homogeneous|heterogeneous)-(FO|PO|POR)-\d+$")].copy()
+    d = df[df["instance_group"].str.match(r"^(homogeneous|heterogeneous)-(FO|PO|POR|POG)-\d+$")].copy()
     parts = d["instance_group"].str.split("-", expand=True)
     d["team"], d["obs"], d["nf"] = parts[0], parts[1], parts[2].astype(int)
     return d
@@ -779,7 +790,7 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
                   "detected itself, `D_i`). Beside the paper's two methods, creds-exchange and the "
                   "CBBA peer (no paper value).", "",
                   to_markdown(_fmt_succ(su_main), 1), ""]
-    lines += _po_section(su_all, outp, paths)
+    lines += _po_section(df, outp, paths)
     lines += _calibration_section(df, outp, paths)
     lines += _sweep_section(df, outp, paths)
     lines += _paired_section(df, outp, paths)
@@ -789,12 +800,12 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
     ind = tabs["indices"]
     if len(ind):
         lines += ["## Mean performance indices — paper Tables `tab_HOMOresults`, `tab_HETEROresults`",
-                  "", "PO = the paper's `D_i`; the range-limited PO rows (`POR`) are at the end.", "",
+                  "", "PO = the paper's `D_i`; the other sharing models (`POR`, `POG`) are at the end.", "",
                   to_markdown(_fmt_ind(ind[ind["obs"].isin(list(OBS))])), ""]
-        por = ind[ind["obs"] == RANGE]
+        por = ind[ind["obs"].isin([RANGE, SHARED])]
         if len(por):
-            lines += [f"Range-limited sharing (`POR`, {COMM_RANGE:g} m, hops of {HOP_DT:g} s):", "",
-                      to_markdown(_fmt_ind(por)), ""]
+            lines += [f"Range-limited sharing (`POR`, {COMM_RANGE:g} m, hops of {HOP_DT:g} s) and "
+                      "complete instant sharing (`POG`):", "", to_markdown(_fmt_ind(por)), ""]
     if len(tabs["convergence"]):
         c = tabs["convergence"][["team", "n_fires", "method", "runs", "convergence_ours",
                                  "convergence_paper", "convergence_diff", "converged_runs",
@@ -989,6 +1000,23 @@ def sweep_table(df: pd.DataFrame) -> pd.DataFrame:
         .reset_index(drop=True)
 
 
+def sweep_convergence(df: pd.DataFrame) -> pd.DataFrame:
+    """Convergence % of the FO sweep missions (one planner call each) per method, spread rate and fires.
+
+    Both teams and every fire-centre set pooled; same definition as the
+    convergence table (within the cap, deadlock removal not counted).
+    """
+    sw = _sweep_rows(df)
+    if sw.empty:
+        return pd.DataFrame()
+    sw = sw[sw["converged"].notna()]
+    rows = []
+    for (m, r, n), g in sw.groupby(["method", "spread_rate", "nf"], sort=True):
+        rows.append({"method": m, "spread_rate": float(r), "n_fires": int(n), "runs": len(g),
+                     "converged_pct": 100.0 * float(g["converged"].astype(bool).mean())})
+    return pd.DataFrame(rows)
+
+
 def calibration(df: pd.DataFrame, *, fit_set: int = CAL_FIT_SET, boot: int = 1000,
                 seed: int = 0) -> dict[str, Any]:
     """The spread rate fitted on one fire-centre set and checked on the others (held out).
@@ -1121,33 +1149,55 @@ def _csv(t: pd.DataFrame, outp: Path, paths: dict[str, Path], name: str) -> None
     paths[name] = p
 
 
-def _po_section(su: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
-    """PO under the paper's ``D_i`` beside PO with range-limited hop-by-hop sharing."""
-    if su.empty or not (su["obs"] == RANGE).any():
-        return []
-    a = su[su["obs"] == "PO"].set_index(["team", "n_fires", "method"])
-    b = su[su["obs"] == RANGE].set_index(["team", "n_fires", "method"])
+def po_sharing_table(df: pd.DataFrame) -> pd.DataFrame:
+    """PO success and completion time per sharing model, per (team, fires, method).
+
+    Models: ``PO`` (the paper's ``D_i``), ``POR`` (range-limited hop-by-hop
+    relays), ``POG`` (complete instant sharing). Completion time: mean over
+    the successful missions (min).
+    """
+    d = _split_group(df)
+    d = d[d["obs"].isin(["PO", RANGE, SHARED])]
+    if d.empty or d["obs"].nunique() < 2:
+        return pd.DataFrame()
     rows = []
-    for key in b.index:
-        ra, rb = (a.loc[key] if key in a.index else None), b.loc[key]
-        rows.append({"team": key[0], "n_fires": key[1], "method": key[2],
-                     "PO D_i runs": int(ra["runs"]) if ra is not None else 0,
-                     "PO D_i success %": float(ra["success_ours"]) if ra is not None else math.nan,
-                     "PO D_i 95% CI": f"{ra['ci95_low']:.0f}-{ra['ci95_high']:.0f}" if ra is not None else "-",
-                     "POR runs": int(rb["runs"]), "POR success %": float(rb["success_ours"]),
-                     "POR 95% CI": f"{rb['ci95_low']:.0f}-{rb['ci95_high']:.0f}",
-                     "paper PO %": float(ra["success_paper"]) if ra is not None else math.nan})
-    t = _order(pd.DataFrame(rows))
+    for (team, n, m), g in d.groupby(["team", "nf", "method"], sort=True):
+        rec: dict[str, Any] = {"team": team, "n_fires": int(n), "method": m}
+        for tag in ("PO", RANGE, SHARED):
+            x = g[g["obs"] == tag]
+            if x.empty:
+                continue
+            k = int(x["ok"].sum())
+            lo, hi = wilson(k, len(x))
+            good = x[x["ok"]]
+            label = "D_i" if tag == "PO" else tag
+            rec[f"{label} runs"] = len(x)
+            rec[f"{label} success %"] = 100.0 * k / len(x)
+            rec[f"{label} 95% CI"] = f"{lo:.0f}-{hi:.0f}"
+            rec[f"{label} completion (min)"] = (float(good["completion_time"].mean()) / 60.0
+                                                if len(good) else math.nan)
+        rows.append(rec)
+    return _order(pd.DataFrame(rows))
+
+
+def _po_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+    """PO under the paper's ``D_i`` beside range-limited and complete sharing."""
+    t = po_sharing_table(df)
+    if t.empty:
+        return []
     _csv(t, outp, paths, "paper_po_sharing.csv")
     return ["## Partial observability: the paper's D_i beside range-limited sharing", "",
-            f"`PO D_i`: a UAV knows only the fires it has detected itself (the seed's `D_i`, "
-            f"`x_ij = 0` for `j` not in `D_i`; `creds.mission.simulate(sharing=\"none\")`); the "
-            f"planners' consensus runs over the complete graph, as in the paper. `POR`: detections "
-            f"are relayed hop by hop over the range-limited graph (UAVs closer than {COMM_RANGE:g} m; "
-            f"one hop per {HOP_DT:g} s tick, `sharing=\"hops\"`, `docs/mission.md`), and the planners' "
-            f"consensus runs over the same range-limited graph at each planning instant "
-            f"(`comm_range={COMM_RANGE:g}`). The PO D_i runs are those of the success table; POR "
-            "runs are the first runs of the same cases (same instances and seeds).", "",
+            f"`D_i` (the success table's PO): a UAV knows only the fires it has detected itself "
+            f"(the seed's `D_i`, `x_ij = 0` for `j` not in `D_i`; "
+            f"`creds.mission.simulate(sharing=\"none\")`); the planners' consensus runs over the "
+            f"complete graph, as in the paper. `POR`: detections are relayed hop by hop over the "
+            f"range-limited graph (UAVs closer than {COMM_RANGE:g} m; one hop per {HOP_DT:g} s tick, "
+            f"`sharing=\"hops\"`, `docs/mission.md`), and the planners' consensus runs over the "
+            f"same range-limited graph at each planning instant (`comm_range={COMM_RANGE:g}`). "
+            "`POG`: every detection reaches the whole team at once (complete graph, "
+            "`sharing=\"graph\"`, the toolkit's earlier study setting). The runs of each model are "
+            "the first runs of the same cases (same instances and mission seeds). Completion: "
+            "mean over the successful missions.", "",
             to_markdown(t, 1), ""]
 
 
@@ -1205,7 +1255,21 @@ def _sweep_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list
             "the rate is not published and success at 25 fires swings from about 100% to a few "
             "per cent over this range, a method comparison is read along the whole curve, not at "
             "one rate; the single-rate tables above stay as the reproduction.", "",
-            "![spread-rate sweep](paper_sweep.png)", "", to_markdown(pv, 0), ""]
+            "![spread-rate sweep](paper_sweep.png)", "", to_markdown(pv, 0), ""] + _sweep_conv(df, outp, paths)
+
+
+def _sweep_conv(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+    t = sweep_convergence(df)
+    if t.empty:
+        return []
+    _csv(t, outp, paths, "paper_sweep_convergence.csv")
+    pv = t.pivot_table(index=["method", "n_fires"], columns="spread_rate",
+                       values="converged_pct").reset_index()
+    pv.columns = [f"{c:g} m/s" if isinstance(c, float) else str(c) for c in pv.columns]
+    return ["Convergence (%) of the same FO sweep missions (one planner call each; within the "
+            "cap, deadlock removal not counted), both teams and the three sets pooled, per fire "
+            "count: does the baseline's convergence fall with the number of fires at some rate?",
+            "", to_markdown(pv, 0), ""]
 
 
 def _paired_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:

@@ -59,7 +59,7 @@ rerunning the command only runs what is missing.""")
 @click.option("--range-runs", type=click.IntRange(min=0), default=None,
               help="Runs per case of PO with range-limited sharing [default: --runs // 2].")
 @click.option("--ablation-runs", type=click.IntRange(min=0), default=None,
-              help="Runs per case of the DPMC ablations [default: --runs // 2].")
+              help="Runs per case of the DPMC ablations [default: 3 --runs // 10].")
 @click.option("--sweep-runs", type=click.IntRange(min=0), default=None,
               help="Runs per case and fire-centre set of the spread-rate sweep and calibration "
                    "[default: 2 --runs // 10].")

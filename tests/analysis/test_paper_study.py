@@ -15,8 +15,8 @@ from analysis import paper
 
 def test_grid_parts_and_their_settings() -> None:
     tasks, counts = paper.grid(4, 1)
-    assert counts == {"main": 4, "peers PO": 2, "range": 2, "ablation": 2, "sweep": 1,
-                      "belief": 1, "scalability": 1}
+    assert counts == {"main": 4, "peers PO": 2, "shared PO": 1, "range": 2, "ablation": 1,
+                      "sweep": 1, "belief": 1, "scalability": 1}
     assert len({t.key for t in tasks}) == len(tasks)
     by_group = Counter(t.group.split("-")[0] for t in tasks)
     assert {"homogeneous", "heterogeneous", "abl", "sweep", "belief", "scal"} <= set(by_group)
@@ -26,6 +26,8 @@ def test_grid_parts_and_their_settings() -> None:
             assert t.method in paper.RANGE_METHODS
             assert mi["sharing"] == "hops" and mi["comm_range"] == paper.COMM_RANGE
             assert op["comm_range"] == paper.COMM_RANGE and "max_iter" not in op
+        elif "-POG-" in t.group:
+            assert t.method in paper.METHODS and mi["sharing"] == "graph"
         elif t.group.endswith(tuple(f"-PO-{n}" for n in paper.FIRES)):
             assert mi["sharing"] == "none"  # the paper's D_i
             assert t.params["observability"] == "partial"
