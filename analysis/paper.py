@@ -328,6 +328,7 @@ def run_study(db: str | os.PathLike[str], *, runs: int, scal_runs: int, jobs: in
         st.set_meta("paper_runs", json.dumps(counts, sort_keys=True))
         if s.done:
             st.set_meta("paper_last_invocation_s", f"{s.elapsed_s:.1f}")
+            st.set_meta("paper_last_invocation_runs", f"{s.done} run, {s.skipped} already stored")
     if s.interrupted:
         raise KeyboardInterrupt
     return {"tasks": len(tasks), "run_now": s.done, "already_stored": s.skipped,
@@ -763,6 +764,10 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
     if check is not None:
         lines.append(f"* Reproducibility: {check.line(f'{verify} random stored missions rerun')}"
                      + "".join(f"; MISMATCH {m}" for m in check.mismatches[:5]) + ".")
+    if "paper_last_invocation_s" in meta:
+        lines.append(f"* The last invocation that ran anything took "
+                     f"{float(meta['paper_last_invocation_s']):.0f} s wall clock (its runs: "
+                     f"{meta.get('paper_last_invocation_runs', '?')}).")
     if run_info:
         lines.append(f"* This invocation: {run_info.get('run_now', 0)} runs now, "
                      f"{run_info.get('already_stored', 0)} already stored, "
@@ -930,7 +935,8 @@ def paired_stats(df: pd.DataFrame, ref: str = "creds") -> pd.DataFrame:
 def ablation_table(df: pd.DataFrame) -> pd.DataFrame:
     """DPMC's factors alone against both (the ``creds`` rows), on the same missions.
 
-    Per (obs, team, fires) and cost: runs, success % (Wilson 95 %), mean
+    Per (obs, team, fires) and cost: runs, success % (Wilson 95 %), the
+    share of missions whose planner calls all converged within the cap, mean
     completion time and FER of the successful missions, and the paired
     statistics against ``dpmc`` (:func:`_paired_row`, ``a`` = the ablation).
     """
@@ -953,6 +959,8 @@ def ablation_table(df: pd.DataFrame) -> pd.DataFrame:
                 "obs": obs, "team": team, "n_fires": int(n), "cost": cost, "runs": len(sub),
                 "success %": 100.0 * float(sub["ok"].mean()) if len(sub) else math.nan,
                 "95% CI": f"{lo:.0f}-{hi:.0f}",
+                "converged %": (100.0 * float(sub["converged"].dropna().astype(bool).mean())
+                                if sub["converged"].notna().any() else math.nan),
                 "completion (min)": float(good["completion_time"].mean()) / 60.0 if len(good) else math.nan,
                 "FER": float(good["fer"].mean()) if len(good) else math.nan}
             if cost != "dpmc":
@@ -1297,7 +1305,8 @@ def _ablation_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> l
     return ["## Ablation of DPMC", "",
             "CREDS with its path cost's deadline-slack factor alone (`cost=slack`), its start-time "
             "factor alone (`cost=sum_start`) and both (`dpmc`, the CREDS rows of the main study, "
-            "restricted to the same runs); FO and PO (D_i). Paired against `dpmc` on the same "
+            "restricted to the same runs); FO and PO (D_i). `converged %`: missions whose planner "
+            "calls all converged within the 3m cap. Paired against `dpmc` on the same "
             "missions (McNemar on success, Wilcoxon on completion time of the missions both saved).",
             "", to_markdown(t, 3), ""]
 
