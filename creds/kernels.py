@@ -254,9 +254,15 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
     # task start later than that (by a margin far above rounding) is skipped
     # unpropagated. Computed only where it saves work (many candidates, long paths).
     latest = np.full(L + 1, math.inf)
+    # nowait[kk]: no task from kk on waited for its ignition, so a delay of task kk's start
+    # delays the path's completion at least as much (used by the baseline's bound below)
+    nowait = np.empty(L + 1, dtype=np.bool_)
+    nowait[L] = True
     for kk in range(L):
         arrive = before[kk] + p_tt[kk]
         p_start[kk] = p_ign[kk] if arrive < p_ign[kk] else arrive
+    for kk in range(L - 1, -1, -1):
+        nowait[kk] = nowait[kk + 1] and not before[kk] + p_tt[kk] < p_ign[kk]
     if L >= 2 and P.ncand[i] * L > _PRUNE_WORK:
         latest[L - 1] = p_dl[L - 1]
         for kk in range(L - 2, -1, -1):
@@ -288,9 +294,14 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
         coefj = coefi[j]
         rcj = rci[j]
         distj = P.dist[j]
-        for e in range(L + 1):
+        # positions in the order L (append: no suffix to propagate), 0, 1, ..., L - 1; the
+        # earliest of equal totals wins, as in increasing order
+        for ee in range(L + 1):
+            e = L if ee == 0 else ee - 1
             t = before[e]
             if not t < dlj:
+                if e == L:
+                    continue
                 break  # the UAV is free only after the deadline here and at every later position
             d = P.d0[i, j] if e == 0 else distj[path[e - 1]]
             ts = t + d / v
@@ -305,6 +316,13 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
                 first = c + distj[path[e]] / v
                 if first > latest[e] + _SLACK_MARGIN:
                     continue  # the suffix cannot stay feasible (see latest above)
+                if kind == 1 and nowait[e] and best < math.inf:
+                    # baseline: the path's completion is delayed at least as much as task e's
+                    # start, so the total is at least scost + delay; skip it if that cannot
+                    # reach the best (by a margin far above rounding)
+                    st = first if first > p_ign[e] else p_ign[e]
+                    if scost + (st - p_start[e]) > best + 1e-9 * (1.0 + abs(best)):
+                        continue
             acc0 = prefix[0, e] + e0
             acc1 = prefix[1, e] + e1
             ok = True
@@ -326,7 +344,7 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
             if not ok:
                 continue
             total = _combine(kind, acc0, acc1)
-            if total < best:
+            if total < best or (total == best and e < beta):
                 best = total
                 beta = e
         C[k] = best - scost
