@@ -3,24 +3,40 @@
 Study (the CREDS paper, "Monte-Carlo Analysis"): 5 UAVs in 1 km x 1 km,
 300 m sensing, radii U(5, 15) m, 15/20/25 fires at fixed centres per set,
 homogeneous (5 x 20 m/s, 20 m^2/s) and heterogeneous (2 x 26/26 + 3 x 16/16)
-teams, full (FO) and partial (PO) observability, CREDS and the baseline,
+teams, full (FO) and partial (PO) observability, CREDS and the baseline (and
+creds-exchange and CBBA beside them),
 ``runs`` Monte-Carlo runs per case (the paper: 100). Each run is one closed-loop
 mission of :func:`creds.mission.simulate` (search, detect, replan, quench);
 run ``k`` uses instance :func:`instances.generators.paper` ``run=k`` and
 mission seed ``k``.
 
-Outputs:
+Outputs (the grid of every part: :func:`grid`):
 
-* success rates (the paper's Table "Success rate comparison"),
+* success rates (the paper's Table "Success rate comparison"), FO and PO as
+  the paper defines it (per-UAV ``D_i``: own detections only), for the
+  paper's two methods, creds-exchange and the CBBA peer (:mod:`creds.cbba`);
+* PO under ``D_i`` beside range-limited hop-by-hop sharing (``POR``) and
+  complete instant sharing (``POG``) (:func:`po_sharing_table`);
+* the held-out calibration of the spread rate (:func:`calibration`) and the
+  FO spread-rate sweep with Wilson bands (:func:`sweep_table`, figure);
+* paired statistics of every method against CREDS on the same missions:
+  exact McNemar on success, Wilcoxon on completion time and FER
+  (:func:`paired_stats`);
+* the DPMC ablations (:func:`ablation_table`);
 * mean ± std of completion time, total quench time (minutes) and FER (the
   supplementary Tables of mean performance indices),
 * convergence rate and mean consensus iterations under FO (Table
   "Convergence rate..."), with the definitions of docs/planner.md: the mean
   iterations are over the converged runs (:func:`convergence_figures`),
 * the paper's qualitative claims checked on those tables, each with the
-  definition it is computed with (column ``how computed``),
-* the scalability figure: failure % vs fires-per-UAV ratio for a homogeneous
-  team, several quench rates at 20 m/s and several speeds at 20 m^2/s (FO),
+  definition it is computed with (column ``how computed``), the FER claim and
+  the scalability convergence included,
+* the scalability figure: failure % (and CREDS' convergence %) vs
+  fires-per-UAV ratio for a homogeneous team, several quench rates at 20 m/s
+  and several speeds at 20 m^2/s (FO),
+* planners believing a wrong spread rate (:func:`belief_table`, figure),
+* messages and bytes per mission of the decentralized planners
+  (:func:`messages_table`),
 * box plots of the mission indices per team.
 
 Each table has our value, the paper's (``analysis/data/paper_published.json``,

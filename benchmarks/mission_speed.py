@@ -43,7 +43,8 @@ SCAL_RUNS = 20
 
 
 def _part(group: str) -> str:
-    for pat, name in ((r"-POR-\d+$", "range-limited PO"), (r"^abl-", "ablation"),
+    for pat, name in ((r"-POR-\d+$", "range-limited PO"), (r"-POG-\d+$", "shared PO"),
+                      (r"^abl-", "ablation"),
                       (r"^sweep-", "sweep"), (r"^belief-", "robustness"), (r"^scal-", "scalability"),
                       (r"-PO-\d+$", "main PO (D_i)"), (r"-FO-\d+$", "main FO")):
         if re.search(pat, group):
