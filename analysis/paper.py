@@ -638,7 +638,7 @@ def plot_sweep(tab: pd.DataFrame, path: Path) -> Path:
                         "FO success rate against the spread rate (95% Wilson bands, sets pooled)")
 
 
-def plot_beliefs(tab: pd.DataFrame, path: Path) -> Path:
+def plot_beliefs(tab: pd.DataFrame, path: Path, spread: str = "?") -> Path:
     """Robustness: success and completion time against the believed / true spread rate (FO)."""
     import matplotlib
 
@@ -654,7 +654,8 @@ def plot_beliefs(tab: pd.DataFrame, path: Path) -> Path:
         sub = tab[(tab["team"] == team) & (tab["n_fires"] == n)]
         plot_belief(sub, axes[0][c], title=f"{team}, {n} fires")
         plot_belief(sub, axes[1][c], y="completion_min", ylabel="completion time (min, successes)")
-    fig.suptitle("Planners believing a wrong spread rate (FO; the world's is 0.075 m/s)", fontsize=11)
+    fig.suptitle(f"Planners believing a wrong spread rate (FO; the world's is {spread} m/s)",
+                 fontsize=11)
     fig.tight_layout()
     fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)
@@ -855,7 +856,7 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
             lines += ["Convergence (%) of CREDS in the same scalability missions (one planner call "
                       "each; converged within the 3m cap, deadlock removal not counted):", "",
                       to_markdown(cvs, 0), ""]
-    lines += _belief_section(df, outp, paths)
+    lines += _belief_section(df, outp, paths, spread)
     lines += _messages_section(df, outp, paths)
     for team in TEAMS:
         if (outp / f"paper_box_{team}.png").exists():
@@ -1327,19 +1328,20 @@ def _ablation_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> l
             "", to_markdown(t, 3), ""]
 
 
-def _belief_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:
+def _belief_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path],
+                    spread: str = "?") -> list[str]:
     t = belief_table(df)
     if t.empty:
         return []
     _csv(t, outp, paths, "paper_belief.csv")
-    fig = plot_beliefs(t, outp / "paper_belief.png")
+    fig = plot_beliefs(t, outp / "paper_belief.png", spread)
     paths[fig.name] = fig
     pv = t.assign(cell=t["success_pct"].map(lambda x: f"{x:.0f}")).pivot_table(
         index=["team", "n_fires", "method"], columns="factor", values="cell",
         aggfunc="first").reset_index()
     pv.columns = [f"x{c:g}" if isinstance(c, float) else str(c) for c in pv.columns]
     return ["## Robustness: planners that believe a wrong spread rate", "",
-            "FO missions (set 0, the world's rate 0.075 m/s) whose planner is given the instance "
+            f"FO missions (set 0, the world's rate {spread} m/s) whose planner is given the instance "
             "with every fire at `factor x` the true rate (`simulate(belief_spread_rate=...)`): it "
             "plans with wrong deadlines and quench times, the world burns at the true rate. "
             f"{int(t['runs'].min())} runs per point; success % per factor:", "",
