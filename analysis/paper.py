@@ -1302,10 +1302,14 @@ def _paired_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> lis
     if t.empty:
         return []
     _csv(t, outp, paths, "paper_paired.csv")
-    show = t.drop(columns=["b"]).rename(columns={"a": "method"})
+    show = t.drop(columns=["b"]).rename(columns={
+        "a": "method", "success a %": "method success %", "success b %": "CREDS success %",
+        "b (a only)": "b (method only)", "c (b only)": "c (CREDS only)",
+        "completion a-b median (min)": "completion method-CREDS median (min)",
+        "FER a-b median": "FER method-CREDS median"})
     return ["## Every method against CREDS on the same missions (paired)", "",
-            "Same instances and mission seeds. Success: `b (a only)` = missions the method saves "
-            "and CREDS does not, `c (b only)` the reverse; `p McNemar` the two-sided exact McNemar "
+            "Same instances and mission seeds. Success: `b (method only)` = missions the method "
+            "saves and CREDS does not, `c (CREDS only)` the reverse; `p McNemar` the two-sided exact McNemar "
             "p-value (`analysis.stats.mcnemar_exact`: exact binomial test of b among b + c at 1/2). "
             "Indices over the `both ok` missions (both succeeded): median of the paired difference "
             "method - CREDS and the two-sided Wilcoxon signed-rank p-value "
