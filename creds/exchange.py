@@ -106,7 +106,7 @@ from .costs import (
     insertion_costs_batch,
     schedule,
 )
-from .kernels import _quench, _radius
+from .kernels import _PRUNE_WORK, _quench, _radius
 from .planner import OPTIONS as CREDS_OPTIONS
 from .planner import plan_creds
 
@@ -406,8 +406,13 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
         # lat[x]: the row's tasks x.. stay feasible iff task x starts before lat[x] (an upper
         # estimate by bisection, as creds.kernels.insertion does): an insertion that makes
         # the next task start later than that is infeasible and not propagated
-        lat[Ls - 1 if Ls else 0] = dl[u, sub[Ls - 1]] if Ls else np.inf
-        for x in range(Ls - 2, -1, -1):
+        # (computed only where it saves work, as in the shared kernel)
+        lat[:] = np.inf
+        top = -1
+        if Ls >= 2 and n * Ls > _PRUNE_WORK:
+            lat[Ls - 1] = dl[u, sub[Ls - 1]]
+            top = Ls - 2
+        for x in range(top, -1, -1):
             j = sub[x]
             target = lat[x + 1] - D[j, sub[x + 1]] / vu
             lo = sts[x]
@@ -709,8 +714,14 @@ class _Eval:
                 # bound of every fire k has not done yet, cannot beat the current pair
                 rest = _nb_rest(f, lbs) + self.base[other]
             else:
-                # then i, bounded by k's exact best over what i leaves to it
-                rest = _nb_gbound(f, res[0][0], lo_i)[full - np.arange(1 << f)]
+                # then i, bounded by k's exact best over what i leaves to it: g[R] is the
+                # least of k's best over S plus i's per-fire bounds over R - S (S within R),
+                # so g[full] + i's base bounds every split; if even that cannot beat the
+                # current pair, i's programme cannot find a better one (skip it: exact)
+                g = _nb_gbound(f, res[0][0], lo_i)
+                if not g[full] + self.base[i] < cur - eps:
+                    return None
+                rest = g[full - np.arange(1 << f)]
             slot = 2 * f + side  # one work set per side: the parents are read afterwards
             if slot not in self.work:
                 ns = f << f
