@@ -4,7 +4,8 @@
 ``enumerate`` or a plug-in of kind ``exact``) so that a call
 
 1. first runs the heuristics :data:`~analysis.registry.START_HEURISTICS`
-   (``greedy``, ``creds``, ``baseline``, ``edf``) with the same ``objective``,
+   (``greedy``, ``creds``, ``baseline``, ``edf``, ``creds-exchange``, ``cbba``) with
+   the same ``objective``,
    ``seed``, ``state`` and ``observed``, and hands their plans to the backend
    as ``start_plans=[Plan, ...]`` (only if the caller passed none and the
    backend's signature names ``start_plans``). The backend takes the best of

@@ -11,10 +11,12 @@ from analysis import registry
                epilog="A package of your own adds a method through the entry-point group "
                       "creds_toolkit.methods (docs/design.md, 'Adding a method').")
 def command() -> None:
+    width = max((len(n) for n in registry.names()), default=10)
     for name in registry.names():
         spec = registry.METHODS[name]
         mark = "yes" if registry.available(name) else "no "
         origin = "" if spec.origin == "built-in" else f"  [plug-in: {spec.origin}]"
         why = registry.problem(name)
         note = f"  ({why})" if why and spec.origin != "built-in" else ""
-        click.echo(f"{name:<10} {spec.kind:<9} available: {mark}  {spec.description}{origin}{note}")
+        click.echo(f"{name:<{width}} {spec.kind:<9} available: {mark}  "
+                   f"{spec.description}{origin}{note}")
