@@ -287,6 +287,9 @@ def mission_row(inst: Instance, out: Any) -> dict[str, Any]:
     for j in sorted(started, key=lambda j: float(out.fire_start[j])):
         routes[inst.uav_ids[int(out.fire_uav[j])]].append(inst.fire_ids[j])
     info = {k: v for k, v in met.items() if k not in ("instance", "planner", "seed", "objective")}
+    # messages and bytes of the planner calls (decentralized methods report them)
+    info.setdefault("messages", getattr(out, "messages", None))
+    info.setdefault("bytes", getattr(out, "bytes", None))
     return {
         "status": "feasible",
         "mitigated": met["mitigated"], "success": met["success"], "area": met["area"],
