@@ -174,6 +174,13 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
     bref = np.full(1 << f, -1, dtype=np.int64)
     best[0] = base
     tsb = np.empty(f)
+    # flight times, divided once (the same numbers as dividing in the loop)
+    tt0 = np.empty(f)
+    tt = np.empty((f, f))
+    for a in range(f):
+        tt0[a] = d0[a] / v
+        for b in range(f):
+            tt[a, b] = D[a, b] / v
     trm = np.empty(f)
     for mask in range(1 << f):
         for last in range(-1, f):
@@ -209,8 +216,7 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                         continue
                     trm[b] = np.inf
                     if allowed[b]:
-                        d = d0[b] if last < 0 else D[last, b]
-                        ts = t + d / v
+                        ts = t + (tt0[b] if last < 0 else tt[last, b])
                         if ts < ign[b]:
                             ts = ign[b]
                         if ts < dl[b]:
