@@ -11,9 +11,12 @@ Two workloads:
   costs beyond its method (task and row pickling, instance parsing and
   hashing, the store's commits, worker start-up spread over the runs);
 * ``--study``: the CREDS paper's 2,400-mission study grid
-  (:func:`analysis.paper.study_tasks` with 100 runs, CREDS and the baseline)
-  run by :func:`analysis.campaign.run_campaign` with 2 jobs into a fresh
-  store, as ``creds paper`` runs it (``--study-runs`` to shrink it). Reported:
+  (:func:`analysis.paper.study_tasks` with 100 runs, CREDS and the baseline:
+  FO and PO with the paper's per-UAV ``D_i``) run by
+  :func:`analysis.campaign.run_campaign` with 2 jobs into a fresh store, as
+  ``creds paper`` runs it (``--study-runs`` to shrink it; ``--study-po
+  shared`` for PO with every detection shared at once, the study's PO
+  before issue 12). Reported:
   wall time, the summed mission run times, the overhead per run, and the peak
   resident memory of this process and of the largest worker
   (``getrusage``).
@@ -65,6 +68,10 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--study", action="store_true", help="also run the 2,400-mission study")
     ap.add_argument("--study-runs", type=int, default=100, help="runs per study cell")
+    ap.add_argument("--study-po", choices=("d_i", "shared"), default="d_i",
+                    help="PO of the study: the paper's per-UAV D_i (creds paper's default) "
+                         "or every detection shared at once with the whole team (the "
+                         "study's PO before issue 12)")
     ap.add_argument("--no-dask", action="store_true")
     args = ap.parse_args()
     insts = [(generators.uniform(2, 5, seed=s), "bench") for s in range(args.runs // 4)]
@@ -101,9 +108,15 @@ def main() -> None:
         if args.study:
             from analysis.paper import study_tasks
 
-            study = study_tasks(args.study_runs, methods=("baseline", "creds"))
+            if args.study_po == "d_i":
+                study = study_tasks(args.study_runs, methods=("baseline", "creds"))
+            else:  # PO with every detection flooded at once to the team (POG)
+                study = [t for t in study_tasks(args.study_runs, methods=("baseline", "creds"),
+                                                shared_runs=args.study_runs)
+                         if "-PO-" not in t.group]
             out["study"] = _measure(study, Path(tmp) / "study.db", 2, jobs=2)
             out["study"]["missions"] = len(study)
+            out["study"]["po"] = args.study_po
     out["peak_rss_mib_self"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     out["peak_rss_mib_largest_worker"] = (
         resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024)
