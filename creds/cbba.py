@@ -53,7 +53,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from instances import Instance, MissionState, Plan, Result, Status, check_objective, make_result
+from instances import (
+    Instance,
+    MissionState,
+    Plan,
+    Result,
+    Status,
+    check_objective,
+    check_options,
+    make_result,
+)
 from instances.physics import quench_time_coef
 
 from . import comm
@@ -367,9 +376,7 @@ def solve(
     ``objective`` is recorded (CBBA maximises its own score).
     """
     check_objective(objective)
-    unknown = sorted(set(options) - set(OPTIONS))
-    if unknown:
-        raise ValueError(f"unknown option(s) {', '.join(unknown)}; valid: {', '.join(OPTIONS)}")
+    check_options(options, OPTIONS)
     started = time.perf_counter()
     plan, info = plan_cbba(instance, state=state, observed=observed, time_limit=time_limit,
                            **options)

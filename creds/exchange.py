@@ -88,6 +88,7 @@ from instances import (
     Result,
     Status,
     check_objective,
+    check_options,
     evaluate,
     make_result,
     objective_key,
@@ -1401,9 +1402,7 @@ def solve(
     ``info["exchange"]["fallback"]`` is true.
     """
     check_objective(objective)
-    unknown = sorted(set(options) - set(OPTIONS))
-    if unknown:
-        raise ValueError(f"unknown option(s) {', '.join(unknown)}; valid: {', '.join(OPTIONS)}")
+    check_options(options, OPTIONS)
     started = time.perf_counter()
     run = plan_exchange(instance, state=state, observed=observed, objective=objective,
                         time_limit=time_limit, **options)

@@ -16,7 +16,16 @@ from typing import Any
 
 import numpy.typing as npt
 
-from instances import Instance, MissionState, Plan, Result, Status, check_objective, make_result
+from instances import (
+    Instance,
+    MissionState,
+    Plan,
+    Result,
+    Status,
+    check_objective,
+    check_options,
+    make_result,
+)
 
 from . import kernels
 from .costs import COSTS, PathCost, build_problem, get_cost
@@ -68,9 +77,7 @@ def solve(
     Deterministic; ``seed`` and ``time_limit`` are accepted and unused.
     """
     check_objective(objective)
-    unknown = sorted(set(options) - set(OPTIONS))
-    if unknown:
-        raise ValueError(f"unknown option(s) {', '.join(unknown)}; valid: {', '.join(OPTIONS)}")
+    check_options(options, OPTIONS)
     started = time.perf_counter()
     plan, info = plan_greedy(instance, state=state, observed=observed, **options)
     return make_result(instance, plan, "greedy", Status.FEASIBLE, started=started,

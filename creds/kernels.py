@@ -551,6 +551,22 @@ def greedy(P: KProblem, S: KState) -> int:
 
 # ----------------------------------------------------------------------------- consensus
 @njit(cache=True)
+def _count_changed(Y: FloatArray, Z: IntArray, Ys: FloatArray, Zs: IntArray,
+                   changed_rows: BoolArray) -> int:
+    """(UAV, task) entries whose winner or bid differs from the round's start; per-row flags."""
+    m, n = Y.shape
+    total = 0
+    for i in range(m):
+        row = 0
+        for j in range(n):
+            if Z[i, j] != Zs[i, j] or Y[i, j] != Ys[i, j]:
+                row += 1
+        changed_rows[i] = row > 0
+        total += row
+    return total
+
+
+@njit(cache=True)
 def paper_round(Y: FloatArray, Z: IntArray, Ys: FloatArray, Zs: IntArray, indptr: IntArray,
                 indices: IntArray, changed_rows: BoolArray) -> int:
     """One synchronous round of the paper's rules (Algorithm 2), in place.
@@ -584,15 +600,7 @@ def paper_round(Y: FloatArray, Z: IntArray, Ys: FloatArray, Zs: IntArray, indptr
                 elif mine:
                     Y[r, j] = math.inf
                     Z[r, j] = NONE
-    total = 0
-    for i in range(m):
-        row = 0
-        for j in range(n):
-            if Z[i, j] != Zs[i, j] or Y[i, j] != Ys[i, j]:
-                row += 1
-        changed_rows[i] = row > 0
-        total += row
-    return total
+    return _count_changed(Y, Z, Ys, Zs, changed_rows)
 
 
 @njit(cache=True)
@@ -676,15 +684,7 @@ def cbba_round(Y: FloatArray, Z: IntArray, S: FloatArray, Ys: FloatArray, Zs: In
                 if Ss[k, c] > S[i, c]:
                     S[i, c] = Ss[k, c]
             S[i, k] = rnd
-    total = 0
-    for i in range(m):
-        row = 0
-        for j in range(n):
-            if Z[i, j] != Zs[i, j] or Y[i, j] != Ys[i, j]:
-                row += 1
-        changed_rows[i] = row > 0
-        total += row
-    return total
+    return _count_changed(Y, Z, Ys, Zs, changed_rows)
 
 
 @njit(cache=True)

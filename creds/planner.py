@@ -47,7 +47,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from instances import Instance, MissionState, Plan, Result, Status, check_objective, make_result
+from instances import (
+    Instance,
+    MissionState,
+    Plan,
+    Result,
+    Status,
+    check_objective,
+    check_options,
+    make_result,
+)
 
 from . import comm, kernels
 
@@ -334,9 +343,7 @@ def _registry_solve(method: str, instance: Instance, objective: str, time_limit:
                     options: dict[str, Any]) -> Result:
     """Validate the options, plan, and score the plan with the shared evaluator."""
     check_objective(objective)
-    unknown = sorted(set(options) - set(OPTIONS))
-    if unknown:
-        raise ValueError(f"unknown option(s) {', '.join(unknown)}; valid: {', '.join(OPTIONS)}")
+    check_options(options, OPTIONS)
     started = time.perf_counter()
     run = plan_creds(instance, state=state, observed=observed, time_limit=time_limit, **options)
     return make_result(instance, run.plan, method, Status.FEASIBLE, started=started,

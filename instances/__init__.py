@@ -21,7 +21,15 @@ from .io import (
     write_instance,
     write_solution,
 )
-from .objectives import CANONICAL, OBJECTIVES, check_objective, compare, gap, objective_key
+from .objectives import (
+    CANONICAL,
+    OBJECTIVES,
+    check_objective,
+    check_options,
+    compare,
+    gap,
+    objective_key,
+)
 from .plan import Plan
 from .result import SOLUTION_FORMAT, Result, Status, json_safe, make_result, toolkit_version
 from .state import MissionState
@@ -46,6 +54,7 @@ __all__ = [
     "binding_note",
     "check_claims",
     "check_objective",
+    "check_options",
     "compare",
     "evaluate",
     "gap",

@@ -9,7 +9,7 @@ the empty plan, so the count always comes first.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 OBJECTIVES = ("area", "sum_start", "makespan")
@@ -21,6 +21,13 @@ def check_objective(objective: str) -> str:
     if objective not in OBJECTIVES:
         raise ValueError(f"unknown objective {objective!r}; choose one of {', '.join(OBJECTIVES)}")
     return objective
+
+
+def check_options(options: Mapping[str, Any], valid: Sequence[str]) -> None:
+    """Raise ``ValueError`` (one line, naming the valid ones) if ``options`` has an unknown key."""
+    unknown = sorted(set(options) - set(valid))
+    if unknown:
+        raise ValueError(f"unknown option(s) {', '.join(unknown)}; valid: {', '.join(valid)}")
 
 
 def _fig(x: Any, name: str) -> float:

@@ -10,48 +10,26 @@ from __future__ import annotations
 import json
 import math
 
-import numpy as np
 import pytest
 
 from analysis import registry
 from creds import comm
 from creds.cbba import _gains, _path_times, _World, plan_cbba, solve
 from creds.costs import build_problem, get_cost
-from instances import MissionState, Plan, evaluate, generators
+from instances import Plan, evaluate, generators
+from tests.creds import random_cases
 
-GRAPHS = ("complete", "line", "ring", "geometric")
+GRAPHS = random_cases.GRAPHS
 
 
 def _graph(kind: str, m: int, seed: int):  # type: ignore[no-untyped-def]
-    if kind == "line":
-        return comm.line(m)
-    if kind == "ring":
-        return comm.ring(m) if m > 2 else comm.line(m)
-    if kind == "geometric":
-        return comm.random_geometric(m, 0.6, seed=seed, connected=True)
-    return None
+    return random_cases.graph(kind, m, seed, connected=True)
 
 
 def _case(k: int):  # type: ignore[no-untyped-def]
-    rng = np.random.default_rng(700 + k)
-    m = 1 + k % 6
-    n = 3 + (k * 7) % 16
-    team = [float(x) for x in rng.choice([14.0, 16.0, 20.0, 26.0], m)]
-    inst = generators.uniform(m, n, 300 + k, spread_rate=(0.05, 0.2), speed=team,
-                              quench_rate=team[::-1])
-    graph = _graph(GRAPHS[k % 4], m, k)
-    mask = rng.random((m, n)) < 0.75 if k % 3 == 1 else None
-    state = None
-    if k % 4 == 3 and n >= 4:
-        fires = rng.permutation(n)
-        locked: list[int | None] = [None] * m
-        locked[0] = int(fires[1])
-        state = MissionState.at(inst, 30.0, positions=inst.uav_xy + rng.uniform(-50, 50, (m, 2)),
-                                ready_times=30.0 + rng.uniform(0, 20, m), done=[int(fires[0])],
-                                locked=locked)
-        if mask is not None:
-            mask[0, locked[0]] = True
-    return inst, graph, mask, state
+    """Instance, graph, mask and state of case ``k`` (``tests/creds/random_cases.py``)."""
+    return random_cases.case(k, rng_seed=700, instance_seed=300, connected=True,
+                             lock_last=False)
 
 
 @pytest.mark.parametrize("k", range(40))

@@ -35,47 +35,17 @@ from creds.exchange import (
 )
 from creds.planner import plan_creds
 from instances import MissionState, evaluate, generators, library, objective_key
+from tests.creds import random_cases
 
 
 def _graph(kind: str, m: int, seed: int):  # type: ignore[no-untyped-def]
-    if kind == "line":
-        return comm.line(m)
-    if kind == "ring":
-        return comm.ring(m) if m > 2 else comm.line(m)
-    if kind == "geometric":
-        return comm.random_geometric(m, 0.6, seed=seed, connected=False)
-    return None  # complete
-
-
-GRAPHS = ("complete", "line", "ring", "geometric")
+    return random_cases.graph(kind, m, seed, connected=False)
 
 
 def _case(k: int):  # type: ignore[no-untyped-def]
-    """Instance, graph, mask and state of case ``k`` (deterministic)."""
-    rng = np.random.default_rng(500 + k)
-    m = 1 + k % 6
-    n = 3 + (k * 7) % 16
-    team = [float(x) for x in rng.choice([14.0, 16.0, 20.0, 26.0], m)]
-    inst = generators.uniform(m, n, 900 + k, spread_rate=(0.05, 0.2), speed=team,
-                              quench_rate=team[::-1])
-    graph = _graph(GRAPHS[k % 4], m, k)
-    mask = rng.random((m, n)) < 0.75 if k % 3 == 1 else None
-    state = None
-    if k % 4 == 3 and n >= 4:
-        fires = rng.permutation(n)
-        done = [int(fires[0])]
-        locked: list[int | None] = [None] * m
-        locked[0] = int(fires[1])
-        if m > 1:
-            locked[m - 1] = int(fires[2])
-        state = MissionState.at(inst, 30.0, positions=inst.uav_xy + rng.uniform(-50, 50, (m, 2)),
-                                ready_times=30.0 + rng.uniform(0, 20, m), done=done,
-                                locked=locked)
-        if mask is not None:
-            for i, j in enumerate(locked):
-                if j is not None:
-                    mask[i, j] = True
-    return inst, graph, mask, state
+    """Instance, graph, mask and state of case ``k`` (``tests/creds/random_cases.py``)."""
+    return random_cases.case(k, rng_seed=500, instance_seed=900, connected=False,
+                             lock_last=True)
 
 
 CASES = list(range(48))
