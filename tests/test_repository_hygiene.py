@@ -44,6 +44,15 @@ def test_no_machine_paths_or_outside_design_contract() -> None:
     assert not hits, "cite docs/design.md and 'the paper's LaTeX source' instead:\n" + "\n".join(hits)
 
 
+def test_documents_cite_no_temporary_paths() -> None:
+    """A recorded command names files a reader can create, not a machine's scratch folders."""
+    needle = "/t" + "mp/"
+    hits = [f"{p.relative_to(ROOT)}:{no}" for p in _files() if p.suffix == ".md"
+            for no, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
+            if needle in line]
+    assert not hits, "\n".join(hits)
+
+
 def test_design_document_is_in_the_repository() -> None:
     text = (ROOT / "docs" / "design.md").read_text(encoding="utf-8")
     for heading in ("Layering", "Physics", "Plan semantics", "Statuses", "Bounds", "Gaps",
