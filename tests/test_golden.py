@@ -6,7 +6,7 @@ The cases and how the data files are (re)written: ``tests/golden_cases.py``.
   landed; compared exactly (JSON keeps floats to the last bit).
 * ``tests/data/golden-v0.json.gz``: the answers of the numpy code before
   issue 13. Its physics used numpy's SIMD ``log1p`` (which differs from the C
-  library's in the last bit on about 7 % of arguments, and between CPUs);
+  library's in the last bit on some arguments, and between CPUs);
   the physics is now one scalar rule with the C library's ``log1p``. Against
   it, every plan, iteration count and convergence flag is identical except in
   :data:`CHANGED_FROM_V0`, and every figure agrees to 1e-11 relative.
