@@ -121,11 +121,25 @@ def consensus_round(beliefs: Beliefs, adj: BoolArray, rnd: int, rules: str = "pa
     return int(out)
 
 
+_CSR: dict[tuple[int, bytes], tuple[IntArray, IntArray]] = {}
+
+
 def csr(adj: BoolArray) -> tuple[IntArray, IntArray]:
-    """Receivers of every sender (column ``k`` of ``adj``), ascending, as CSR arrays."""
+    """Receivers of every sender (column ``k`` of ``adj``), ascending, as CSR arrays.
+
+    Cached per adjacency matrix: a planner calls it once per consensus round.
+    The arrays are shared; callers do not modify them.
+    """
     m = len(adj)
+    key = (m, np.packbits(adj).tobytes())
+    hit = _CSR.get(key)
+    if hit is not None:
+        return hit
     lists = [np.flatnonzero(adj[:, k]) for k in range(m)]
     indptr = np.zeros(m + 1, dtype=np.int64)
     indptr[1:] = np.cumsum([len(x) for x in lists])
     indices = np.concatenate(lists).astype(np.int64) if m else np.zeros(0, dtype=np.int64)
+    if len(_CSR) > 256:
+        _CSR.clear()
+    _CSR[key] = (indptr, indices)
     return indptr, indices

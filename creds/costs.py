@@ -217,8 +217,6 @@ class Problem:
         Planning clock (s, absolute).
     r0, s, ign
         Per-fire initial radius, spread rate and ignition time (relative).
-    a0
-        ``r0 - s * ign``: the radius at relative time ``t`` is ``a0 + s t``.
     dist
         ``(n, n)`` fire-to-fire distances.
     plannable
@@ -234,7 +232,6 @@ class Problem:
     r0: FloatArray
     s: FloatArray
     ign: FloatArray
-    a0: FloatArray
     dist: FloatArray
     plannable: npt.NDArray[np.bool_]
     agents: list[AgentView] = field(default_factory=list)
@@ -359,7 +356,7 @@ def build_problem(
                              rc=rc,
                              v=v, q=q, origin_time=origin_time, base=base, cand=cand,
                              ncand=counts, kind=max(kind, 0))
-    prob = Problem(instance=instance, t_now=t_now, r0=r0, s=s, ign=ign, a0=r0 - s * ign,
+    prob = Problem(instance=instance, t_now=t_now, r0=r0, s=s, ign=ign,
                    dist=dist, plannable=plannable, kp=kp, kind=kind)
     for i in range(m):
         lock = st.locked[i]

@@ -59,11 +59,11 @@ from instances import (
 )
 
 from . import comm, kernels
+from .consensus import NONE, RULES, Beliefs, better, csr
+from .costs import COSTS, PathCost, Problem, build_problem, get_cost
 
 if TYPE_CHECKING:
     import networkx as nx
-from .consensus import NONE, RULES, Beliefs, better, csr
-from .costs import COSTS, PathCost, Problem, build_problem, get_cost
 
 kernels.warm_up()  # load the compiled kernels now, so that no planning call pays for it
 

@@ -104,16 +104,12 @@ def quench_time_coef(r: float, rc: float, coef: float, q: float, s: float) -> fl
     return coef * g
 
 
-def quench_time_rc(r: float, rc: float, q: float, s: float) -> float:
-    """:func:`quench_time_coef` given the critical radius ``rc`` (s)."""
-    return quench_time_coef(r, rc, rc / s if s > 0.0 else 0.0, q, s)
-
-
 def quench_time_scalar(r: float, q: float, s: float) -> float:
     """:func:`quench_time_from_radius` for Python floats (the evaluator's hot path)."""
     if not s > 0.0:
         return math.pi * (r * r) / q
-    return quench_time_rc(r, q / (2.0 * math.pi * s), q, s)
+    rc = q / (2.0 * math.pi * s)
+    return quench_time_coef(r, rc, rc / s, q, s)
 
 
 _LOG1P = np.frompyfunc(math.log1p, 1, 1)
@@ -121,7 +117,7 @@ _SCALARS = (float, int, np.floating, np.integer)
 
 
 def _neg_log1m_minus(rho: FloatArray) -> FloatArray:
-    """``g(rho)`` of :func:`quench_time_rc` on an array, bit for bit (same operations, C ``log1p``)."""
+    """``g(rho)`` of :func:`quench_time_coef` on an array, bit for bit (same operations, C ``log1p``)."""
     out = np.empty_like(rho)
     small = rho < _SERIES_RHO
     if np.any(small):
