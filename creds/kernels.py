@@ -805,6 +805,163 @@ def detection_times(pos: FloatArray, p0: FloatArray, p1: FloatArray, s0: FloatAr
     return tau
 
 
+@njit(cache=True)
+def search_heat(pos: FloatArray, idx: IntArray, known: BoolArray, status: npt.NDArray[np.int8],
+                t0: FloatArray, fxy: FloatArray, r0: FloatArray, spread: FloatArray,
+                r_start: FloatArray, t: float, ambient: float, rise: float, length: float,
+                threshold: float, margin: float, temp: FloatArray, exact: BoolArray,
+                blind: BoolArray) -> int:
+    """What the OMS needs to know of the heat felt by the searching UAVs ``idx`` at ``t``.
+
+    The temperature model is :class:`creds.oms.TemperatureField`'s: fire
+    ``j`` counts for UAV ``i`` when it is ignited (``t0[j] <= t``), not out
+    (``status[j] != 2``) and not known to ``i``; its radius is its radius now
+    (:func:`instances.physics.radius_scalar`), or ``r_start[j]`` while it is
+    being quenched (``status[j] == 1``). For row ``k`` (UAV ``idx[k]`` at
+    ``pos[idx[k]]``):
+
+    * ``blind[k]``: every fire that is not out is known to the UAV (ignited
+      or not), so it can detect nothing new;
+    * ``temp[k]``: the temperature, summed here with the C library's ``exp``;
+    * ``exact[k]``: ``temp[k]`` is within ``margin`` of ``threshold`` or
+      above it, so the caller must compute it with the reference
+      :meth:`creds.oms.TemperatureField.temperature` (numpy's ``exp``, whose
+      last bit may differ on some CPUs). Below that, the UAV is cold with
+      either ``exp`` and only that fact is used (:func:`creds.oms.oms_step`).
+
+    Returns the number of rows with ``exact`` set.
+    """
+    n = fxy.shape[0]
+    n_exact = 0
+    for k in range(idx.shape[0]):
+        i = idx[k]
+        x = pos[i, 0]
+        y = pos[i, 1]
+        s = 0.0
+        sees = False
+        for j in range(n):
+            if status[j] == 2 or known[i, j]:
+                continue
+            sees = True
+            if t0[j] > t:
+                continue
+            r = r_start[j] if status[j] == 1 else _radius(r0[j], spread[j], t0[j], t)
+            dx = x - fxy[j, 0]
+            dy = y - fxy[j, 1]
+            gap = max(math.sqrt(dx * dx + dy * dy) - r, 0.0)
+            s += rise * math.exp(-gap / length)
+        blind[k] = not sees
+        temp[k] = ambient + s
+        exact[k] = temp[k] >= threshold - margin
+        if exact[k]:
+            n_exact += 1
+    return n_exact
+
+
+@njit(cache=True)
+def oms_levels(temp: FloatArray, uavs: IntArray, last_temp: FloatArray,
+               prev_level: npt.NDArray[np.int8], remaining: FloatArray, threshold: float,
+               level: npt.NDArray[np.int8], need: BoolArray) -> npt.NDArray[np.int64]:
+    """The OMS level of each searching UAV, and which Lévy searchers need a new flight.
+
+    :func:`creds.oms.oms_step`'s rule: at or above ``threshold`` a UAV
+    exploits, with DDB (2) if the temperature rose since its last step
+    (``temp > last_temp``, the last one known) and Brownian search (1)
+    otherwise; below it flies Lévy (0), and needs a new flight when the
+    current one is used up (``remaining <= 1e-9``) or it was not flying Lévy.
+    Returns the counts of rows per level, then of rows needing a flight.
+    """
+    counts = np.zeros(4, dtype=np.int64)
+    for k in range(uavs.shape[0]):
+        u = uavs[k]
+        need[k] = False
+        if temp[k] >= threshold:
+            last = last_temp[u]
+            lv = 2 if (math.isfinite(last) and temp[k] > last) else 1
+        else:
+            lv = 0
+            if remaining[u] <= 1e-9 or prev_level[u] != 0:
+                need[k] = True
+                counts[3] += 1
+        level[k] = lv
+        counts[lv] += 1
+    return counts
+
+
+@njit(cache=True)
+def oms_finish(pos: FloatArray, new: FloatArray, step: FloatArray, uavs: IntArray,
+               level: npt.NDArray[np.int8], temp: FloatArray, heading: FloatArray,
+               remaining: FloatArray, state_level: npt.NDArray[np.int8], last_temp: FloatArray,
+               width: float, height: float) -> None:
+    """End an OMS step: Lévy searchers fly on along their flight, every UAV stays in the area.
+
+    A Lévy row flies ``d = min(step, remaining)`` along its heading (its
+    remaining length shrinks by ``d``); rows of the other levels already
+    hold their new position in ``new``. Every position is clipped to
+    ``[0, width] x [0, height]``, and the UAVs' levels and last temperatures
+    are recorded (:func:`creds.oms.oms_step`).
+    """
+    for k in range(uavs.shape[0]):
+        u = uavs[k]
+        if level[k] == 0:
+            d = min(step[k], remaining[u])
+            new[k, 0] = pos[k, 0] + heading[u, 0] * d
+            new[k, 1] = pos[k, 1] + heading[u, 1] * d
+            remaining[u] -= d
+        new[k, 0] = min(max(new[k, 0], 0.0), width)
+        new[k, 1] = min(max(new[k, 1], 0.0), height)
+        state_level[u] = level[k]
+        last_temp[u] = temp[k]
+
+
+@njit(cache=True)
+def heat_exponents(pos: FloatArray, idx: IntArray, cj: IntArray, known: BoolArray,
+                   fxy: FloatArray, radii: FloatArray, length: float, arg: FloatArray) -> None:
+    """Exponents of the heat terms of :class:`creds.oms.TemperatureField`, masked.
+
+    ``arg[k, c] = -max(|pos[k] - fxy[cj[c]]| - radii[c], 0) / length`` where
+    fire ``cj[c]`` is unknown to UAV ``idx[k]``, else ``-inf`` (a term of 0):
+    ``rise * numpy.exp(arg)`` is then the reference's masked heat matrix bit
+    for bit (the distances are computed in the same operations).
+    """
+    for k in range(idx.shape[0]):
+        i = idx[k]
+        for c in range(cj.shape[0]):
+            j = cj[c]
+            if known[i, j]:
+                arg[k, c] = -math.inf
+                continue
+            dx = pos[k, 0] - fxy[j, 0]
+            dy = pos[k, 1] - fxy[j, 1]
+            gap = max(math.sqrt(dx * dx + dy * dy) - radii[c], 0.0)
+            arg[k, c] = -gap / length
+
+
+@njit(cache=True)
+def field_gradient(pos: FloatArray, centres: FloatArray, radii: FloatArray, heat: FloatArray,
+                   length: float, out: FloatArray) -> None:
+    """:meth:`creds.oms.TemperatureField.gradient` from its masked heat matrix ``heat``.
+
+    Row ``k``: ``sum_c coef[k, c] (pos[k] - centres[c])`` with ``coef =
+    -heat / (length * dist)`` outside the fire (``dist > radius``), else 0;
+    summed in fire order, as numpy's ``einsum`` does (``tests/creds/test_kernels.py``).
+    """
+    for k in range(pos.shape[0]):
+        g0 = 0.0
+        g1 = 0.0
+        for c in range(centres.shape[0]):
+            dx = pos[k, 0] - centres[c, 0]
+            dy = pos[k, 1] - centres[c, 1]
+            dist = math.sqrt(dx * dx + dy * dy)
+            coef = 0.0
+            if dist > radii[c]:
+                coef = -heat[k, c] / (length * (dist if dist > 0 else 1.0))
+            g0 += coef * dx
+            g1 += coef * dy
+        out[k, 0] = g0
+        out[k, 1] = g1
+
+
 # ----------------------------------------------------------------------------- warm-up
 def _tiny_problem() -> KProblem:
     n, m = 2, 2
@@ -844,6 +1001,20 @@ def warm_up() -> None:
     segment_positions(xy, xy, span, span, 0.0, xy.copy())
     detection_times(xy, xy, xy, span, span, xy, span, span, np.ones((m, m), dtype=np.bool_),
                     0.0, np.zeros((m, m)))
+    uav_rows = np.zeros(1, dtype=np.int64)
+    flags = np.zeros(1, dtype=np.bool_)
+    search_heat(xy, uav_rows, np.zeros((m, n), dtype=np.bool_), np.zeros(n, dtype=np.int8), span[:n],
+                xy[:n], span[:n], span[:n], span[:n], 0.0, 300.0, 600.0, 100.0, 310.0, 1e-6,
+                np.zeros(1), flags, flags.copy())
+    lev = np.zeros(1, dtype=np.int8)
+    one = np.zeros(1)
+    oms_levels(one, uav_rows, one, lev, one, 310.0, lev.copy(), flags)
+    oms_finish(xy[:1], xy[:1].copy(), one, uav_rows, lev, one, xy[:1].copy(), one, lev.copy(), one,
+               1.0, 1.0)
+    cj = np.zeros(1, dtype=np.int64)
+    arg = np.zeros((1, 1))
+    heat_exponents(xy[:1], uav_rows, cj, np.zeros((m, n), dtype=np.bool_), xy, one, 100.0, arg)
+    field_gradient(xy[:1], xy[:1], one, arg, 100.0, xy[:1].copy())
 
 
 def as_kproblem(**arrays: Any) -> KProblem:

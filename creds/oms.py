@@ -47,6 +47,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from . import kernels
+
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 
@@ -82,6 +84,12 @@ class TemperatureField:
         if mask is not None:
             heat = np.where(mask, heat, 0.0)
         return diff, dist, heat
+
+    def heat(self, points: npt.ArrayLike, centres: npt.ArrayLike, radii: npt.ArrayLike,
+             mask: npt.ArrayLike | None = None) -> FloatArray:
+        """Heat terms ``(k, n)``: the rise from each fire at each point, 0 where ``mask`` is False."""
+        p, c, r, mk = _prep(points, centres, radii, mask)
+        return self._terms(p, c, r, mk)[2]
 
     def temperature(self, points: npt.ArrayLike, centres: npt.ArrayLike, radii: npt.ArrayLike,
                     mask: npt.ArrayLike | None = None) -> FloatArray:
@@ -259,7 +267,9 @@ def oms_step(
     height: float,
     centres: FloatArray,
     radii: FloatArray,
-    mask: BoolArray,
+    mask: BoolArray | None,
+    temp: FloatArray | None = None,
+    heat: FloatArray | None = None,
 ) -> tuple[FloatArray, npt.NDArray[np.int8]]:
     """One search step for the UAVs ``uavs`` (indices into ``state``).
 
@@ -283,6 +293,20 @@ def oms_step(
         Fires that emit heat now (ignited, not out): centres ``(n, 2)`` and radii ``(n,)``.
     mask
         ``(k, n)``: which of those fires each UAV does *not* know (only these attract it).
+    temp
+        ``(k,)`` the temperatures at ``positions``, if the caller has them
+        (:func:`creds.kernels.search_heat`); else computed here. Only two
+        facts are read of a temperature below ``params.threshold``: that it
+        is below and finite (then a later hot step is rising whatever its
+        value), so a caller may give any finite value below the threshold
+        for a UAV it has proven cold, and ``centres``, ``radii`` and ``mask``
+        are read only for UAVs at or above the threshold.
+    heat
+        ``(k, n)`` the masked heat terms of ``centres`` at ``positions``
+        (:meth:`TemperatureField.heat`), if the caller has them: the DDB
+        gradient is then computed from them (:func:`creds.kernels.field_gradient`,
+        the same bits as :meth:`TemperatureField.gradient`) and ``mask`` is
+        not read. Rows of UAVs below the threshold are not read.
 
     Returns
     -------
@@ -291,48 +315,49 @@ def oms_step(
         away; ``(k,)`` the level used (:data:`LEVY`, :data:`BROWNIAN`, :data:`DDB`).
     """
     k = len(uavs)
-    pos = np.asarray(positions, dtype=float).reshape(k, 2)
-    temp = params.field.temperature(pos, centres, radii, mask)
-    hot = temp >= params.threshold
-    last = state.last_temp[uavs]
-    rising = hot & np.isfinite(last) & (temp > last)
-    level = np.where(hot, np.where(rising, DDB, BROWNIAN), LEVY).astype(np.int8)
+    uavs = np.asarray(uavs, dtype=np.int64)
+    pos = np.ascontiguousarray(positions, dtype=float).reshape(k, 2)
+    step = np.ascontiguousarray(step, dtype=float)
+    if temp is None:
+        temp = params.field.temperature(pos, centres, radii, mask)
+    temp = np.ascontiguousarray(temp, dtype=float)
+    level = np.empty(k, dtype=np.int8)
+    need = np.empty(k, dtype=np.bool_)
+    _, n_br, n_dd, n_need = kernels.oms_levels(temp, uavs, state.last_temp, state.level,
+                                               state.remaining, float(params.threshold),
+                                               level, need).tolist()
     new = pos.copy()
 
-    # --- level 1: Lévy flight (continue the current flight, or draw a new one)
-    lv = np.flatnonzero(level == LEVY)
-    if lv.size:
-        u = uavs[lv]
-        was_levy = state.level[u] == LEVY
-        need = (state.remaining[u] <= 1e-9) | ~was_levy
-        if np.any(need):
-            new_flights(state, u[need], pos[lv[need]], rng, params, width, height)
-        d = np.minimum(step[lv], state.remaining[u])
-        new[lv] = pos[lv] + state.heading[u] * d[:, None]
-        state.remaining[u] -= d
+    # --- level 1: Lévy flight; a new one where needed (the flight itself: oms_finish)
+    if n_need:
+        rows = np.flatnonzero(need)
+        new_flights(state, uavs[rows], pos[rows], rng, params, width, height)
 
     # --- level 2: Brownian exploitation
-    br = np.flatnonzero(level == BROWNIAN)
-    if br.size:
+    if n_br:
+        br = np.flatnonzero(level == BROWNIAN)
         ang = rng.uniform(0.0, 2.0 * math.pi, size=br.size)
         d = np.minimum(np.abs(rng.standard_normal(br.size)) * params.brownian_scale, 1.0) * step[br]
         new[br] = pos[br] + np.column_stack([np.cos(ang), np.sin(ang)]) * d[:, None]
         state.remaining[uavs[br]] = 0.0
 
     # --- level 3: directionally driven Brownian along the measured gradient
-    dd = np.flatnonzero(level == DDB)
-    if dd.size:
-        g = params.field.gradient(pos[dd], centres, radii, mask[dd])
+    if n_dd:
+        dd = np.flatnonzero(level == DDB)
+        if heat is not None:
+            g = np.empty((dd.size, 2))
+            kernels.field_gradient(pos[dd], centres, radii, heat[dd], params.field.length, g)
+        else:
+            assert mask is not None, "oms_step needs mask or heat for a DDB step"
+            g = params.field.gradient(pos[dd], centres, radii, mask[dd])
         base = np.arctan2(g[:, 1], g[:, 0])
         ang = base + params.ddb_angle * rng.standard_normal(dd.size)
         d = params.ddb_scale * step[dd]
         new[dd] = pos[dd] + np.column_stack([np.cos(ang), np.sin(ang)]) * d[:, None]
         state.remaining[uavs[dd]] = 0.0
 
-    np.clip(new[:, 0], 0.0, width, out=new[:, 0])
-    np.clip(new[:, 1], 0.0, height, out=new[:, 1])
-    state.level[uavs] = level
-    state.last_temp[uavs] = temp
+    kernels.oms_finish(pos, new, step, uavs, level, temp, state.heading, state.remaining,
+                       state.level, state.last_temp, float(width), float(height))
     return new, level
 
 

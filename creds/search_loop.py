@@ -30,6 +30,13 @@ from .oms import LEVY, OMSParams, OMSState, levy_walk, oms_step
 
 FloatArray = npt.NDArray[np.float64]
 
+#: A UAV whose temperature, summed with the C library's ``exp``, is below the OMS
+#: threshold by more than this (K) is cold with numpy's ``exp`` too (the two differ
+#: by a few ulp a term, some 1e-10 K at 500 fires); nearer, the reference is computed.
+HEAT_MARGIN = 1e-6
+_NO_CENTRES = np.zeros((0, 2))
+_NO_RADII = np.zeros(0)
+
 
 class SearchLoop:
     """UAV motion and search (a mixin of the mission's event loop; state set by its ``__init__``)."""
@@ -55,6 +62,8 @@ class SearchLoop:
     status: npt.NDArray[np.int8]
     known: npt.NDArray[np.bool_]
     r_start: FloatArray
+    _k_r0: FloatArray
+    _k_spread: FloatArray
 
     def positions(self, t: float) -> FloatArray:
         """Positions of all UAVs at ``t`` (within their current segments)."""
@@ -153,14 +162,23 @@ class SearchLoop:
         if idx.size == 0:
             return
         pos_all = self.positions(t)
-        unknown = ~self.known[idx] & (self.status != OUT)[None, :]
-        blind = ~unknown.any(axis=1)
+        k = idx.size
+        temp = np.empty(k)
+        exact = np.empty(k, dtype=np.bool_)
+        blind = np.empty(k, dtype=np.bool_)
+        f = self.oms.field
+        n_exact = kernels.search_heat(pos_all, idx, self.known, self.status, self.t0, self.fxy,
+                                      self._k_r0, self._k_spread, self.r_start, float(t),
+                                      f.ambient, f.rise, f.length, self.oms.threshold,
+                                      HEAT_MARGIN, temp, exact, blind)
         if blind.any():
             for i in idx[blind].tolist():
                 self._start_blind(i, t, pos_all[i].copy())
-            idx = idx[~blind]
+            keep = ~blind
+            idx, temp, exact = idx[keep], temp[keep], exact[keep]
             if idx.size == 0:
                 return
+            n_exact = int(exact.sum())
         tick = (math.floor(t / self.dt + 1e-9) + 1) * self.dt
         if tick > self.horizon:
             tick = self.horizon
@@ -170,11 +188,23 @@ class SearchLoop:
             for k, i in enumerate(idx.tolist()):
                 self._set_segment(i, t, pos[k], pos[k], t, SEARCH)
             return
-        cj = np.flatnonzero((self.status != OUT) & (self.t0 <= t))
-        radii = self._radii_now(t, cj)
-        mask = ~self.known[np.ix_(idx, cj)]
+        heat = None
+        if n_exact:
+            # near or above the threshold: the reference temperature (numpy's exp, as
+            # TemperatureField.temperature), and its heat terms for the DDB gradient
+            cj = np.flatnonzero((self.status != OUT) & (self.t0 <= t))
+            centres = self.fxy[cj]
+            radii = self._radii_now(t, cj)
+            arg = np.empty((idx.size, cj.size))
+            kernels.heat_exponents(pos, idx, cj, self.known, self.fxy, radii, f.length, arg)
+            heat = f.rise * np.exp(arg)
+            hot = f.ambient + heat.sum(axis=1)
+            temp[exact] = hot[exact]
+        else:  # every UAV is provably cold: no field is read
+            centres, radii = _NO_CENTRES, _NO_RADII
         new, level = oms_step(self.oms_state, idx, pos, self.v[idx] * span, self.rng, self.oms,
-                              self.inst.width, self.inst.height, self.fxy[cj], radii, mask)
+                              self.inst.width, self.inst.height, centres, radii, None, temp,
+                              heat)
         for k, i in enumerate(idx.tolist()):
             self._set_segment(i, t, pos[k], new[k], tick, SEARCH, int(level[k]))
 

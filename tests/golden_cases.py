@@ -18,7 +18,9 @@ later clock, fires done, locked tasks, UAVs still busy), a line or
 range-limited communication graph (CBBA rules), or the ``full`` bundle mode.
 Every plan is scored by ``instances.evaluate``; a random plan with missed
 fires is scored too. Twelve short closed-loop missions (full and partial
-observability, both planners) give the mission metrics.
+observability, both planners) give the mission metrics, and sixteen missions
+of the paper's PO study (own detections only, ``D_i``: long OMS searches)
+hold the search's compiled steps to the numpy code they replaced.
 """
 
 from __future__ import annotations
@@ -40,6 +42,9 @@ DATA_V0 = Path(__file__).parent / "data" / "golden-v0.json.gz"
 SIZES = ((2, 5, 40), (3, 8, 40), (5, 10, 40), (5, 25, 60), (10, 50, 40), (20, 100, 20))
 TEAM = (26.0, 26.0, 16.0, 16.0, 16.0)
 VARIANTS = ("po", "state", "graph", "full")
+#: Missions of the paper's PO study (``sharing="none"``), recorded with the numpy OMS
+#: step before its kernels (commit b04a178); not in the v0 file, which predates them.
+N_MISSION_DI = 16
 
 
 def _f(x: float) -> float | str:
@@ -127,6 +132,19 @@ def _mission_case(k: int) -> dict[str, Any]:
     return {key: (_f(v) if isinstance(v, float) else v) for key, v in out.items()}
 
 
+def _mission_di_case(k: int) -> dict[str, Any]:
+    """A mission of the paper's PO study: own detections only (``D_i``), long OMS searches."""
+    from creds.mission import simulate
+    from instances import generators
+
+    n = (15, 20, 25)[k % 3]
+    inst = generators.paper(n, "heterogeneous" if k % 2 else "homogeneous", run=k, set_seed=0)
+    planner = "baseline" if k % 4 >= 2 else "creds"
+    res = simulate(inst, planner, "partial", seed=k, sharing="none", record_trace=False)
+    out = res.metrics()
+    return {key: (_f(v) if isinstance(v, float) else v) for key, v in out.items()}
+
+
 def cases() -> Iterator[tuple[str, Callable[[], dict[str, Any]]]]:
     """Every golden case as ``(key, thunk)``, in a fixed order."""
     count = 0
@@ -165,6 +183,8 @@ def cases() -> Iterator[tuple[str, Callable[[], dict[str, Any]]]]:
             count += 1
     for k in range(12):
         yield f"mission/{k}", (lambda kk=k: _mission_case(kk))
+    for k in range(N_MISSION_DI):
+        yield f"mission-di/{k}", (lambda kk=k: _mission_di_case(kk))
 
 
 def compute() -> dict[str, Any]:

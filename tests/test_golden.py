@@ -10,6 +10,11 @@ The cases and how the data files are (re)written: ``tests/golden_cases.py``.
   the physics is now one scalar rule with the C library's ``log1p``. Against
   it, every plan, iteration count and convergence flag is identical except in
   :data:`CHANGED_FROM_V0`, and every figure agrees to 1e-11 relative.
+
+The ``mission-di/*`` cases (missions of the paper's PO study, long OMS
+searches) were added when the search's steps were compiled: their answers in
+``golden.json.gz`` were recorded by the numpy OMS step before that (commit
+b04a178), and v0 does not hold them.
 """
 
 from __future__ import annotations
@@ -41,6 +46,7 @@ def test_golden_file_covers_the_issue_minimum() -> None:
     assert any(k.endswith("-state") for k in recorded)
     assert any(k.endswith("-po") for k in recorded)
     assert sum(k.startswith("mission/") for k in recorded) == 12
+    assert sum(k.startswith("mission-di/") for k in recorded) == golden_cases.N_MISSION_DI
 
 
 def test_every_golden_case_is_unchanged(answers: dict) -> None:
@@ -71,10 +77,12 @@ def _close(a: object, b: object, key: str, where: str, out: list[str]) -> None:
 
 def test_same_plans_as_the_numpy_code_before_the_kernels(answers: dict) -> None:
     v0 = golden_cases.load(golden_cases.DATA_V0)
-    assert set(v0) == set(answers)
+    assert set(v0) == {k for k in answers if not k.startswith("mission-di/")}
     assert CHANGED_FROM_V0 <= set(answers)
     bad: list[str] = []
     for key, got in answers.items():
+        if key not in v0:  # the D_i missions: recorded later, from the numpy OMS step
+            continue
         if key in CHANGED_FROM_V0:
             assert got["routes"] != v0[key]["routes"] or got["iterations"] != \
                 v0[key]["iterations"], f"{key} no longer differs: shrink CHANGED_FROM_V0"

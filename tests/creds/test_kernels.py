@@ -209,3 +209,86 @@ def test_insertion_pruning_changes_no_cost() -> None:
         best = min(schedule(prob, a, cost, path[:e] + [int(j)] + path[e:]).cost
                    for e in range(len(path) + 1))
         assert (C[k] + sc.cost == best) or (math.isinf(C[k]) and math.isinf(best))
+
+
+# ------------------------------------------------------------------ the OMS search's kernels
+def _field_case(seed: int) -> dict:
+    """A random mission-like fire state seen by a few searching UAVs (up to 500 fires)."""
+    rng = np.random.default_rng(seed)
+    m = int(rng.integers(1, 7))
+    n = int(rng.choice([1, 3, 25, 120, 500]))
+    side = 2000.0
+    t = float(rng.uniform(0, 600))
+    status = rng.choice(np.array([0, 0, 1, 2, 3], dtype=np.int8), size=n)
+    t0 = np.where(rng.random(n) < 0.8, 0.0, rng.uniform(0, 1200, n))
+    r0 = rng.uniform(5, 15, n)
+    spread = rng.uniform(0.01, 0.2, n)
+    r_start = np.where(status == 1, rng.uniform(5, 60, n), np.nan)
+    known = rng.random((m, n)) < rng.uniform(0, 1)
+    if m > 1:
+        known[0] |= status != 2  # one UAV knows every fire that is not out: blind
+    fxy = rng.uniform(0, side, (n, 2))
+    pos = rng.uniform(0, side, (m, 2))
+    near = rng.random(m) < 0.5  # some UAVs near a fire, where it is hot
+    pos[near] = fxy[rng.integers(n, size=near.sum())] + rng.normal(0, 150, (near.sum(), 2))
+    idx = rng.permutation(m)[: int(rng.integers(1, m + 1))].astype(np.int64)
+    return dict(pos=pos, idx=idx, known=known, status=status, t0=t0, fxy=fxy, r0=r0,
+                spread=spread, r_start=r_start, t=t)
+
+
+def _reference_field(c: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Centres, radii (cj order) and the mask of the searching rows, as the mission builds them."""
+    cj = np.flatnonzero((c["status"] != 2) & (c["t0"] <= c["t"]))
+    radii = physics.radius_at(c["r0"][cj], c["spread"][cj], c["t0"][cj], c["t"])
+    radii = np.where(c["status"][cj] == 1, c["r_start"][cj], radii)
+    mask = ~c["known"][np.ix_(c["idx"], cj)]
+    return cj, c["fxy"][cj], radii, mask
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_search_heat_is_the_temperature_field(seed: int) -> None:
+    """Temperatures to 1e-9 K, the blind test, and the rows sent to the reference."""
+    from creds.oms import TemperatureField
+
+    c = _field_case(seed)
+    field = TemperatureField()
+    k = c["idx"].size
+    temp, exact, blind = np.empty(k), np.empty(k, dtype=bool), np.empty(k, dtype=bool)
+    n_exact = kernels.search_heat(c["pos"], c["idx"], c["known"], c["status"], c["t0"], c["fxy"],
+                                  c["r0"], c["spread"], c["r_start"], c["t"], field.ambient,
+                                  field.rise, field.length, 310.0, 1e-6, temp, exact, blind)
+    _, centres, radii, mask = _reference_field(c)
+    ref = field.temperature(c["pos"][c["idx"]], centres, radii, mask)
+    np.testing.assert_allclose(temp, ref, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(exact, temp >= 310.0 - 1e-6)
+    assert n_exact == exact.sum()
+    assert not (ref[~exact] >= 310.0).any()  # a row left out is cold with numpy's exp too
+    sees = ~c["known"][c["idx"]] & (c["status"] != 2)[None, :]
+    np.testing.assert_array_equal(blind, ~sees.any(axis=1))
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_heat_exponents_and_gradient_are_the_reference_bit_for_bit(seed: int) -> None:
+    """``rise * exp(arg)`` is TemperatureField's masked heat; field_gradient its gradient."""
+    from creds.oms import TemperatureField
+
+    c = _field_case(seed)
+    field = TemperatureField()
+    cj, centres, radii, mask = _reference_field(c)
+    pos = c["pos"][c["idx"]]
+    arg = np.empty((c["idx"].size, cj.size))
+    kernels.heat_exponents(pos, c["idx"], cj, c["known"], c["fxy"], radii, field.length, arg)
+    heat = field.rise * np.exp(arg)
+    np.testing.assert_array_equal(heat, field.heat(pos, centres, radii, mask))
+    np.testing.assert_array_equal(field.ambient + heat.sum(axis=1),
+                                  field.temperature(pos, centres, radii, mask))
+    g = np.empty((pos.shape[0], 2))
+    kernels.field_gradient(pos, centres, radii, heat, field.length, g)
+    np.testing.assert_array_equal(g, field.gradient(pos, centres, radii, mask))
+    inside = centres[:1] + 0.5 * min(radii[:1].min(initial=1.0), 1.0)  # a point in a fire
+    if cj.size:
+        one = np.ones((1, cj.size), dtype=bool)
+        h1 = field.heat(inside, centres, radii, one)
+        g1 = np.empty((1, 2))
+        kernels.field_gradient(inside, centres, radii, h1, field.length, g1)
+        np.testing.assert_array_equal(g1, field.gradient(inside, centres, radii, one))

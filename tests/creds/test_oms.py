@@ -175,3 +175,64 @@ def test_search_finds_a_hidden_fire_in_a_mission() -> None:
         assert np.any(segs[:, 6] == SEARCH)
         found += res.success
     assert found >= 7
+
+
+def test_steps_from_the_mission_kernels_are_the_reference_steps() -> None:
+    """oms_step given the kernels' temperatures and heat terms (as the mission calls it) moves
+    every UAV exactly as when it computes the field itself, with the same random draws.
+
+    Six UAVs search for 400 steps among fires they partly know, often in the warm ring (all
+    three levels occur); the levels follow the documented rule at every step.
+    """
+    from creds import kernels
+
+    params = OMSParams()
+    f = params.field
+    rng_setup = np.random.default_rng(11)
+    n, m = 12, 6
+    fxy = rng_setup.uniform(100, 900, (n, 2))
+    r0 = rng_setup.uniform(5, 15, n)
+    spread = np.full(n, 0.05)
+    t0 = np.zeros(n)
+    status = np.zeros(n, dtype=np.int8)
+    r_start = np.full(n, np.nan)
+    known = rng_setup.random((m, n)) < 0.5
+    idx = np.arange(m, dtype=np.int64)
+    ref_state, fast_state = OMSState(m), OMSState(m)
+    ref_rng, fast_rng = np.random.default_rng(3), np.random.default_rng(3)
+    pos = fxy[:m] + 350.0  # warm ring of their fires, or near it
+    pos = np.clip(pos, 0, W)
+    seen = set()
+    for it in range(400):
+        t = float(it)
+        radii = r0 + spread * t
+        step = np.full(m, 15.0)
+        mask = ~known
+        last = ref_state.last_temp.copy()
+        ref_new, ref_lev = oms_step(ref_state, idx, pos, step, ref_rng, params, W, H, fxy, radii,
+                                    mask)
+        temp, exact, blind = np.empty(m), np.empty(m, dtype=bool), np.empty(m, dtype=bool)
+        kernels.search_heat(pos, idx, known, status, t0, fxy, r0, spread, r_start, t, f.ambient,
+                            f.rise, f.length, params.threshold, 1e-6, temp, exact, blind)
+        arg = np.empty((m, n))
+        kernels.heat_exponents(pos, idx, np.arange(n, dtype=np.int64), known, fxy, radii,
+                               f.length, arg)
+        heat = f.rise * np.exp(arg)
+        temp[exact] = (f.ambient + heat.sum(axis=1))[exact]
+        new, lev = oms_step(fast_state, idx, pos, step, fast_rng, params, W, H, fxy, radii, None,
+                            temp, heat)
+        np.testing.assert_array_equal(new, ref_new)
+        np.testing.assert_array_equal(lev, ref_lev)
+        for a in ("level", "heading", "remaining"):
+            np.testing.assert_array_equal(getattr(fast_state, a), getattr(ref_state, a))
+        assert fast_rng.bit_generator.state == ref_rng.bit_generator.state
+        # the documented rule of the levels
+        ref_t = f.temperature(pos, fxy, radii, mask)
+        hot = ref_t >= params.threshold
+        rising = hot & np.isfinite(last) & (ref_t > last)
+        np.testing.assert_array_equal(ref_lev, np.where(hot, np.where(rising, DDB, BROWNIAN), LEVY))
+        seen.update(ref_lev.tolist())
+        if it % 97 == 96:  # learn a fire now and then: the field changes under the UAVs
+            known[it % m, (it // 97) % n] = True
+        pos = new
+    assert seen == {LEVY, BROWNIAN, DDB}
