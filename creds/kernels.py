@@ -810,52 +810,70 @@ def search_heat(pos: FloatArray, idx: IntArray, known: BoolArray, status: npt.ND
                 t0: FloatArray, fxy: FloatArray, r0: FloatArray, spread: FloatArray,
                 r_start: FloatArray, t: float, ambient: float, rise: float, length: float,
                 threshold: float, margin: float, temp: FloatArray, exact: BoolArray,
-                blind: BoolArray) -> int:
+                blind: BoolArray, cj: IntArray, radii: FloatArray,
+                arg: FloatArray) -> tuple[int, int]:
     """What the OMS needs to know of the heat felt by the searching UAVs ``idx`` at ``t``.
 
-    The temperature model is :class:`creds.oms.TemperatureField`'s: fire
-    ``j`` counts for UAV ``i`` when it is ignited (``t0[j] <= t``), not out
-    (``status[j] != 2``) and not known to ``i``; its radius is its radius now
-    (:func:`instances.physics.radius_scalar`), or ``r_start[j]`` while it is
-    being quenched (``status[j] == 1``). For row ``k`` (UAV ``idx[k]`` at
-    ``pos[idx[k]]``):
+    The temperature model is :class:`creds.oms.TemperatureField`'s. The fires
+    that emit heat are those ignited (``t0[j] <= t``) and not out
+    (``status[j] != 2``): their indices go to ``cj[:ncj]``, in index order,
+    and their radii to ``radii[:ncj]``: the radius now
+    (:func:`instances.physics.radius_scalar`), or ``r_start[j]`` while being
+    quenched (``status[j] == 1``). Such a fire heats UAV ``i`` unless ``i``
+    knows it. For row ``k`` (UAV ``idx[k]`` at ``pos[idx[k]]``):
 
     * ``blind[k]``: every fire that is not out is known to the UAV (ignited
       or not), so it can detect nothing new;
+    * ``arg[k * ncj + c]`` (a C-ordered ``(k, ncj)`` block at the start of
+      ``arg``): the exponent ``-max(dist - radius, 0) / length`` of fire
+      ``cj[c]``'s heat term, ``-inf`` where the UAV knows it (a term of 0):
+      ``rise * numpy.exp(arg)`` is the reference's masked heat matrix
+      (:meth:`creds.oms.TemperatureField.heat`) bit for bit;
     * ``temp[k]``: the temperature, summed here with the C library's ``exp``;
     * ``exact[k]``: ``temp[k]`` is within ``margin`` of ``threshold`` or
-      above it, so the caller must compute it with the reference
-      :meth:`creds.oms.TemperatureField.temperature` (numpy's ``exp``, whose
-      last bit may differ on some CPUs). Below that, the UAV is cold with
-      either ``exp`` and only that fact is used (:func:`creds.oms.oms_step`).
+      above it, so the caller must compute the reference from ``arg`` (numpy's
+      ``exp``, whose last bit may differ from the C library's, and its pairwise
+      sum). Below that, the UAV is cold with either and only that fact is
+      used (:func:`creds.oms.oms_step`).
 
-    Returns the number of rows with ``exact`` set.
+    Returns ``(rows with exact set, ncj)``.
     """
     n = fxy.shape[0]
+    ncj = 0
+    for j in range(n):
+        if status[j] != 2 and t0[j] <= t:
+            cj[ncj] = j
+            radii[ncj] = r_start[j] if status[j] == 1 else _radius(r0[j], spread[j], t0[j], t)
+            ncj += 1
     n_exact = 0
     for k in range(idx.shape[0]):
         i = idx[k]
         x = pos[i, 0]
         y = pos[i, 1]
-        s = 0.0
         sees = False
         for j in range(n):
-            if status[j] == 2 or known[i, j]:
+            if status[j] != 2 and not known[i, j]:
+                sees = True
+                break
+        s = 0.0
+        row = k * ncj
+        for c in range(ncj):
+            j = cj[c]
+            if known[i, j]:
+                arg[row + c] = -math.inf
                 continue
-            sees = True
-            if t0[j] > t:
-                continue
-            r = r_start[j] if status[j] == 1 else _radius(r0[j], spread[j], t0[j], t)
             dx = x - fxy[j, 0]
             dy = y - fxy[j, 1]
-            gap = max(math.sqrt(dx * dx + dy * dy) - r, 0.0)
-            s += rise * math.exp(-gap / length)
+            gap = max(math.sqrt(dx * dx + dy * dy) - radii[c], 0.0)
+            a = -gap / length
+            arg[row + c] = a
+            s += rise * math.exp(a)
         blind[k] = not sees
         temp[k] = ambient + s
         exact[k] = temp[k] >= threshold - margin
         if exact[k]:
             n_exact += 1
-    return n_exact
+    return n_exact, ncj
 
 
 @njit(cache=True)
@@ -915,26 +933,15 @@ def oms_finish(pos: FloatArray, new: FloatArray, step: FloatArray, uavs: IntArra
 
 
 @njit(cache=True)
-def heat_exponents(pos: FloatArray, idx: IntArray, cj: IntArray, known: BoolArray,
-                   fxy: FloatArray, radii: FloatArray, length: float, arg: FloatArray) -> None:
-    """Exponents of the heat terms of :class:`creds.oms.TemperatureField`, masked.
-
-    ``arg[k, c] = -max(|pos[k] - fxy[cj[c]]| - radii[c], 0) / length`` where
-    fire ``cj[c]`` is unknown to UAV ``idx[k]``, else ``-inf`` (a term of 0):
-    ``rise * numpy.exp(arg)`` is then the reference's masked heat matrix bit
-    for bit (the distances are computed in the same operations).
-    """
-    for k in range(idx.shape[0]):
-        i = idx[k]
-        for c in range(cj.shape[0]):
-            j = cj[c]
-            if known[i, j]:
-                arg[k, c] = -math.inf
-                continue
-            dx = pos[k, 0] - fxy[j, 0]
-            dy = pos[k, 1] - fxy[j, 1]
-            gap = max(math.sqrt(dx * dx + dy * dy) - radii[c], 0.0)
-            arg[k, c] = -gap / length
+def boundary_room(pos: FloatArray, heading: FloatArray, width: float, height: float,
+                  out: FloatArray) -> None:
+    """:func:`creds.oms.distance_to_boundary`: from ``pos`` along unit ``heading`` to the border."""
+    for k in range(pos.shape[0]):
+        hx = heading[k, 0]
+        hy = heading[k, 1]
+        tx = (width - pos[k, 0]) / hx if hx > 0 else (-pos[k, 0] / hx if hx < 0 else math.inf)
+        ty = (height - pos[k, 1]) / hy if hy > 0 else (-pos[k, 1] / hy if hy < 0 else math.inf)
+        out[k] = max(min(tx, ty), 0.0)
 
 
 @njit(cache=True)
@@ -1003,18 +1010,18 @@ def warm_up() -> None:
                     0.0, np.zeros((m, m)))
     uav_rows = np.zeros(1, dtype=np.int64)
     flags = np.zeros(1, dtype=np.bool_)
-    search_heat(xy, uav_rows, np.zeros((m, n), dtype=np.bool_), np.zeros(n, dtype=np.int8), span[:n],
-                xy[:n], span[:n], span[:n], span[:n], 0.0, 300.0, 600.0, 100.0, 310.0, 1e-6,
-                np.zeros(1), flags, flags.copy())
-    lev = np.zeros(1, dtype=np.int8)
     one = np.zeros(1)
+    search_heat(xy, uav_rows, np.zeros((m, n), dtype=np.bool_), np.zeros(n, dtype=np.int8),
+                span[:n], xy[:n], span[:n], span[:n], span[:n], 0.0, 300.0, 600.0, 100.0, 310.0,
+                1e-6, one, flags, flags.copy(), np.zeros(n, dtype=np.int64), np.zeros(n),
+                np.zeros(n))
+    lev = np.zeros(1, dtype=np.int8)
     oms_levels(one, uav_rows, one, lev, one, 310.0, lev.copy(), flags)
-    oms_finish(xy[:1], xy[:1].copy(), one, uav_rows, lev, one, xy[:1].copy(), one, lev.copy(), one,
-               1.0, 1.0)
-    cj = np.zeros(1, dtype=np.int64)
-    arg = np.zeros((1, 1))
-    heat_exponents(xy[:1], uav_rows, cj, np.zeros((m, n), dtype=np.bool_), xy, one, 100.0, arg)
-    field_gradient(xy[:1], xy[:1], one, arg, 100.0, xy[:1].copy())
+    oms_finish(xy[:1], xy[:1].copy(), one, uav_rows, lev, one, xy[:1].copy(), one, lev.copy(),
+               one, 1.0, 1.0)
+    field_gradient(xy[:1], xy[:1], one, np.zeros((1, 1)), 100.0, xy[:1].copy())
+    room = np.zeros(1)
+    boundary_room(xy[:1], xy[:1].copy(), 1.0, 1.0, room)
 
 
 def as_kproblem(**arrays: Any) -> KProblem:

@@ -196,11 +196,11 @@ def levy_lengths(rng: np.random.Generator, size: int, exponent: float, l_min: fl
 def distance_to_boundary(pos: FloatArray, heading: FloatArray, width: float,
                          height: float) -> FloatArray:
     """Distance from ``pos`` ``(k, 2)`` along unit ``heading`` ``(k, 2)`` to the area's border."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        hx, hy = heading[:, 0], heading[:, 1]
-        tx = np.where(hx > 0, (width - pos[:, 0]) / hx, np.where(hx < 0, -pos[:, 0] / hx, np.inf))
-        ty = np.where(hy > 0, (height - pos[:, 1]) / hy, np.where(hy < 0, -pos[:, 1] / hy, np.inf))
-    return np.maximum(np.minimum(tx, ty), 0.0)  # type: ignore[no-any-return]
+    out = np.empty(len(pos))
+    kernels.boundary_room(np.ascontiguousarray(pos, dtype=float),
+                          np.ascontiguousarray(heading, dtype=float), float(width), float(height),
+                          out)
+    return out
 
 
 class OMSState:
@@ -237,11 +237,12 @@ def new_flights(state: OMSState, uavs: npt.NDArray[np.int64], positions: FloatAr
     """
     l_max = params.levy_max if params.levy_max is not None else math.hypot(width, height)
     ang = rng.uniform(0.0, 2.0 * math.pi, size=uavs.size)
-    head = np.column_stack([np.cos(ang), np.sin(ang)])
-    p_n = np.asarray(positions, dtype=float).reshape(-1, 2)
-    room = distance_to_boundary(p_n, head, width, height)
+    head = np.column_stack([np.cos(ang), np.sin(ang)])  # contiguous outputs: numpy's SIMD loops
+    p_n = np.ascontiguousarray(positions, dtype=float).reshape(-1, 2)
+    room = np.empty(uavs.size)
+    kernels.boundary_room(p_n, head, float(width), float(height), room)
     tight = room < params.levy_min
-    if np.any(tight):
+    if tight.any():
         h = head[tight]
         pt = p_n[tight]
         near_lo = pt < params.levy_min

@@ -22,10 +22,10 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from instances import Instance, physics
+from instances import Instance
 
 from . import kernels
-from .mission_results import OUT, QUENCHING, SEARCH
+from .mission_results import SEARCH
 from .oms import LEVY, OMSParams, OMSState, levy_walk, oms_step
 
 FloatArray = npt.NDArray[np.float64]
@@ -43,6 +43,7 @@ class SearchLoop:
 
     inst: Instance
     m: int
+    n: int
     dt: float
     horizon: float
     oms: OMSParams
@@ -162,20 +163,25 @@ class SearchLoop:
         if idx.size == 0:
             return
         pos_all = self.positions(t)
-        k = idx.size
+        k, n = idx.size, self.n
         temp = np.empty(k)
         exact = np.empty(k, dtype=np.bool_)
         blind = np.empty(k, dtype=np.bool_)
+        cj = np.empty(n, dtype=np.int64)
+        radii = np.empty(n)
+        arg = np.empty(k * n)
         f = self.oms.field
-        n_exact = kernels.search_heat(pos_all, idx, self.known, self.status, self.t0, self.fxy,
-                                      self._k_r0, self._k_spread, self.r_start, float(t),
-                                      f.ambient, f.rise, f.length, self.oms.threshold,
-                                      HEAT_MARGIN, temp, exact, blind)
+        n_exact, ncj = kernels.search_heat(pos_all, idx, self.known, self.status, self.t0,
+                                           self.fxy, self._k_r0, self._k_spread, self.r_start,
+                                           float(t), f.ambient, f.rise, f.length,
+                                           self.oms.threshold, HEAT_MARGIN, temp, exact, blind,
+                                           cj, radii, arg)
+        exps = arg[:k * ncj].reshape(k, ncj)  # C-ordered, as numpy's exp was given it
         if blind.any():
             for i in idx[blind].tolist():
                 self._start_blind(i, t, pos_all[i].copy())
             keep = ~blind
-            idx, temp, exact = idx[keep], temp[keep], exact[keep]
+            idx, temp, exact, exps = idx[keep], temp[keep], exact[keep], exps[keep]
             if idx.size == 0:
                 return
             n_exact = int(exact.sum())
@@ -190,16 +196,12 @@ class SearchLoop:
             return
         heat = None
         if n_exact:
-            # near or above the threshold: the reference temperature (numpy's exp, as
+            # near or above the threshold: the reference temperature (numpy's exp and sum, as
             # TemperatureField.temperature), and its heat terms for the DDB gradient
-            cj = np.flatnonzero((self.status != OUT) & (self.t0 <= t))
-            centres = self.fxy[cj]
-            radii = self._radii_now(t, cj)
-            arg = np.empty((idx.size, cj.size))
-            kernels.heat_exponents(pos, idx, cj, self.known, self.fxy, radii, f.length, arg)
-            heat = f.rise * np.exp(arg)
+            heat = f.rise * np.exp(exps)
             hot = f.ambient + heat.sum(axis=1)
             temp[exact] = hot[exact]
+            centres, radii = self.fxy[cj[:ncj]], radii[:ncj]
         else:  # every UAV is provably cold: no field is read
             centres, radii = _NO_CENTRES, _NO_RADII
         new, level = oms_step(self.oms_state, idx, pos, self.v[idx] * span, self.rng, self.oms,
@@ -207,12 +209,3 @@ class SearchLoop:
                               heat)
         for k, i in enumerate(idx.tolist()):
             self._set_segment(i, t, pos[k], new[k], tick, SEARCH, int(level[k]))
-
-    def _radii_now(self, t: float, js: npt.NDArray[np.int64]) -> FloatArray:
-        inst = self.inst
-        r = physics.radius_at(inst.radius[js], inst.spread_rate[js], self.t0[js], t)
-        q = self.status[js] == QUENCHING
-        if np.any(q):  # heat model only: a fire being quenched radiates as at its start
-            r = np.where(q, self.r_start[js], r)
-        return r  # type: ignore[no-any-return]
-

@@ -8,6 +8,7 @@ evaluator, Algorithm 2 written out, brute-force geometry for sensing.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -245,19 +246,28 @@ def _reference_field(c: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nd
     return cj, c["fxy"][cj], radii, mask
 
 
+def _search_heat(c: dict, field: Any) -> tuple:
+    k, n = c["idx"].size, c["fxy"].shape[0]
+    temp, exact, blind = np.empty(k), np.empty(k, dtype=bool), np.empty(k, dtype=bool)
+    cj, radii, arg = np.empty(n, dtype=np.int64), np.empty(n), np.empty(k * n)
+    n_exact, ncj = kernels.search_heat(c["pos"], c["idx"], c["known"], c["status"], c["t0"],
+                                       c["fxy"], c["r0"], c["spread"], c["r_start"], c["t"],
+                                       field.ambient, field.rise, field.length,
+                                       310.0, 1e-6, temp, exact, blind, cj, radii, arg)
+    return n_exact, temp, exact, blind, cj[:ncj], radii[:ncj], arg[:k * ncj].reshape(k, ncj)
+
+
 @pytest.mark.parametrize("seed", range(40))
 def test_search_heat_is_the_temperature_field(seed: int) -> None:
-    """Temperatures to 1e-9 K, the blind test, and the rows sent to the reference."""
+    """Temperatures to 1e-9 K, the blind test, the rows sent to the reference, the fires."""
     from creds.oms import TemperatureField
 
     c = _field_case(seed)
     field = TemperatureField()
-    k = c["idx"].size
-    temp, exact, blind = np.empty(k), np.empty(k, dtype=bool), np.empty(k, dtype=bool)
-    n_exact = kernels.search_heat(c["pos"], c["idx"], c["known"], c["status"], c["t0"], c["fxy"],
-                                  c["r0"], c["spread"], c["r_start"], c["t"], field.ambient,
-                                  field.rise, field.length, 310.0, 1e-6, temp, exact, blind)
-    _, centres, radii, mask = _reference_field(c)
+    n_exact, temp, exact, blind, cj, radii, _ = _search_heat(c, field)
+    ref_cj, centres, ref_radii, mask = _reference_field(c)
+    np.testing.assert_array_equal(cj, ref_cj)
+    np.testing.assert_array_equal(radii, ref_radii)  # the physics' radius, bit for bit
     ref = field.temperature(c["pos"][c["idx"]], centres, radii, mask)
     np.testing.assert_allclose(temp, ref, rtol=0, atol=1e-9)
     np.testing.assert_array_equal(exact, temp >= 310.0 - 1e-6)
@@ -274,10 +284,9 @@ def test_heat_exponents_and_gradient_are_the_reference_bit_for_bit(seed: int) ->
 
     c = _field_case(seed)
     field = TemperatureField()
-    cj, centres, radii, mask = _reference_field(c)
+    _, _, _, _, cj, radii, arg = _search_heat(c, field)
+    _, centres, _, mask = _reference_field(c)
     pos = c["pos"][c["idx"]]
-    arg = np.empty((c["idx"].size, cj.size))
-    kernels.heat_exponents(pos, c["idx"], cj, c["known"], c["fxy"], radii, field.length, arg)
     heat = field.rise * np.exp(arg)
     np.testing.assert_array_equal(heat, field.heat(pos, centres, radii, mask))
     np.testing.assert_array_equal(field.ambient + heat.sum(axis=1),
@@ -285,10 +294,30 @@ def test_heat_exponents_and_gradient_are_the_reference_bit_for_bit(seed: int) ->
     g = np.empty((pos.shape[0], 2))
     kernels.field_gradient(pos, centres, radii, heat, field.length, g)
     np.testing.assert_array_equal(g, field.gradient(pos, centres, radii, mask))
-    inside = centres[:1] + 0.5 * min(radii[:1].min(initial=1.0), 1.0)  # a point in a fire
     if cj.size:
+        inside = centres[:1] + 0.5  # a point in a fire (radii are at least 5 m)
         one = np.ones((1, cj.size), dtype=bool)
         h1 = field.heat(inside, centres, radii, one)
         g1 = np.empty((1, 2))
         kernels.field_gradient(inside, centres, radii, h1, field.length, g1)
         np.testing.assert_array_equal(g1, field.gradient(inside, centres, radii, one))
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_boundary_room_is_the_distance_to_the_border(seed: int) -> None:
+    """Against the border crossing found by bisection along the heading."""
+    from creds.oms import distance_to_boundary
+
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0, 1000, (50, 2))
+    pos[:5, 0] = 0.0  # on the border
+    ang = rng.uniform(0, 2 * np.pi, 50)
+    head = np.column_stack([np.cos(ang), np.sin(ang)])
+    head[5] = [1.0, 0.0]  # along an axis
+    d = distance_to_boundary(pos, head, 1000.0, 1000.0)
+    end = pos + head * d[:, None]
+    assert np.all((end >= -1e-9) & (end <= 1000.0 + 1e-9))
+    on_border = np.isclose(end, 0.0, atol=1e-7) | np.isclose(end, 1000.0, atol=1e-7)
+    assert np.all(on_border.any(axis=1))
+    beyond = pos + head * (d + 1e-6)[:, None]
+    assert np.all(((beyond < 0) | (beyond > 1000.0)).any(axis=1))

@@ -212,12 +212,12 @@ def test_steps_from_the_mission_kernels_are_the_reference_steps() -> None:
         ref_new, ref_lev = oms_step(ref_state, idx, pos, step, ref_rng, params, W, H, fxy, radii,
                                     mask)
         temp, exact, blind = np.empty(m), np.empty(m, dtype=bool), np.empty(m, dtype=bool)
-        kernels.search_heat(pos, idx, known, status, t0, fxy, r0, spread, r_start, t, f.ambient,
-                            f.rise, f.length, params.threshold, 1e-6, temp, exact, blind)
-        arg = np.empty((m, n))
-        kernels.heat_exponents(pos, idx, np.arange(n, dtype=np.int64), known, fxy, radii,
-                               f.length, arg)
-        heat = f.rise * np.exp(arg)
+        cj, rad, arg = np.empty(n, dtype=np.int64), np.empty(n), np.empty(m * n)
+        _, ncj = kernels.search_heat(pos, idx, known, status, t0, fxy, r0, spread, r_start, t,
+                                     f.ambient, f.rise, f.length, params.threshold, 1e-6, temp,
+                                     exact, blind, cj, rad, arg)
+        assert ncj == n
+        heat = f.rise * np.exp(arg.reshape(m, n))
         temp[exact] = (f.ambient + heat.sum(axis=1))[exact]
         new, lev = oms_step(fast_state, idx, pos, step, fast_rng, params, W, H, fxy, radii, None,
                             temp, heat)
