@@ -38,6 +38,7 @@ insertion costs by explicit re-scheduling of every position.
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -277,6 +278,38 @@ class AgentView:
     candidates: IntArray
 
 
+#: id(instance) -> (weak reference, arrays); keyed by identity (instances compare by content,
+#: which is slow), an entry leaves when its instance is collected.
+_STATIC: dict[int, tuple[weakref.ref[Instance], dict[str, FloatArray]]] = {}
+
+
+def _static_arrays(instance: Instance) -> dict[str, FloatArray]:
+    """The planning data that depends on the instance alone, kernel-ready (cached per instance).
+
+    ``r0``, ``s``, ``v``, ``q``, ``dist`` (fire to fire), ``crit`` (critical
+    radii), ``coef`` (``rc / s``, 0 where a fire does not spread) and ``rc``
+    (the critical radius, or a radius beyond reach where the fire does not
+    spread), each contiguous, writable float64 (the kernels' types) and never
+    written: a mission replans on the same instance some twenty times.
+    """
+    key = id(instance)
+    hit = _STATIC.get(key)
+    if hit is not None and hit[0]() is instance:
+        return hit[1]
+    r0 = instance.radius
+    s = instance.spread_rate
+    spreading = s > 0
+    crit = instance.critical_radius
+    with np.errstate(divide="ignore", invalid="ignore"):
+        coef = np.where(spreading, crit / np.where(spreading, s, 1.0), 0.0)  # rc / s
+    rc = np.where(spreading, crit, r0 + _NO_DEADLINE_SLACK)
+    raw = {"r0": r0, "s": s, "v": instance.speed, "q": instance.quench_rate,
+           "dist": instance.fire_fire_distance, "crit": crit, "coef": coef, "rc": rc}
+    got = {k: np.require(a, dtype=np.float64, requirements=("C", "W")) for k, a in raw.items()}
+    _STATIC[key] = (weakref.ref(instance, lambda _ref: _STATIC.pop(key, None)), got)
+    return got
+
+
 def build_problem(
     instance: Instance,
     cost: PathCost,
@@ -307,25 +340,19 @@ def build_problem(
     for j in st.locked:
         if j is not None:
             plannable[j] = False
-    r0 = instance.radius
-    s = instance.spread_rate
+    static = _static_arrays(instance)
+    r0, s, crit, coef, rc = static["r0"], static["s"], static["crit"], static["coef"], static["rc"]
     ign = instance.ignition_time - t_now
-    spreading = s > 0
-    crit = instance.critical_radius
-    with np.errstate(divide="ignore", invalid="ignore"):
-        coef = np.where(spreading, crit / np.where(spreading, s, 1.0), 0.0)  # rc / s
-    rc = np.where(spreading, crit, r0 + _NO_DEADLINE_SLACK)
     dl = (instance.deadlines - t_now) - FEAS_TOL
     pos = st.positions
     d0 = np.hypot(instance.fire_xy[None, :, 0] - pos[:, 0, None],
                   instance.fire_xy[None, :, 1] - pos[:, 1, None])
-    v = instance.speed
-    q = instance.quench_rate
+    v, q = static["v"], static["q"]
     origin_time = st.ready_times - t_now
     base = np.zeros((m, 2))
     kind = kernel_kind(cost)
     locked_ok = [False] * m
-    dist = instance.fire_fire_distance
+    dist = static["dist"]
     for i, lock in enumerate(st.locked):
         if lock is None:
             continue

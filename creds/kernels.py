@@ -726,6 +726,44 @@ def team_stats(S: KState, Z: IntArray, prevZ: IntArray, comp: IntArray, n: int
     return assigned, agree, changed
 
 
+@njit(cache=True)
+def iteration(P: KProblem, S: KState, Y: FloatArray, Z: IntArray, rows: BoolArray, single: bool,
+              max_bundle: int, paper: bool, quiet: bool, Ys: FloatArray, Zs: IntArray,
+              St: FloatArray, Ss: FloatArray, indptr: IntArray, indices: IntArray, rnd: float,
+              prevZ: IntArray, comp: IntArray, n: int, out: IntArray) -> bool:
+    """One CREDS iteration (:func:`creds.planner.plan_creds`' loop body) in one call.
+
+    The bundle phase, the conflict count, the consensus round (the paper's
+    rules or CBBA's; skipped, with nothing changed, when ``paper`` and the
+    previous round was ``quiet`` and nothing was added: its outcome is that
+    of the previous one), the release and the team statistics, in that
+    order. ``out`` receives ``(added, conflicts, messages_changed, released,
+    assigned, agree, changed, skipped)``; returns the new ``quiet``.
+    """
+    added = bundle_phase(P, S, Y, Z, rows, single, max_bundle)
+    conf = conflicts(S, n)
+    skipped = paper and added == 0 and quiet
+    if skipped:
+        msg_changed = 0
+        released = 0
+    else:
+        if paper:
+            msg_changed = paper_round(Y, Z, Ys, Zs, indptr, indices, rows)
+        else:
+            msg_changed = cbba_round(Y, Z, St, Ys, Zs, Ss, indptr, indices, rnd, rows)
+        released = release_all(P, S, Y, Z, rows)
+    assigned, agree, changed = team_stats(S, Z, prevZ, comp, n)
+    out[0] = added
+    out[1] = conf
+    out[2] = msg_changed
+    out[3] = released
+    out[4] = assigned
+    out[5] = 1 if agree else 0
+    out[6] = 1 if changed else 0
+    out[7] = 1 if skipped else 0
+    return msg_changed == 0 and released == 0
+
+
 # ----------------------------------------------------------------------------- missions
 @njit(cache=True)
 def segment_positions(p0: FloatArray, p1: FloatArray, s0: FloatArray, s1: FloatArray, t: float,
@@ -1000,6 +1038,10 @@ def warm_up() -> None:
     cbba_round(Y, Z, St, Y.copy(), Z.copy(), St.copy(), indptr, indices, 1.0, rows)
     release_all(P, S, Y, Z, rows)
     team_stats(S, Z, Z.copy(), np.zeros(m, dtype=np.int64), n)
+    stats = np.zeros(8, dtype=np.int64)
+    for paper in (True, False):
+        iteration(P, S, Y, Z, rows, True, -1, paper, False, Y.copy(), Z.copy(), St, St.copy(),
+                  indptr, indices, 1.0, Z.copy(), np.zeros(m, dtype=np.int64), n, stats)
     C = np.zeros(2)
     eta = np.zeros(2, dtype=np.int64)
     insertion(P, 0, S.path[0], 0, S.before[0], S.prefix[0], 0.0, S.inb[0], C, eta)

@@ -267,28 +267,19 @@ def plan_creds(
     snapshots: list[_Snapshot] = []
     quiet = False  # the last round changed no belief and released nothing
     rounds_skipped = 0  # rounds whose (unchanged) outcome was not recomputed
+    round_out = np.zeros(8, dtype=np.int64)
     while True:
         it += 1
-        added = kernels.bundle_phase(kp, S, Y, Z, rows, single, mb)
-        conflicts = kernels.conflicts(S, n)
-        if paper and added == 0 and quiet:
-            # the beliefs are those the previous round produced and left unchanged, so
-            # this round (a deterministic function of them) would change nothing either
-            # (the messages are still sent: a UAV cannot know that)
-            msg_changed, released = 0, 0
-            rounds_skipped += 1
-        else:
-            if paper:
-                msg_changed = kernels.paper_round(Y, Z, Ys, Zs, indptr, indices, rows)
-            else:
-                msg_changed = kernels.cbba_round(Y, Z, S_ts, Ys, Zs, Ss, indptr, indices,
-                                                 float(it), rows)
-            released = kernels.release_all(kp, S, Y, Z, rows)
-        quiet = msg_changed == 0 and released == 0
-        assigned, agree, changed = kernels.team_stats(S, Z, prev_Z, comp_label, n)
+        quiet = kernels.iteration(kp, S, Y, Z, rows, single, mb, paper, quiet, Ys, Zs, S_ts, Ss,
+                                  indptr, indices, float(it), prev_Z, comp_label, n, round_out)
+        added, conflicts, msg_changed, released, assigned, agree, changed, skipped = \
+            round_out.tolist()
+        # a skipped round: the beliefs are those the previous round produced and left
+        # unchanged, so it (a deterministic function of them) would change nothing either
+        # (the messages are still sent: a UAV cannot know that)
+        rounds_skipped += skipped
         stable = stable + 1 if (agree and not changed) else 0
-        rec.append((added, conflicts, msg_changed, released, assigned, int(agree),
-                    int(changed)))
+        rec.append((added, conflicts, msg_changed, released, assigned, agree, changed))
         if stable >= w1:
             converged = not deadlock
             if deadlock:
