@@ -149,10 +149,12 @@ except ImportError:  # pragma: no cover - numba is a dependency of the kernels
 #: Pareto labels kept per (subset, last fire) state of the pair programme; a state that
 #: would need more replaces its worst label (then the programme is no longer exact).
 KMAX = 8
+#: ``best_other`` of :func:`_subset_dp` when the other UAV's exact best is not known yet.
+_NO_BEST = np.empty(0)
 
 @njit(cache=True)
 def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: ignore[no-untyped-def]
-               allowed, area, cap, rest, lo_other, base_other, lt, la, lp, cnt):
+               allowed, area, cap, rest, lo_other, base_other, best_other, lt, la, lp, cnt):
     """Exact best figure per subset of ``f`` fires for one UAV of a pair (label-setting).
 
     States are (subset mask, last fire) with Pareto labels (free time, figure);
@@ -163,8 +165,14 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
     ``lo_other = inf``), or when its figure plus a lower bound of the rest
     reaches ``cap``: the larger of ``rest[mask]`` (given per mask) and
     ``base_other`` plus, per fire left, the lesser of ``lo_other`` and its
-    term if this UAV flew to it next. Returns the best figure per mask
-    (``inf`` if none), the best label per mask and the labels' parents
+    term if this UAV flew to it next. When the other UAV's exact best per
+    subset is known (``best_other``, empty if not), a label is also dropped
+    when no split of the fires left beats ``cap``: for every subset ``S`` of
+    them the other UAV does (it must do those this UAV cannot start in time
+    even next), the figure is at least ``best_other[S]`` plus, per fire this
+    UAV keeps, its term if flown to next (a later start only grows it; the
+    flight times obey the triangle inequality). Returns the best figure per
+    mask (``inf`` if none), the best label per mask and the labels' parents
     (``state * KMAX + label``, ``-1`` for the origin) to rebuild paths.
     """
     nstate = (1 << f) * f
@@ -183,6 +191,11 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
         for b in range(f):
             tt[a, b] = D[a, b] / v
     trm = np.empty(f)
+    split = best_other.shape[0] > 0
+    sub = np.empty(1 << f)  # sum of trm over a subset of the fires left (split bound)
+    low = np.zeros(1 << f, dtype=np.int64)  # index of a subset's lowest fire
+    for s in range(2, 1 << f):
+        low[s] = 0 if s & 1 else low[s >> 1] + 1
     for mask in range(1 << f):
         for last in range(-1, f):
             if last < 0:
@@ -231,6 +244,9 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                     lbsum += cb
                 if dead or acc + lbsum >= cap:
                     continue
+                if split and not _split_bound(f, mask, trm, best_other, cap - acc, sub,
+                                              low) < cap - acc:
+                    continue
                 for b in range(f):
                     if (mask >> b) & 1 or trm[b] == np.inf:
                         continue
@@ -274,6 +290,44 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                             lp[s2, worst] = par
                     cnt[s2] = w
     return best, bref, lp
+
+
+@njit(cache=True)
+def _split_bound(f, mask, trm, best_other, lim, sub, low):  # type: ignore[no-untyped-def]
+    """A lower bound of what the fires outside ``mask`` add to a label of the pair programme.
+
+    The other UAV does exactly a subset ``S`` of them (at least those with
+    ``trm = inf``, which this UAV cannot start in time even next), at least
+    ``best_other[S]`` (its exact best, base included); this UAV the others,
+    each at least ``trm`` (its term if flown to next). Returns the least of
+    these sums over ``S``, or the first one below ``lim`` (the label is kept
+    anyway); ``lim = -inf`` gives the least. ``sub`` and ``low`` are work
+    arrays of ``2 ** f`` entries (``low[s]``: index of the lowest fire of ``s``).
+    """
+    need = 0
+    fin = 0
+    tot = 0.0
+    for b in range(f):
+        if not (mask >> b) & 1:
+            if trm[b] == np.inf:
+                need |= 1 << b
+            else:
+                fin |= 1 << b
+                tot += trm[b]
+    least = best_other[need] + tot
+    if least < lim:
+        return least
+    sub[0] = 0.0
+    s = (0 - fin) & fin
+    while s:  # the non-empty subsets of `fin`, in increasing order
+        sub[s] = sub[s & (s - 1)] + trm[low[s]]
+        val = best_other[s | need] + (tot - sub[s])
+        if val < least:
+            least = val
+            if least < lim:
+                return least
+        s = (s - fin) & fin
+    return least
 
 
 @njit(cache=True)
@@ -689,6 +743,13 @@ class _Eval:
                   np.ascontiguousarray(u[4]), np.ascontiguousarray(self.np_fire[0]),
                   np.ascontiguousarray(self.np_fire[1]), np.ascontiguousarray(self.np_fire[2]),
                   np.array(self.v, dtype=float))
+        # lower(i, j) for every UAV and fire, as an array (the same arithmetic)
+        with np.errstate(invalid="ignore"):
+            ts = np.maximum(np.asarray(self.t0)[:, None] + self.np_uav[0] / self.K[9][:, None],
+                            self.np_fire[0][None, :])
+            r = self.np_fire[1] + self.np_fire[2] * np.maximum(ts - self.np_fire[0], 0.0)
+            lo = math.pi * r * r if self.area else ts
+        self.lo = np.where(self.cand_mask & (ts < self.np_uav[1]), lo, _INF)
         self.work: dict[int, tuple[npt.NDArray[np.float64], npt.NDArray[np.float64],
                                    npt.NDArray[np.int64], npt.NDArray[np.int64]]] = {}
 
@@ -708,8 +769,8 @@ class _Eval:
         fa = np.array(fires, dtype=np.int64)
         D = self.np_D[np.ix_(fa, fa)]
         ign, r0, sp = self.np_fire[:, fa]
-        lo_i = np.array([self.lower(i, j) for j in fires])
-        lo_k = np.array([self.lower(k, j) for j in fires])
+        lo_i = self.lo[i, fa]
+        lo_k = self.lo[k, fa]
         lbs = np.minimum(lo_i, lo_k)
         lbs = np.where(np.isfinite(lbs), lbs, 0.0)
         full = (1 << f) - 1
@@ -739,7 +800,8 @@ class _Eval:
             res.append(_subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, float(self.v[u]),
                                   float(self.t0[u]), float(self.base[u]), self.cand_mask[u, fa],
                                   self.area, cur - eps, rest, lo_i if side == 0 else lo_k,
-                                  float(self.base[other]), lt, la, lp, cnt))
+                                  float(self.base[other]), _NO_BEST if side == 0 else res[0][0],
+                                  lt, la, lp, cnt))
         out = [res[1], res[0]]
         masks = np.arange(1 << f)
         (bi, refi, pari), (bk, refk, park) = out
@@ -960,12 +1022,7 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
 
     def offer(dcount: int, gain: float, kind: str, uavs: tuple[int, ...], fires: tuple[int, ...],
               claim: int, spec: tuple[Any, ...]) -> None:
-        key = (-dcount, -gain, MOVES.index(kind), uavs, fires)
-        g = (uavs, claim)
-        cur = best.get(g)
-        if cur is None or key < cur[0]:
-            res = uavs + ((m + claim,) if claim >= 0 else ())
-            best[g] = (key, kind, res, spec)
+        _offer(best, m, dcount, gain, kind, uavs, fires, claim, spec)
 
     ins_f = np.vstack([rt.ins for rt in routes])  # (m, n)
     if R:
@@ -1030,6 +1087,27 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
             offer(0, g, kind, (i, k), fires, -1, ("paths", newpaths))
     score = np.maximum(score, score.T)
     return sorted(best.values(), key=lambda c: c[0]), score
+
+
+def _offer(best: dict[tuple[tuple[int, ...], int], _Cand], m: int, dcount: int, gain: float,
+           kind: str, uavs: tuple[int, ...], fires: tuple[int, ...], claim: int,
+           spec: tuple[Any, ...]) -> None:
+    """Keep a move in ``best`` if it is the best so far of its (UAVs involved, fire claimed)."""
+    key = (-dcount, -gain, MOVES.index(kind), uavs, fires)
+    g = (uavs, claim)
+    cur = best.get(g)
+    if cur is None or key < cur[0]:
+        res = uavs + ((m + claim,) if claim >= 0 else ())
+        best[g] = (key, kind, res, spec)
+
+
+def _pair_candidates(pair_moves: dict[tuple[int, int], list[_PairMove]], m: int) -> list[_Cand]:
+    """The pair moves as candidates (the best one per UAV pair), as :func:`_candidates` offers them."""
+    best: dict[tuple[tuple[int, ...], int], _Cand] = {}
+    for (i, k), lst in pair_moves.items():
+        for g, kind, fires, newpaths in lst:
+            _offer(best, m, 0, g, kind, (i, k), fires, -1, ("paths", newpaths))
+    return list(best.values())
 
 
 def _match(cands: list[_Cand], m: int) -> tuple[list[_Cand], int, int]:
@@ -1099,13 +1177,18 @@ def _apply(spec: tuple[Any, ...], routes: list[_Route]) -> dict[int, list[int]]:
     raise AssertionError(kind)  # pragma: no cover
 
 
-def _feasible_prefix(prob: Problem, agent: AgentView, cost: PathCost, path: list[int]) -> list[int]:
-    """``path`` without the tasks the evaluator would skip (kept in order; normally all kept)."""
+def _feasible_prefix(prob: Problem, agent: AgentView, cost: PathCost,
+                     path: list[int]) -> tuple[list[int], float]:
+    """``path`` without the tasks the evaluator would skip (kept in order; normally all
+    kept), and its figure."""
+    s = schedule(prob, agent, cost, path)
+    if s.feasible:  # every task starts in time: so does every prefix (normal case)
+        return list(path), float(s.cost)
     kept: list[int] = []
     for j in path:
         if schedule(prob, agent, cost, [*kept, j]).feasible:
             kept.append(j)
-    return kept
+    return kept, float(schedule(prob, agent, cost, kept).cost)
 
 
 def _routes(agents: list[AgentView], paths: list[list[int]]) -> list[list[int]]:
@@ -1226,9 +1309,12 @@ def plan_exchange(
     m, n = instance.n_uavs, instance.n_fires
     agents = prob.agents
     paths: list[list[int]] = []
+    figures: list[float] = []
     for a, r in zip(agents, run.plan.routes, strict=True):
         p = list(r[1:]) if a.locked is not None and r and r[0] == a.locked else list(r)
-        paths.append(_feasible_prefix(prob, a, cost, p))
+        kept, fig = _feasible_prefix(prob, a, cost, p)
+        paths.append(kept)
+        figures.append(fig)
     locked_ok = sum(1 for a in agents if a.locked is not None and a.locked_feasible)
     observable = np.zeros(n, dtype=bool)
     for a in agents:
@@ -1246,7 +1332,6 @@ def plan_exchange(
 
     routes: list[_Route] = [None] * m  # type: ignore[list-item]
     changed = set(range(m))
-    figures = [float(schedule(prob, a, cost, p).cost) for a, p in zip(agents, paths, strict=True)]
 
     def totals() -> tuple[int, float]:
         return locked_ok + sum(len(p) for p in paths), float(sum(figures))
@@ -1307,8 +1392,7 @@ def plan_exchange(
                     pair_evals += 1
                 extra[(i, k)] = pair_cache[ck]
             if extra:
-                cands = sorted(cands + _candidates(routes, adj, [], frozenset(), eps, m,
-                                                   extra)[0], key=lambda c: c[0])
+                cands = sorted(cands + _pair_candidates(extra, m), key=lambda c: c[0])
         if not cands:
             converged = True
             pair_log.append([])

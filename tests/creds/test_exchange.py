@@ -19,7 +19,7 @@ import pytest
 
 from analysis import registry
 from creds import comm
-from creds.costs import AreaCost, build_problem, schedule
+from creds.costs import AreaCost, SumStartCost, build_problem, schedule
 from creds.exchange import (
     MAX_ROUNDS,
     MOVES,
@@ -28,6 +28,7 @@ from creds.exchange import (
     _nb_chain,
     _nb_cross,
     _nb_run,
+    _split_bound,
     _tables,
     _tables_reference,
     plan_exchange,
@@ -336,6 +337,66 @@ def test_pair_reoptimisation_is_exact_on_small_pairs(seed):
         assert math.isclose(got, opt, rel_tol=1e-9)
     else:
         assert res is None or res[0] <= 1e-6
+
+
+def _brute_best(ev, u, seq_fires, start=()):  # type: ignore[no-untyped-def]
+    """Least figure of UAV ``u`` flying ``start`` then the fires ``seq_fires`` in any order."""
+    if any(j not in ev.cand[u] for j in (*start, *seq_fires)):
+        return math.inf
+    return min(_nb_run(ev.K, u, ev.t0[u], -1, ev.base[u], np.array([*start, *p], dtype=np.int64),
+                       len(start) + len(p), True) for p in itertools.permutations(seq_fires))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_pair_split_bound_never_exceeds_the_best_completion(seed):
+    # the bound the pair programme drops labels with (`_split_bound`): for a prefix of UAV i's
+    # route, acc + bound <= the best total of any completion (i flies some of the fires left
+    # after the prefix, in any order; k does the others, exactly), by brute force
+    f = 6
+    inst = generators.uniform(2, f, 70 + seed, spread_rate=(0.02, 0.08), speed=(15.0, 25.0),
+                              quench_rate=(15.0, 25.0))
+    cost = AreaCost()
+    mask = None if seed % 2 == 0 else np.random.default_rng(seed).random((2, f)) < 0.8
+    ev = _Eval(build_problem(inst, cost, None, mask), cost)
+    i, k = 0, 1
+    best_k = np.array([_brute_best(ev, k, [b for b in range(f) if s >> b & 1])
+                       for s in range(1 << f)])
+    low = np.zeros(1 << f, dtype=np.int64)
+    for s in range(2, 1 << f):
+        low[s] = 0 if s & 1 else low[s >> 1] + 1
+    sub = np.empty(1 << f)
+    rng = np.random.default_rng(seed)
+    checked = 0
+    for _ in range(60):
+        prefix = [int(j) for j in rng.permutation(f)[: int(rng.integers(0, 4))]]
+        acc = _brute_best(ev, i, [], prefix)
+        if acc == math.inf:
+            continue
+        left = [b for b in range(f) if b not in prefix]
+        trm = np.full(f, math.inf)
+        for b in left:
+            trm[b] = _brute_best(ev, i, [], [*prefix, b]) - acc  # b flown next
+        m = sum(1 << b for b in prefix)
+        bound = _split_bound(f, m, trm, best_k, -math.inf, sub, low)
+        true = min(_brute_best(ev, i, list(x), prefix)
+                   + best_k[sum(1 << b for b in left if b not in x)]
+                   for r in range(len(left) + 1) for x in itertools.combinations(left, r))
+        assert acc + bound <= true * (1 + 1e-12) or true == math.inf
+        if math.isfinite(true):
+            checked += 1
+            # with a limit the first sum below it is returned: never below the least
+            assert _split_bound(f, m, trm, best_k, acc + bound + 1.0, sub, low) >= bound
+    assert checked >= 10
+
+
+def test_pair_lower_bounds_match_the_scalar_rule():
+    # the per-fire lower bounds of the pair programme (`_Eval.lo`) are `_Eval.lower`, every entry
+    inst = generators.uniform(4, 15, 3, spread_rate=(0.02, 0.08))
+    for cost in (AreaCost(), SumStartCost()):
+        for mask in (None, np.random.default_rng(1).random((4, 15)) < 0.7):
+            ev = _Eval(build_problem(inst, cost, None, mask), cost)
+            ref = [[ev.lower(i, j) for j in range(15)] for i in range(4)]
+            assert np.array_equal(ev.lo, np.array(ref))
 
 
 # ----------------------------------------------------------------------------- API
