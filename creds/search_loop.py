@@ -68,10 +68,25 @@ class SearchLoop:
 
     def positions(self, t: float) -> FloatArray:
         """Positions of all UAVs at ``t`` (within their current segments)."""
+        pos = self.segment_positions(t)
+        for i in self.blind:
+            pos[i] = self._blind_pos(i, t)
+        return pos
+
+    def segment_positions(self, t: float) -> FloatArray:
+        """:meth:`positions`, except that a blind walker is left at its walk's start.
+
+        For the hot callers that never read a blind walker's position: it
+        neither steps (its segment never ends) nor can detect anything (it
+        knows every fire that is not out). Its walk is still extended to
+        ``t``, as :meth:`positions` does: the walk's flights are drawn from
+        the mission's one random stream when first needed, so when they are
+        drawn decides every later draw.
+        """
         pos = np.empty((self.m, 2))
         kernels.segment_positions(self.p0, self.p1, self.s0, self.s1, float(t), pos)
         for i in self.blind:
-            pos[i] = self._blind_pos(i, t)
+            self._blind_extend(i, t)
         return pos
 
     # A *blind* searcher (see search_steps) flies a pure Lévy walk that cannot
@@ -162,7 +177,7 @@ class SearchLoop:
         idx = np.flatnonzero((self.mode == SEARCH) & (self.s1 <= t))
         if idx.size == 0:
             return
-        pos_all = self.positions(t)
+        pos_all = self.segment_positions(t)  # no UAV of idx is a blind walker (s1 = inf)
         k, n = idx.size, self.n
         temp = np.empty(k)
         exact = np.empty(k, dtype=np.bool_)

@@ -49,6 +49,8 @@ class Sensing:
     if TYPE_CHECKING:  # provided by the other mixins of the event loop
         def positions(self, t: float) -> FloatArray: ...  # creds.search_loop.SearchLoop
 
+        def segment_positions(self, t: float) -> FloatArray: ...  # creds.search_loop.SearchLoop
+
         def share(self, t: float, i: int, j: int) -> None: ...  # creds.sharing.Sharing
 
     def next_detection(self, t: float) -> tuple[float, npt.NDArray[np.bool_]]:
@@ -65,7 +67,7 @@ class Sensing:
         cand = ~self.known & (self.status != OUT)[None, :]
         if not cand.any():
             return math.inf, np.zeros((self.m, n), dtype=bool)
-        pos = self.positions(t)
+        pos = self.segment_positions(t)  # a blind walker has no candidate
         times = np.empty((self.m, n))
         tau = kernels.detection_times(pos, self.p0, self.p1, self.s0, self.s1, self.fxy,
                                       self.rsen, self.t0, cand, float(t), times)
