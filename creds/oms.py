@@ -226,6 +226,14 @@ class OMSState:
         self.level[idx] = LEVY
 
 
+def _unit(ang: FloatArray) -> FloatArray:
+    """Unit vectors ``(k, 2)`` of headings ``ang`` (numpy's cos and sin, on contiguous arrays)."""
+    out = np.empty((ang.size, 2))
+    out[:, 0] = np.cos(ang)
+    out[:, 1] = np.sin(ang)
+    return out
+
+
 def new_flights(state: OMSState, uavs: npt.NDArray[np.int64], positions: FloatArray,
                 rng: np.random.Generator, params: OMSParams, width: float, height: float) -> None:
     """Draw a new Lévy flight (heading, length truncated to the area) for each of ``uavs``.
@@ -237,7 +245,7 @@ def new_flights(state: OMSState, uavs: npt.NDArray[np.int64], positions: FloatAr
     """
     l_max = params.levy_max if params.levy_max is not None else math.hypot(width, height)
     ang = rng.uniform(0.0, 2.0 * math.pi, size=uavs.size)
-    head = np.column_stack([np.cos(ang), np.sin(ang)])  # contiguous outputs: numpy's SIMD loops
+    head = _unit(ang)
     p_n = np.ascontiguousarray(positions, dtype=float).reshape(-1, 2)
     room = np.empty(uavs.size)
     kernels.boundary_room(p_n, head, float(width), float(height), room)
@@ -339,7 +347,7 @@ def oms_step(
         br = np.flatnonzero(level == BROWNIAN)
         ang = rng.uniform(0.0, 2.0 * math.pi, size=br.size)
         d = np.minimum(np.abs(rng.standard_normal(br.size)) * params.brownian_scale, 1.0) * step[br]
-        new[br] = pos[br] + np.column_stack([np.cos(ang), np.sin(ang)]) * d[:, None]
+        new[br] = pos[br] + _unit(ang) * d[:, None]
         state.remaining[uavs[br]] = 0.0
 
     # --- level 3: directionally driven Brownian along the measured gradient
@@ -354,7 +362,7 @@ def oms_step(
         base = np.arctan2(g[:, 1], g[:, 0])
         ang = base + params.ddb_angle * rng.standard_normal(dd.size)
         d = params.ddb_scale * step[dd]
-        new[dd] = pos[dd] + np.column_stack([np.cos(ang), np.sin(ang)]) * d[:, None]
+        new[dd] = pos[dd] + _unit(ang) * d[:, None]
         state.remaining[uavs[dd]] = 0.0
 
     kernels.oms_finish(pos, new, step, uavs, level, temp, state.heading, state.remaining,

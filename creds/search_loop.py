@@ -222,5 +222,21 @@ class SearchLoop:
         new, level = oms_step(self.oms_state, idx, pos, self.v[idx] * span, self.rng, self.oms,
                               self.inst.width, self.inst.height, centres, radii, None, temp,
                               heat)
+        self._set_search_segments(idx, t, pos, new, tick, level)
+
+    def _set_search_segments(self, idx: npt.NDArray[np.int64], t: float, pos: FloatArray,
+                             new: FloatArray, tick: float, level: npt.NDArray[np.int8]) -> None:
+        """:meth:`_set_segment` for the stepping searchers ``idx`` (none a blind walker) at once."""
+        frm, to, lv = pos.tolist(), new.tolist(), level.tolist()
         for k, i in enumerate(idx.tolist()):
-            self._set_segment(i, t, pos[k], new[k], tick, SEARCH, int(level[k]))
+            h = self.hist[i]
+            a, b = frm[k], to[k]
+            if h and h[-1][1] > t:  # cut the current segment at t
+                h[-1][1] = t
+                h[-1][4], h[-1][5] = a[0], a[1]
+            h.append([t, tick, a[0], a[1], b[0], b[1], SEARCH, lv[k]])
+        self.p0[idx] = pos
+        self.p1[idx] = new
+        self.s0[idx] = t
+        self.s1[idx] = tick
+        self.mode[idx] = SEARCH
