@@ -138,6 +138,8 @@ def is_complete(adj: BoolArray) -> bool:
 def components(adj: BoolArray) -> list[list[int]]:
     """Connected components (sorted lists of UAV indices), in order of their smallest UAV."""
     m = len(adj)
+    if m and is_complete(adj):
+        return [list(range(m))]
     seen = np.zeros(m, dtype=bool)
     out: list[list[int]] = []
     for s in range(m):

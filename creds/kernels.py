@@ -784,6 +784,19 @@ def segment_positions(p0: FloatArray, p1: FloatArray, s0: FloatArray, s1: FloatA
 
 
 @njit(cache=True)
+def open_unknown(known: BoolArray, status: npt.NDArray[np.int8], cand: BoolArray) -> int:
+    """``cand[i, j]``: fire ``j`` is not out (``status != 2``) and UAV ``i`` does not know it; the count."""
+    count = 0
+    for i in range(known.shape[0]):
+        for j in range(known.shape[1]):
+            c = status[j] != 2 and not known[i, j]
+            cand[i, j] = c
+            if c:
+                count += 1
+    return count
+
+
+@njit(cache=True)
 def detection_times(pos: FloatArray, p0: FloatArray, p1: FloatArray, s0: FloatArray,
                     s1: FloatArray, fxy: FloatArray, rsen: FloatArray, t0: FloatArray,
                     cand: BoolArray, t: float, times: FloatArray) -> float:
@@ -1050,6 +1063,8 @@ def warm_up() -> None:
     segment_positions(xy, xy, span, span, 0.0, xy.copy())
     detection_times(xy, xy, xy, span, span, xy, span, span, np.ones((m, m), dtype=np.bool_),
                     0.0, np.zeros((m, m)))
+    open_unknown(np.zeros((m, n), dtype=np.bool_), np.zeros(n, dtype=np.int8),
+                 np.zeros((m, n), dtype=np.bool_))
     uav_rows = np.zeros(1, dtype=np.int64)
     flags = np.zeros(1, dtype=np.bool_)
     one = np.zeros(1)
@@ -1073,10 +1088,13 @@ def as_kproblem(**arrays: Any) -> KProblem:
         val = arrays[name]
         if name == "kind":
             out[name] = int(val)
-        elif name in ("cand", "ncand"):
-            out[name] = np.require(val, dtype=np.int64, requirements=("C", "W"))
+            continue
+        dt = np.int64 if name in ("cand", "ncand") else np.float64
+        if (type(val) is np.ndarray and val.dtype == dt and val.flags.c_contiguous
+                and val.flags.writeable):
+            out[name] = val  # already the kernel's type (np.require's checks cost more)
         else:
             # writable, like the warm-up's arrays: a read-only array (an instance's frozen
             # data) is another type to numba and would compile a second specialization
-            out[name] = np.require(val, dtype=np.float64, requirements=("C", "W"))
+            out[name] = np.require(val, dtype=dt, requirements=("C", "W"))
     return KProblem(**out)

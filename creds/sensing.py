@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import kernels
-from .mission_results import ACTIVE, OUT
+from .mission_results import ACTIVE
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -64,8 +64,8 @@ class Sensing:
             tau = float(times.min())
             pairs = np.broadcast_to(times <= tau, (self.m, n)) if math.isfinite(tau) else None
             return tau, (pairs if pairs is not None else np.zeros((self.m, n), dtype=bool))
-        cand = ~self.known & (self.status != OUT)[None, :]
-        if not cand.any():
+        cand = np.empty((self.m, n), dtype=np.bool_)  # not out, not known to the UAV
+        if not kernels.open_unknown(self.known, self.status, cand):
             return math.inf, np.zeros((self.m, n), dtype=bool)
         pos = self.segment_positions(t)  # a blind walker has no candidate
         times = np.empty((self.m, n))

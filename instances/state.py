@@ -85,7 +85,7 @@ class MissionState:
         m = instance.n_uavs
         if self.positions.shape != (m, 2):
             raise SolutionError(f"state has {len(self.positions)} UAVs, instance {m}", field="state")
-        if not np.all(np.isfinite(self.positions)) or not np.all(np.isfinite(self.ready_times)):
+        if not np.isfinite(self.positions).all() or not np.isfinite(self.ready_times).all():
             raise SolutionError("positions and ready times must be finite", field="state")
         for j in self.done:
             if not 0 <= j < instance.n_fires:
