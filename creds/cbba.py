@@ -65,9 +65,11 @@ from instances import (
 )
 from instances.physics import quench_time_coef
 
-from . import comm
+from . import comm, kernels
 from .consensus import NONE, Beliefs, consensus_round
 from .costs import build_problem, get_cost
+
+kernels.warm_up("consensus")  # the rounds consensus_round calls: no planning call pays for them
 
 if TYPE_CHECKING:
     import networkx as nx

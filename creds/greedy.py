@@ -30,7 +30,7 @@ from instances import (
 from . import kernels
 from .costs import COSTS, PathCost, build_problem, get_cost
 
-kernels.warm_up()  # load the compiled kernels now, so that no planning call pays for it
+kernels.warm_up("greedy")  # load the compiled kernels now, so that no planning call pays for it
 
 OPTIONS = ("cost",)
 

@@ -1032,32 +1032,63 @@ def _tiny_problem() -> KProblem:
                     ncand=np.array([2, 2], dtype=np.int64), kind=0)
 
 
-def warm_up() -> None:
-    """Load (or, the first time on a machine, compile) every kernel, with the types the planner uses."""
+#: Kernel groups of :func:`warm_up`, each loaded by the module that calls them.
+GROUPS = ("planner", "greedy", "costs", "consensus", "mission")
+
+
+def warm_up(*groups: str) -> None:
+    """Load (or, the first time on a machine, compile) kernels, with the types their callers use.
+
+    Loading one kernel from numba's cache costs some 10 ms, so each module
+    loads only what it calls, at its import, and no call it makes pays for
+    it: ``planner`` (:func:`creds.planner.plan_creds`: :func:`reset_schedules`
+    and :func:`iteration`, which holds the bundle phase, the consensus rounds
+    and the release), ``greedy``, ``costs`` (:func:`path_schedule`,
+    :func:`insertion`), ``consensus`` (the rounds on their own, for
+    :func:`creds.consensus.consensus_round`) and ``mission`` (motion, sensing
+    and the OMS steps). No argument: every group.
+    """
+    want = set(groups or GROUPS)
+    unknown = want - set(GROUPS)
+    if unknown:
+        raise ValueError(f"unknown kernel groups {sorted(unknown)}; choose from {GROUPS}")
     P = _tiny_problem()
     m, n = P.d0.shape
     S = new_state(m, n, 2)
-    reset_schedules(P, S)
     Y = np.full((m, n), np.inf)
     Z = np.full((m, n), NONE, dtype=np.int64)
     rows = np.ones(m, dtype=np.bool_)
-    bundle_phase(P, S, Y, Z, rows, True, -1)
-    conflicts(S, n)
-    greedy(P, new_state(m, n, 2))
     indptr = np.array([0, 1, 2], dtype=np.int64)
     indices = np.array([1, 0], dtype=np.int64)
-    paper_round(Y, Z, Y.copy(), Z.copy(), indptr, indices, rows)
     St = np.zeros((m, m + 1))
-    cbba_round(Y, Z, St, Y.copy(), Z.copy(), St.copy(), indptr, indices, 1.0, rows)
-    release_all(P, S, Y, Z, rows)
-    team_stats(S, Z, Z.copy(), np.zeros(m, dtype=np.int64), n)
-    stats = np.zeros(8, dtype=np.int64)
-    for paper in (True, False):
-        iteration(P, S, Y, Z, rows, True, -1, paper, False, Y.copy(), Z.copy(), St, St.copy(),
-                  indptr, indices, 1.0, Z.copy(), np.zeros(m, dtype=np.int64), n, stats)
-    C = np.zeros(2)
-    eta = np.zeros(2, dtype=np.int64)
-    insertion(P, 0, S.path[0], 0, S.before[0], S.prefix[0], 0.0, S.inb[0], C, eta)
+    if "planner" in want:
+        reset_schedules(P, S)
+        stats = np.zeros(8, dtype=np.int64)
+        for paper in (True, False):
+            iteration(P, S, Y, Z, rows, True, -1, paper, False, Y.copy(), Z.copy(), St,
+                      St.copy(), indptr, indices, 1.0, Z.copy(), np.zeros(m, dtype=np.int64), n,
+                      stats)
+    if "greedy" in want:
+        S2 = new_state(m, n, 2)
+        reset_schedules(P, S2)
+        greedy(P, S2)
+    if "consensus" in want:
+        paper_round(Y, Z, Y.copy(), Z.copy(), indptr, indices, rows)
+        cbba_round(Y, Z, St, Y.copy(), Z.copy(), St.copy(), indptr, indices, 1.0, rows)
+    if "costs" in want:
+        C = np.zeros(2)
+        eta = np.zeros(2, dtype=np.int64)
+        S3 = new_state(m, n, 2)
+        reset_schedules(P, S3)
+        insertion(P, 0, S3.path[0], 0, S3.before[0], S3.prefix[0], 0.0, S3.inb[0], C, eta)
+        L = 0
+        path_schedule(P, 0, np.zeros(L, dtype=np.int64), L, np.zeros(L + 1), np.zeros((2, L + 1)),
+                      np.zeros(L), np.zeros(L))
+    if "mission" in want:
+        _warm_mission(m, n)
+
+
+def _warm_mission(m: int, n: int) -> None:
     xy = np.zeros((m, 2))
     span = np.zeros(m)
     segment_positions(xy, xy, span, span, 0.0, xy.copy())

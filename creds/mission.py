@@ -81,6 +81,7 @@ import numpy.typing as npt
 
 from instances import Instance, MissionState, Result, check_objective, physics
 
+from . import kernels
 from .mission_results import (
     ACTIVE,
     IDLE,
@@ -99,6 +100,8 @@ from .oms import OMSParams, OMSState
 from .search_loop import SearchLoop
 from .sensing import Sensing
 from .sharing import SHARING, Sharing
+
+kernels.warm_up("mission")  # motion, sensing and OMS kernels: no mission pays for loading them
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -65,7 +65,7 @@ from .costs import COSTS, PathCost, Problem, build_problem, get_cost
 if TYPE_CHECKING:
     import networkx as nx
 
-kernels.warm_up()  # load the compiled kernels now, so that no planning call pays for it
+kernels.warm_up("planner")  # load the compiled kernels now, so that no planning call pays for it
 
 #: Options accepted by :func:`solve_creds` / :func:`solve_baseline` (see :func:`plan_creds`).
 OPTIONS = ("cost", "graph", "comm_range", "rules", "w1", "w2", "max_iter", "bundle", "max_bundle")

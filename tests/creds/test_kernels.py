@@ -321,3 +321,9 @@ def test_boundary_room_is_the_distance_to_the_border(seed: int) -> None:
     assert np.all(on_border.any(axis=1))
     beyond = pos + head * (d + 1e-6)[:, None]
     assert np.all(((beyond < 0) | (beyond > 1000.0)).any(axis=1))
+
+
+def test_warm_up_loads_the_named_groups_only() -> None:
+    kernels.warm_up("mission", "costs")  # loads without error (cached or compiled)
+    with pytest.raises(ValueError, match="unknown kernel groups"):
+        kernels.warm_up("planner", "bogus")
