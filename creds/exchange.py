@@ -151,10 +151,14 @@ except ImportError:  # pragma: no cover - numba is a dependency of the kernels
 KMAX = 8
 #: ``best_other`` of :func:`_subset_dp` when the other UAV's exact best is not known yet.
 _NO_BEST = np.empty(0)
+#: Work arrays of the pair programme per (fire count, side), kept across calls and plans:
+#: a fresh array of a few MiB costs its page faults on every plan. Every call resets what
+#: it reads (a plan's result never depends on an earlier call).
+_WORK: dict[int, tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]] = {}
 
 @njit(cache=True)
 def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: ignore[no-untyped-def]
-               allowed, area, cap, rest, lo_other, base_other, best_other, lt, la, lp, cnt):
+               allowed, area, cap, rest, lo_other, base_other, best_other, lab, cnt):
     """Exact best figure per subset of ``f`` fires for one UAV of a pair (label-setting).
 
     States are (subset mask, last fire) with Pareto labels (free time, figure);
@@ -172,12 +176,13 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
     even next), the figure is at least ``best_other[S]`` plus, per fire this
     UAV keeps, its term if flown to next (a later start only grows it; the
     flight times obey the triangle inequality). Returns the best figure per
-    mask (``inf`` if none), the best label per mask and the labels' parents
-    (``state * KMAX + label``, ``-1`` for the origin) to rebuild paths.
+    mask (``inf`` if none), the best label per mask and the labels (their
+    parents, ``lab[state, label, 2]``, rebuild the paths).
     """
     nstate = (1 << f) * f
-    # lt, la, lp: (>= nstate, KMAX) work arrays (free time, figure, parent = state * KMAX +
-    # label or -1 for the origin); cnt: labels per state
+    # lab: (>= nstate, KMAX, 3) work array, one record per label: free time, figure and
+    # parent (state * KMAX + label, -1 for the origin; an integer held exactly as a float),
+    # side by side so that a state's labels share a cache line; cnt: labels per state
     cnt[:nstate] = 0
     best = np.full(1 << f, np.inf)
     bref = np.full(1 << f, -1, dtype=np.int64)
@@ -211,8 +216,8 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                 if nl == 0:
                     continue
                 for x in range(nl):
-                    if la[sid, x] < best[mask]:
-                        best[mask] = la[sid, x]
+                    if lab[sid, x, 1] < best[mask]:
+                        best[mask] = lab[sid, x, 1]
                         bref[mask] = sid * KMAX + x
             for x in range(nl):
                 if last < 0:
@@ -220,8 +225,8 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                     acc = base
                     par = -1
                 else:
-                    t = lt[sid, x]
-                    acc = la[sid, x]
+                    t = lab[sid, x, 0]
+                    acc = lab[sid, x, 1]
                     par = sid * KMAX + x
                 lbsum = base_other
                 dead = False
@@ -262,34 +267,35 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                     c = cnt[s2]
                     dom = False
                     for y in range(c):
-                        if lt[s2, y] <= nt and la[s2, y] <= nacc:
+                        if lab[s2, y, 0] <= nt and lab[s2, y, 1] <= nacc:
                             dom = True
                             break
                     if dom:
                         continue
                     w = 0
                     for y in range(c):
-                        if not (nt <= lt[s2, y] and nacc <= la[s2, y]):
-                            lt[s2, w] = lt[s2, y]
-                            la[s2, w] = la[s2, y]
-                            lp[s2, w] = lp[s2, y]
+                        if not (nt <= lab[s2, y, 0] and nacc <= lab[s2, y, 1]):
+                            if w < y:
+                                lab[s2, w, 0] = lab[s2, y, 0]
+                                lab[s2, w, 1] = lab[s2, y, 1]
+                                lab[s2, w, 2] = lab[s2, y, 2]
                             w += 1
                     if w < KMAX:
-                        lt[s2, w] = nt
-                        la[s2, w] = nacc
-                        lp[s2, w] = par
+                        lab[s2, w, 0] = nt
+                        lab[s2, w, 1] = nacc
+                        lab[s2, w, 2] = par
                         w += 1
                     else:  # full: replace the label with the largest figure (rare; not exact)
                         worst = 0
                         for y in range(w):
-                            if la[s2, y] > la[s2, worst]:
+                            if lab[s2, y, 1] > lab[s2, worst, 1]:
                                 worst = y
-                        if nacc < la[s2, worst]:
-                            lt[s2, worst] = nt
-                            la[s2, worst] = nacc
-                            lp[s2, worst] = par
+                        if nacc < lab[s2, worst, 1]:
+                            lab[s2, worst, 0] = nt
+                            lab[s2, worst, 1] = nacc
+                            lab[s2, worst, 2] = par
                     cnt[s2] = w
-    return best, bref, lp
+    return best, bref, lab
 
 
 @njit(cache=True)
@@ -750,8 +756,6 @@ class _Eval:
             r = self.np_fire[1] + self.np_fire[2] * np.maximum(ts - self.np_fire[0], 0.0)
             lo = math.pi * r * r if self.area else ts
         self.lo = np.where(self.cand_mask & (ts < self.np_uav[1]), lo, _INF)
-        self.work: dict[int, tuple[npt.NDArray[np.float64], npt.NDArray[np.float64],
-                                   npt.NDArray[np.int64], npt.NDArray[np.int64]]] = {}
 
     def pair_exact(self, i: int, k: int, Pi: list[int], Pk: list[int], cur: float,
                    eps: float) -> tuple[float, list[int], list[int]] | None:
@@ -791,17 +795,15 @@ class _Eval:
                     return None
                 rest = g[full - np.arange(1 << f)]
             slot = 2 * f + side  # one work set per side: the parents are read afterwards
-            if slot not in self.work:
+            if slot not in _WORK:
                 ns = f << f
-                self.work[slot] = (np.empty((ns, KMAX)), np.empty((ns, KMAX)),
-                                   np.empty((ns, KMAX), dtype=np.int64),
-                                   np.zeros(ns, dtype=np.int64))
-            lt, la, lp, cnt = self.work[slot]
+                _WORK[slot] = (np.empty((ns, KMAX, 3)), np.zeros(ns, dtype=np.int64))
+            lab, cnt = _WORK[slot]
             res.append(_subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, float(self.v[u]),
                                   float(self.t0[u]), float(self.base[u]), self.cand_mask[u, fa],
                                   self.area, cur - eps, rest, lo_i if side == 0 else lo_k,
                                   float(self.base[other]), _NO_BEST if side == 0 else res[0][0],
-                                  lt, la, lp, cnt))
+                                  lab, cnt))
         out = [res[1], res[0]]
         masks = np.arange(1 << f)
         (bi, refi, pari), (bk, refk, park) = out
@@ -810,13 +812,13 @@ class _Eval:
         if not tot[best] < cur - eps:
             return None
 
-        def path(mask: int, ref: npt.NDArray[np.int64], par: npt.NDArray[np.int64]) -> list[int]:
+        def path(mask: int, ref: npt.NDArray[np.int64], lab: npt.NDArray[np.float64]) -> list[int]:
             seq: list[int] = []
             x = int(ref[mask])
             while x >= 0:
                 sid = x // KMAX
                 seq.append(fires[sid % f])
-                x = int(par[sid, x % KMAX])
+                x = int(lab[sid, x % KMAX, 2])
             return seq[::-1]
 
         return (cur - float(tot[best]), path(best, refi, pari),
