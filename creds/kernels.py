@@ -984,15 +984,79 @@ def oms_finish(pos: FloatArray, new: FloatArray, step: FloatArray, uavs: IntArra
 
 
 @njit(cache=True)
+def _room(x: float, y: float, hx: float, hy: float, width: float, height: float) -> float:
+    tx = (width - x) / hx if hx > 0 else (-x / hx if hx < 0 else math.inf)
+    ty = (height - y) / hy if hy > 0 else (-y / hy if hy < 0 else math.inf)
+    return max(min(tx, ty), 0.0)
+
+
+@njit(cache=True)
 def boundary_room(pos: FloatArray, heading: FloatArray, width: float, height: float,
                   out: FloatArray) -> None:
     """:func:`creds.oms.distance_to_boundary`: from ``pos`` along unit ``heading`` to the border."""
     for k in range(pos.shape[0]):
-        hx = heading[k, 0]
-        hy = heading[k, 1]
-        tx = (width - pos[k, 0]) / hx if hx > 0 else (-pos[k, 0] / hx if hx < 0 else math.inf)
-        ty = (height - pos[k, 1]) / hy if hy > 0 else (-pos[k, 1] / hy if hy < 0 else math.inf)
-        out[k] = max(min(tx, ty), 0.0)
+        out[k] = _room(pos[k, 0], pos[k, 1], heading[k, 0], heading[k, 1], width, height)
+
+
+@njit(cache=True)
+def flights_finish(pos: FloatArray, head: FloatArray, length: FloatArray, uavs: IntArray,
+                   levy_min: float, width: float, height: float, heading: FloatArray,
+                   remaining: FloatArray, level: npt.NDArray[np.int8]) -> None:
+    """Record new Lévy flights (:func:`creds.oms.new_flights`) of heading ``head`` and length ``length``.
+
+    A UAV with less than ``levy_min`` of room along its heading has the
+    components that point into a near wall (closer than ``levy_min``)
+    reversed; the flight is cut where it would leave the area.
+    """
+    for k in range(uavs.shape[0]):
+        x = pos[k, 0]
+        y = pos[k, 1]
+        hx = head[k, 0]
+        hy = head[k, 1]
+        room = _room(x, y, hx, hy, width, height)
+        if room < levy_min:
+            if x < levy_min and hx < 0:
+                hx = -hx
+            if x > width - levy_min and hx > 0:
+                hx = -hx
+            if y < levy_min and hy < 0:
+                hy = -hy
+            if y > height - levy_min and hy > 0:
+                hy = -hy
+            room = _room(x, y, hx, hy, width, height)
+        u = uavs[k]
+        heading[u, 0] = hx
+        heading[u, 1] = hy
+        remaining[u] = min(length[k], room)
+        level[u] = 0
+
+
+@njit(cache=True)
+def stepping(mode: npt.NDArray[np.int8], s1: FloatArray, t: float, search: int,
+             idx: IntArray) -> int:
+    """UAVs in mode ``search`` whose segment has ended by ``t`` go to ``idx[:k]``; returns ``k``."""
+    k = 0
+    for i in range(mode.shape[0]):
+        if mode[i] == search and s1[i] <= t:
+            idx[k] = i
+            k += 1
+    return k
+
+
+@njit(cache=True)
+def set_segments(idx: IntArray, frm: FloatArray, to: FloatArray, t: float, t_end: float,
+                 code: int, p0: FloatArray, p1: FloatArray, s0: FloatArray, s1: FloatArray,
+                 mode: npt.NDArray[np.int8]) -> None:
+    """UAV ``idx[k]`` flies from ``frm[k]`` at ``t`` to ``to[k]`` at ``t_end``, in mode ``code``."""
+    for k in range(idx.shape[0]):
+        i = idx[k]
+        p0[i, 0] = frm[k, 0]
+        p0[i, 1] = frm[k, 1]
+        p1[i, 0] = to[k, 0]
+        p1[i, 1] = to[k, 1]
+        s0[i] = t
+        s1[i] = t_end
+        mode[i] = code
 
 
 @njit(cache=True)
@@ -1110,6 +1174,12 @@ def _warm_mission(m: int, n: int) -> None:
     field_gradient(xy[:1], xy[:1], one, np.zeros((1, 1)), 100.0, xy[:1].copy())
     room = np.zeros(1)
     boundary_room(xy[:1], xy[:1].copy(), 1.0, 1.0, room)
+    flights_finish(xy[:1], xy[:1].copy(), one, uav_rows, 20.0, 1.0, 1.0, xy.copy(), span.copy(),
+                   lev.copy())
+    mode = np.zeros(m, dtype=np.int8)
+    stepping(mode, span, 0.0, 1, np.zeros(m, dtype=np.int64))
+    set_segments(uav_rows, xy[:1], xy[:1], 0.0, 1.0, 1, xy.copy(), xy.copy(), span.copy(),
+                 span.copy(), mode)
 
 
 def as_kproblem(**arrays: Any) -> KProblem:

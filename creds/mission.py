@@ -174,6 +174,7 @@ class _Sim(SearchLoop, Sensing, Sharing):
         self.t0 = inst.ignition_time.astype(float)
         self._k_r0 = np.require(inst.radius, dtype=np.float64, requirements=("C", "W"))
         self._k_spread = np.require(inst.spread_rate, dtype=np.float64, requirements=("C", "W"))
+        self._idx_buf = np.empty(m, dtype=np.int64)
         self.deadlines = inst.deadlines
         self.lost_at = np.maximum(self.deadlines.max(axis=0), self.t0) if n else np.zeros(0)
         # UAV state

@@ -246,23 +246,12 @@ def new_flights(state: OMSState, uavs: npt.NDArray[np.int64], positions: FloatAr
     l_max = params.levy_max if params.levy_max is not None else math.hypot(width, height)
     ang = rng.uniform(0.0, 2.0 * math.pi, size=uavs.size)
     head = _unit(ang)
-    p_n = np.ascontiguousarray(positions, dtype=float).reshape(-1, 2)
-    room = np.empty(uavs.size)
-    kernels.boundary_room(p_n, head, float(width), float(height), room)
-    tight = room < params.levy_min
-    if tight.any():
-        h = head[tight]
-        pt = p_n[tight]
-        near_lo = pt < params.levy_min
-        near_hi = pt > np.array([width, height]) - params.levy_min
-        h = np.where(near_lo & (h < 0), -h, h)
-        h = np.where(near_hi & (h > 0), -h, h)
-        head[tight] = h
-        room[tight] = distance_to_boundary(pt, h, width, height)
     length = levy_lengths(rng, uavs.size, params.levy_exponent, params.levy_min, l_max)
-    state.heading[uavs] = head
-    state.remaining[uavs] = np.minimum(length, room)  # truncated to the area
-    state.level[uavs] = LEVY
+    # wall reflection, truncation to the area, the state: kernels.flights_finish
+    kernels.flights_finish(np.ascontiguousarray(positions, dtype=float).reshape(-1, 2), head,
+                           length, np.ascontiguousarray(uavs, dtype=np.int64),
+                           float(params.levy_min), float(width), float(height), state.heading,
+                           state.remaining, state.level)
 
 
 def oms_step(

@@ -64,6 +64,7 @@ class SearchLoop:
     known: npt.NDArray[np.bool_]
     r_start: FloatArray
     _k_r0: FloatArray
+    _idx_buf: npt.NDArray[np.int64]
     _k_spread: FloatArray
 
     def positions(self, t: float) -> FloatArray:
@@ -174,9 +175,11 @@ class SearchLoop:
         search is a pure Lévy walk (:func:`creds.oms.levy_walk`, the law of
         level 1), generated lazily and never an event.
         """
-        idx = np.flatnonzero((self.mode == SEARCH) & (self.s1 <= t))
-        if idx.size == 0:
+        idx = self._idx_buf
+        k = kernels.stepping(self.mode, self.s1, float(t), SEARCH, idx)
+        if k == 0:
             return
+        idx = idx[:k].copy()
         pos_all = self.segment_positions(t)  # no UAV of idx is a blind walker (s1 = inf)
         k, n = idx.size, self.n
         temp = np.empty(k)
@@ -235,8 +238,5 @@ class SearchLoop:
                 h[-1][1] = t
                 h[-1][4], h[-1][5] = a[0], a[1]
             h.append([t, tick, a[0], a[1], b[0], b[1], SEARCH, lv[k]])
-        self.p0[idx] = pos
-        self.p1[idx] = new
-        self.s0[idx] = t
-        self.s1[idx] = tick
-        self.mode[idx] = SEARCH
+        kernels.set_segments(idx, pos, new, float(t), float(tick), SEARCH, self.p0, self.p1,
+                             self.s0, self.s1, self.mode)
