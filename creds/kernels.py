@@ -764,6 +764,34 @@ def iteration(P: KProblem, S: KState, Y: FloatArray, Z: IntArray, rows: BoolArra
     return msg_changed == 0 and released == 0
 
 
+@njit(cache=True)
+def rounds(P: KProblem, S: KState, Y: FloatArray, Z: IntArray, rows: BoolArray, single: bool,
+           max_bundle: int, paper: bool, quiet: bool, Ys: FloatArray, Zs: IntArray,
+           St: FloatArray, Ss: FloatArray, indptr: IntArray, indices: IntArray,
+           prevZ: IntArray, comp: IntArray, n: int, it: int, stable: int, w1: int, cap: int,
+           rec: IntArray) -> tuple[int, int, bool]:
+    """:func:`iteration` after iteration until ``w1`` stable ones in a row or iteration ``cap``.
+
+    The loop of :func:`creds.planner.plan_creds` before its cap, when no time
+    limit is to be checked between iterations: iteration ``it + 1, ...``
+    (CBBA's timestamps are the iteration numbers), a stable one being agreed
+    with unchanged winners. Row ``r`` of ``rec`` receives the statistics of
+    the ``r``-th iteration run here. Returns ``(it, stable, quiet)`` after
+    the last one.
+    """
+    start = it
+    while True:
+        it += 1
+        quiet = iteration(P, S, Y, Z, rows, single, max_bundle, paper, quiet, Ys, Zs, St, Ss,
+                          indptr, indices, float(it), prevZ, comp, n, rec[it - start - 1])
+        if rec[it - start - 1, 5] == 1 and rec[it - start - 1, 6] == 0:
+            stable += 1
+        else:
+            stable = 0
+        if stable >= w1 or it >= cap:
+            return it, stable, quiet
+
+
 # ----------------------------------------------------------------------------- missions
 @njit(cache=True)
 def segment_positions(p0: FloatArray, p1: FloatArray, s0: FloatArray, s1: FloatArray, t: float,
@@ -1132,6 +1160,9 @@ def warm_up(*groups: str) -> None:
             iteration(P, S, Y, Z, rows, True, -1, paper, False, Y.copy(), Z.copy(), St,
                       St.copy(), indptr, indices, 1.0, Z.copy(), np.zeros(m, dtype=np.int64), n,
                       stats)
+        rec = np.zeros((3, 8), dtype=np.int64)
+        rounds(P, S, Y, Z, rows, True, -1, True, False, Y.copy(), Z.copy(), St, St.copy(),
+               indptr, indices, Z.copy(), np.zeros(m, dtype=np.int64), n, 0, 0, 1, 3, rec)
     if "greedy" in want:
         S2 = new_state(m, n, 2)
         reset_schedules(P, S2)
