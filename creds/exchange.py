@@ -375,6 +375,64 @@ def _nb_gbound(f, best_other, lo):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def _nb_pair(K, cm, lo, t0s, bases, area, i, k, fa, cap, lab0, cnt0, lab1,  # type: ignore[no-untyped-def]
+             cnt1):
+    """The pair programme of UAVs ``i`` and ``k`` over the fires ``fa`` (:meth:`_Eval.pair_exact`).
+
+    ``k`` first: a label of ``k`` is dropped when its figure, plus ``i``'s base
+    and a lower bound of every fire ``k`` has not done yet, cannot beat
+    ``cap``. Then ``i``, bounded by ``k``'s exact best over what ``i`` leaves
+    to it: ``g[R]`` (:func:`_nb_gbound`) is the least of ``k``'s best over
+    ``S`` plus ``i``'s per-fire bounds ``lo`` over ``R - S`` (``S`` within
+    ``R``), so ``g[full]`` plus ``i``'s base bounds every split; if even that
+    cannot beat ``cap``, ``i``'s programme cannot find a better one and is
+    skipped (exact). Returns ``(mask, total, ref_i, ref_k)``: ``i``'s subset of
+    the best split, its total and the best labels per subset of each side (in
+    ``lab1`` for ``i``, ``lab0`` for ``k``), or ``mask = -1`` if no split beats
+    ``cap``.
+    """
+    Dall, d0all, dlall, critall, coefall, qmall, ignall, r0all, spall, v = K
+    f = len(fa)
+    full = (1 << f) - 1
+    D = np.empty((f, f))
+    for a in range(f):
+        for b in range(f):
+            D[a, b] = Dall[fa[a], fa[b]]
+    ign = ignall[fa]
+    r0 = r0all[fa]
+    sp = spall[fa]
+    lo_i = lo[i][fa]
+    lo_k = lo[k][fa]
+    lbs = np.empty(f)
+    for b in range(f):
+        x = lo_i[b] if lo_i[b] < lo_k[b] else lo_k[b]
+        lbs[b] = x if x < np.inf else 0.0
+    none = np.empty(0, dtype=np.int64)
+    rest = _nb_rest(f, lbs) + bases[i]
+    bk, refk, _ = _subset_dp(f, d0all[k][fa], D, ign, r0, sp, dlall[k][fa], critall[k][fa],
+                             coefall[k][fa], qmall[k][fa], v[k], t0s[k], bases[k], cm[k][fa],
+                             area, cap, rest, lo_i, bases[i], _NO_BEST, lab0, cnt0)
+    g = _nb_gbound(f, bk, lo_i)
+    if not g[full] + bases[i] < cap:
+        return -1, np.inf, none, none
+    for mask in range(1 << f):
+        rest[mask] = g[full - mask]
+    bi, refi, _ = _subset_dp(f, d0all[i][fa], D, ign, r0, sp, dlall[i][fa], critall[i][fa],
+                             coefall[i][fa], qmall[i][fa], v[i], t0s[i], bases[i], cm[i][fa],
+                             area, cap, rest, lo_k, bases[k], bk, lab1, cnt1)
+    best = 0
+    tbest = np.inf
+    for mask in range(1 << f):
+        tot = bi[mask] + bk[full - mask]
+        if tot < tbest:
+            tbest = tot
+            best = mask
+    if not tbest < cap:
+        return -1, np.inf, none, none
+    return best, tbest, refi, refk
+
+
+@njit(cache=True)
 def _nb_run(K, u, t, last, acc, seq, L, area):  # type: ignore[no-untyped-def]
     """Figure after flying ``seq[:L]`` from ``last`` (free at ``t``, figure ``acc``); inf if late."""
     D, d0, dl, crit, coef, qm, ign, r0, sp, v = K
@@ -734,6 +792,8 @@ class _Eval:
         qm = np.repeat(np.asarray(self.q, dtype=float)[:, None], prob.n_fires, axis=1)
         self.t0 = [a.origin_time for a in prob.agents]
         self.base = [float(a.base[0]) if len(a.base) else 0.0 for a in prob.agents]
+        self.t0_arr = np.array(self.t0, dtype=float)
+        self.base_arr = np.array(self.base, dtype=float)
         self.cand = [set(a.candidates.tolist()) for a in prob.agents]
         self.np_D = np.asarray(prob.dist, dtype=float)
         self.np_fire = np.array([prob.ign, prob.r0, prob.s], dtype=float)  # (3, n)
@@ -770,46 +830,19 @@ class _Eval:
         f = len(fires)
         if f == 0:
             return None
-        fa = np.array(fires, dtype=np.int64)
-        D = self.np_D[np.ix_(fa, fa)]
-        ign, r0, sp = self.np_fire[:, fa]
-        lo_i = self.lo[i, fa]
-        lo_k = self.lo[k, fa]
-        lbs = np.minimum(lo_i, lo_k)
-        lbs = np.where(np.isfinite(lbs), lbs, 0.0)
-        full = (1 << f) - 1
-        res: list[tuple[Any, Any, Any]] = []
-        for side, (u, other) in enumerate(((k, i), (i, k))):
-            d0, dl, crit, coef, qv = self.np_uav[:, u, fa]
-            if side == 0:
-                # k first; a label of k is dropped when its figure, plus i's base and a lower
-                # bound of every fire k has not done yet, cannot beat the current pair
-                rest = _nb_rest(f, lbs) + self.base[other]
-            else:
-                # then i, bounded by k's exact best over what i leaves to it: g[R] is the
-                # least of k's best over S plus i's per-fire bounds over R - S (S within R),
-                # so g[full] + i's base bounds every split; if even that cannot beat the
-                # current pair, i's programme cannot find a better one (skip it: exact)
-                g = _nb_gbound(f, res[0][0], lo_i)
-                if not g[full] + self.base[i] < cur - eps:
-                    return None
-                rest = g[full - np.arange(1 << f)]
-            slot = 2 * f + side  # one work set per side: the parents are read afterwards
+        work = []
+        for side in (0, 1):  # one work set per side: the parents are read afterwards
+            slot = 2 * f + side
             if slot not in _WORK:
                 ns = f << f
                 _WORK[slot] = (np.empty((ns, KMAX, 3)), np.zeros(ns, dtype=np.int64))
-            lab, cnt = _WORK[slot]
-            res.append(_subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, float(self.v[u]),
-                                  float(self.t0[u]), float(self.base[u]), self.cand_mask[u, fa],
-                                  self.area, cur - eps, rest, lo_i if side == 0 else lo_k,
-                                  float(self.base[other]), _NO_BEST if side == 0 else res[0][0],
-                                  lab, cnt))
-        out = [res[1], res[0]]
-        masks = np.arange(1 << f)
-        (bi, refi, pari), (bk, refk, park) = out
-        tot = bi + bk[(1 << f) - 1 - masks]
-        best = int(np.argmin(tot))
-        if not tot[best] < cur - eps:
+            work.append(_WORK[slot])
+        (lab0, cnt0), (lab1, cnt1) = work
+        best, tot, refi, refk = _nb_pair(self.K, self.cand_mask, self.lo, self.t0_arr,
+                                         self.base_arr, self.area, i, k,
+                                         np.array(fires, dtype=np.int64), cur - eps,
+                                         lab0, cnt0, lab1, cnt1)
+        if best < 0:
             return None
 
         def path(mask: int, ref: npt.NDArray[np.int64], lab: npt.NDArray[np.float64]) -> list[int]:
@@ -821,8 +854,8 @@ class _Eval:
                 x = int(lab[sid, x % KMAX, 2])
             return seq[::-1]
 
-        return (cur - float(tot[best]), path(best, refi, pari),
-                path((1 << f) - 1 - best, refk, park))
+        return (cur - float(tot), path(int(best), refi, lab1),
+                path((1 << f) - 1 - int(best), refk, lab0))
 
     def states(self, i: int, path: list[int]) -> tuple[list[float], list[float]]:
         """Free time and figure before each position of a feasible path (and after its end)."""
@@ -1033,6 +1066,9 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
         fr = np.array(fire_r)
         rem = np.array(rem_l)
         ar = np.arange(R)
+        # the rows of a UAV's tasks are consecutive: the best per UAV is a reduction per run
+        owners = np.flatnonzero(np.r_[True, ur[1:] != ur[:-1]])
+        uo = ur[owners]
         with np.errstate(invalid="ignore"):
             if "reorder" in enabled:
                 d = rem - ins_m[ar, fr]
@@ -1041,7 +1077,7 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
             if "move" in enabled:
                 G = rem[:, None] - ins_f[:, fr].T  # (R, m): give fire r to UAV k
                 G[~adj[ur]] = -_INF
-                np.maximum.at(score, (np.repeat(ur, m), np.tile(np.arange(m), R)), G.ravel())
+                score[uo] = np.maximum(score[uo], np.maximum.reduceat(G, owners, axis=0))
                 for r, k in np.argwhere(G > eps).tolist():
                     i = uav_r[r]
                     offer(0, float(G[r, k]), "move", (min(i, k), max(i, k)), (fire_r[r],), -1,
@@ -1051,7 +1087,8 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
                 S = rem[:, None] + rem[None, :] - A - A.T
                 ok = adj[ur][:, ur] & (ur[:, None] < ur[None, :])
                 S[~ok] = -_INF
-                np.maximum.at(score, (np.repeat(ur, R), np.tile(ur, R)), S.ravel())
+                red = np.maximum.reduceat(np.maximum.reduceat(S, owners, axis=0), owners, axis=1)
+                score[np.ix_(uo, uo)] = np.maximum(score[np.ix_(uo, uo)], red)
                 for r1, r2 in np.argwhere(S > eps).tolist():
                     offer(0, float(S[r1, r2]), "swap", (uav_r[r1], uav_r[r2]),
                           (fire_r[r1], fire_r[r2]), -1, ("swap", uav_r[r1], pos_r[r1], uav_r[r2], pos_r[r2]))
@@ -1367,11 +1404,14 @@ def plan_exchange(
         for i in ch:
             msg["route"] += deg[i]
             byt["route"] += deg[i] * (HEADER_BYTES + (IDX_BYTES + FLOAT_BYTES) * len(paths[i]))
-        for s in range(m):
-            for r in nbrs[s]:
-                if s in changed or r in changed:
-                    msg["offer"] += 1
-                    byt["offer"] += HEADER_BYTES + FLOAT_BYTES * len(paths[s]) * (1 + len(paths[r]))
+        # an offer on every directed link (s, r) with a changed endpoint: 8 + 8 L_s (1 + L_r)
+        chg = np.zeros(m, dtype=bool)
+        chg[ch] = True
+        lens = np.array([len(p) for p in paths], dtype=np.int64)
+        on = adj & (chg[:, None] | chg[None, :])
+        msg["offer"] += int(on.sum())
+        byt["offer"] += int(on.sum()) * HEADER_BYTES + FLOAT_BYTES * int(
+            (lens[:, None] * (1 + lens[None, :]))[on].sum())
         cands, score = _candidates(routes, adj, unassigned, enabled, eps, m, {})
         if pair_kinds:
             # the costlier pair moves, only between UAVs with no cheap move left, each with
