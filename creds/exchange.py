@@ -179,11 +179,12 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
     mask (``inf`` if none), the best label per mask and the labels (their
     parents, ``lab[state, label, 2]``, rebuild the paths).
     """
-    nstate = (1 << f) * f
-    # lab: (>= nstate, KMAX, 3) work array, one record per label: free time, figure and
+    # lab: (>= f 2^f states, KMAX, 3) work array, one record per label: free time, figure and
     # parent (state * KMAX + label, -1 for the origin; an integer held exactly as a float),
-    # side by side so that a state's labels share a cache line; cnt: labels per state
-    cnt[:nstate] = 0
+    # side by side so that a state's labels share a cache line; cnt: labels per state, all
+    # zero on entry and on return (a state is cleared once its labels are expanded, so no
+    # call pays for clearing all of them); live: states with labels per mask
+    live = np.zeros(1 << f, dtype=np.int64)
     best = np.full(1 << f, np.inf)
     bref = np.full(1 << f, -1, dtype=np.int64)
     best[0] = base
@@ -202,6 +203,8 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
     for s in range(2, 1 << f):
         low[s] = 0 if s & 1 else low[s >> 1] + 1
     for mask in range(1 << f):
+        if mask and not live[mask]:
+            continue
         for last in range(-1, f):
             if last < 0:
                 if mask != 0:
@@ -215,6 +218,7 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                 nl = cnt[sid]
                 if nl == 0:
                     continue
+                cnt[sid] = 0  # its labels stay readable in lab (the paths are rebuilt from it)
                 for x in range(nl):
                     if lab[sid, x, 1] < best[mask]:
                         best[mask] = lab[sid, x, 1]
@@ -294,6 +298,8 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                             lab[s2, worst, 0] = nt
                             lab[s2, worst, 1] = nacc
                             lab[s2, worst, 2] = par
+                    if c == 0:
+                        live[m2] += 1
                     cnt[s2] = w
     return best, bref, lab
 
