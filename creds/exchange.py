@@ -1066,62 +1066,31 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
         _offer(best, m, dcount, gain, kind, uavs, fires, claim, spec)
 
     ins_f = np.vstack([rt.ins for rt in routes])  # (m, n)
-    if R:
-        ins_m = np.vstack([rt.ins_minus for rt in routes if rt.path])  # (R, n)
-        ur = np.array(uav_r)
-        fr = np.array(fire_r)
-        rem = np.array(rem_l)
-        ar = np.arange(R)
-        # the rows of a UAV's tasks are consecutive: the best per UAV is a reduction per run
-        owners = np.flatnonzero(np.r_[True, ur[1:] != ur[:-1]])
-        uo = ur[owners]
-        with np.errstate(invalid="ignore"):
-            if "reorder" in enabled:
-                d = rem - ins_m[ar, fr]
-                for r in np.flatnonzero(d > eps).tolist():
-                    offer(0, float(d[r]), "reorder", (uav_r[r],), (fire_r[r],), -1, ("reloc", uav_r[r], pos_r[r]))
-            if "move" in enabled:
-                G = rem[:, None] - ins_f[:, fr].T  # (R, m): give fire r to UAV k
-                G[~adj[ur]] = -_INF
-                score[uo] = np.maximum(score[uo], np.maximum.reduceat(G, owners, axis=0))
-                for r, k in np.argwhere(G > eps).tolist():
-                    i = uav_r[r]
-                    offer(0, float(G[r, k]), "move", (min(i, k), max(i, k)), (fire_r[r],), -1,
-                          ("move", i, pos_r[r], k))
-            if "swap" in enabled:
-                A = ins_m[:, fr]  # A[r1, r2]: insert fire r2 into route r1 minus fire r1
-                S = rem[:, None] + rem[None, :] - A - A.T
-                ok = adj[ur][:, ur] & (ur[:, None] < ur[None, :])
-                S[~ok] = -_INF
-                red = np.maximum.reduceat(np.maximum.reduceat(S, owners, axis=0), owners, axis=1)
-                score[np.ix_(uo, uo)] = np.maximum(score[np.ix_(uo, uo)], red)
-                for r1, r2 in np.argwhere(S > eps).tolist():
-                    offer(0, float(S[r1, r2]), "swap", (uav_r[r1], uav_r[r2]),
-                          (fire_r[r1], fire_r[r2]), -1, ("swap", uav_r[r1], pos_r[r1], uav_r[r2], pos_r[r2]))
-    if unassigned:
-        U = np.array(unassigned)
-        if "insert" in enabled:
-            for k, ui in np.argwhere(np.isfinite(ins_f[:, U])).tolist():
-                u = unassigned[ui]
-                offer(1, -float(ins_f[k, u]), "insert", (k,), (u,), u, ("ins", k, u))
-        if R and ("replace" in enabled or "eject" in enabled):
-            with np.errstate(invalid="ignore"):
-                Ru = rem[:, None] - ins_m[:, U]  # (R, |U|): route r drops its fire, takes u
-            if "replace" in enabled:
-                for r, ui in np.argwhere(Ru > eps).tolist():
-                    u = unassigned[ui]
-                    offer(0, float(Ru[r, ui]), "replace", (uav_r[r],), (fire_r[r], u), u,
-                          ("repl", uav_r[r], pos_r[r], u))
-            if "eject" in enabled:
-                fin = np.isfinite(Ru)
-                for r, ui in np.argwhere(fin).tolist():
-                    i = uav_r[r]
-                    gk = Ru[r, ui] - ins_f[:, fire_r[r]]
-                    gk[~adj[i]] = -_INF
-                    for k in np.flatnonzero(np.isfinite(gk)).tolist():
-                        u = unassigned[ui]
-                        offer(1, float(gk[k]), "eject", (min(i, k), max(i, k)), (fire_r[r], u),
-                              u, ("eject", i, pos_r[r], u, k))
+    ins_m = np.vstack([rt.ins_minus for rt in routes if rt.path]) if R else np.empty((0, ins_f.shape[1]))
+    flags = sum(1 << b for b, kind in enumerate(_SCAN_KINDS) if kind in enabled)
+    codes, rows, gains = _nb_scan(np.array(uav_r, dtype=np.int64), np.array(fire_r, dtype=np.int64),
+                                  np.array(rem_l, dtype=float), ins_f, ins_m, adj,
+                                  np.array(unassigned, dtype=np.int64), float(eps), flags, score)
+    for c, (r, x, k), g in zip(codes.tolist(), rows.tolist(), gains.tolist(), strict=True):
+        if c == 0:
+            offer(0, g, "reorder", (uav_r[r],), (fire_r[r],), -1, ("reloc", uav_r[r], pos_r[r]))
+        elif c == 1:
+            i = uav_r[r]
+            offer(0, g, "move", (min(i, k), max(i, k)), (fire_r[r],), -1, ("move", i, pos_r[r], k))
+        elif c == 2:
+            offer(0, g, "swap", (uav_r[r], uav_r[x]), (fire_r[r], fire_r[x]), -1,
+                  ("swap", uav_r[r], pos_r[r], uav_r[x], pos_r[x]))
+        elif c == 3:
+            u = unassigned[x]
+            offer(1, g, "insert", (k,), (u,), u, ("ins", k, u))
+        elif c == 4:
+            u = unassigned[x]
+            offer(0, g, "replace", (uav_r[r],), (fire_r[r], u), u, ("repl", uav_r[r], pos_r[r], u))
+        else:
+            i = uav_r[r]
+            u = unassigned[x]
+            offer(1, g, "eject", (min(i, k), max(i, k)), (fire_r[r], u), u,
+                  ("eject", i, pos_r[r], u, k))
     if "reorder" in enabled:
         for i, rt in enumerate(routes):
             g, newpath = rt.rev
@@ -1132,6 +1101,111 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
             offer(0, g, kind, (i, k), fires, -1, ("paths", newpaths))
     score = np.maximum(score, score.T)
     return sorted(best.values(), key=lambda c: c[0]), score
+
+
+#: The move kinds :func:`_nb_scan` looks for, by their flag bit (``reorder``: relocations).
+_SCAN_KINDS = ("reorder", "move", "swap", "insert", "replace", "eject")
+
+
+@njit(cache=True)
+def _nb_scan(ur, fr, rem, ins_f, ins_m, adj, U, eps, flags, score):  # type: ignore[no-untyped-def]
+    """The improving single-fire moves of every UAV, from the move tables, in one pass.
+
+    Row ``r`` is task ``r`` of the concatenated paths (UAV ``ur[r]``, fire
+    ``fr[r]``, removal saving ``rem[r]``, insertion row ``ins_m[r]`` of its path
+    without it); ``ins_f[k]`` is UAV ``k``'s insertion row, ``U`` the unassigned
+    fires. The gains are the numbers the array expressions of
+    :func:`_candidates` gave (same operations, same order). Returns ``(code,
+    (r, x, k), gain)`` per move: 0 relocation of ``r`` (``reorder``), 1 move of
+    ``r`` to ``k``, 2 swap of ``r`` and ``x``, 3 insert of ``U[x]`` by ``k``, 4
+    replace of ``r`` by ``U[x]``, 5 eject (``r`` to ``k``, ``U[x]`` in its
+    place); ``flags`` holds the bits of :data:`_SCAN_KINDS` allowed. Also raises
+    ``score[i, k]`` to the best ``move`` / ``swap`` gain between linked ``i`` and
+    ``k`` (before the symmetric maximum).
+    """
+    R = len(ur)
+    m = ins_f.shape[0]
+    nu = len(U)
+    cnt = 0
+    codes = np.empty(0, dtype=np.int64)
+    rows = np.empty((0, 3), dtype=np.int64)
+    gains = np.empty(0)
+    for rep in range(2):  # count, then fill
+        if rep == 1:
+            codes = np.empty(cnt, dtype=np.int64)
+            rows = np.empty((cnt, 3), dtype=np.int64)
+            gains = np.empty(cnt)
+        cnt = 0
+        if flags & 1:
+            for r in range(R):
+                d = rem[r] - ins_m[r, fr[r]]
+                if d > eps:
+                    if rep:
+                        codes[cnt] = 0
+                        rows[cnt, 0], rows[cnt, 1], rows[cnt, 2] = r, 0, 0
+                        gains[cnt] = d
+                    cnt += 1
+        if flags & 2:
+            for r in range(R):
+                i = ur[r]
+                for k in range(m):
+                    g = rem[r] - ins_f[k, fr[r]] if adj[i, k] else -np.inf
+                    if rep == 0 and g > score[i, k]:
+                        score[i, k] = g
+                    if g > eps:
+                        if rep:
+                            codes[cnt] = 1
+                            rows[cnt, 0], rows[cnt, 1], rows[cnt, 2] = r, 0, k
+                            gains[cnt] = g
+                        cnt += 1
+        if flags & 4:
+            for r1 in range(R):
+                i = ur[r1]
+                for r2 in range(R):
+                    k = ur[r2]
+                    if adj[i, k] and i < k:
+                        g = rem[r1] + rem[r2] - ins_m[r1, fr[r2]] - ins_m[r2, fr[r1]]
+                    else:
+                        g = -np.inf
+                    if rep == 0 and g > score[i, k]:
+                        score[i, k] = g
+                    if g > eps:
+                        if rep:
+                            codes[cnt] = 2
+                            rows[cnt, 0], rows[cnt, 1], rows[cnt, 2] = r1, r2, 0
+                            gains[cnt] = g
+                        cnt += 1
+        if flags & 8:
+            for k in range(m):
+                for x in range(nu):
+                    c = ins_f[k, U[x]]
+                    if c < np.inf:
+                        if rep:
+                            codes[cnt] = 3
+                            rows[cnt, 0], rows[cnt, 1], rows[cnt, 2] = 0, x, k
+                            gains[cnt] = -c
+                        cnt += 1
+        if flags & 48:
+            for r in range(R):
+                i = ur[r]
+                for x in range(nu):
+                    ru = rem[r] - ins_m[r, U[x]]
+                    if flags & 16 and ru > eps:
+                        if rep:
+                            codes[cnt] = 4
+                            rows[cnt, 0], rows[cnt, 1], rows[cnt, 2] = r, x, 0
+                            gains[cnt] = ru
+                        cnt += 1
+                    if flags & 32 and -np.inf < ru < np.inf:
+                        for k in range(m):
+                            g = ru - ins_f[k, fr[r]] if adj[i, k] else -np.inf
+                            if -np.inf < g < np.inf:
+                                if rep:
+                                    codes[cnt] = 5
+                                    rows[cnt, 0], rows[cnt, 1], rows[cnt, 2] = r, x, k
+                                    gains[cnt] = g
+                                cnt += 1
+    return codes, rows, gains
 
 
 def _offer(best: dict[tuple[tuple[int, ...], int], _Cand], m: int, dcount: int, gain: float,
