@@ -548,7 +548,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
             target = lat[x + 1] - D[j, sub[x + 1]] / vu
             lo = sts[x]
             hi = dl[u, j]
-            for _ in range(56):
+            for _ in range(40):  # hi stays an upper bound: fewer steps only prune less
                 mid = 0.5 * (lo + hi)
                 rm = _radius(r0[j], sp[j], ign[j], mid)
                 if mid + _quench(rm, crit[u, j], coef[u, j], qm[u, j], sp[j]) < target:
