@@ -125,7 +125,8 @@ MOVES = ("insert", "eject", "pair", "move", "swap", "cross", "chain", "replace",
 MAX_ROUNDS = 100
 #: Default largest number of fires two routes may hold together for the exact ``pair`` move.
 PAIR_EXACT = 10
-#: Default number of partners (best-scored idle neighbours) a UAV tries the pair moves with.
+#: Default number of best-scored idle neighbours a UAV ranks for the pair moves (a pair is
+#: tried when each of its two UAVs ranks the other).
 PAIR_PARTNERS = 2
 #: Sizes (bytes) of the exchange's messages, from the field sizes of :mod:`creds.comm`
 #: (index 4, float 8, header 8): a proposal (header, type, two fires, partner, count
@@ -1378,8 +1379,10 @@ def plan_exchange(
     pair_exact, pair_partners
         The exact ``pair`` move is tried on two routes holding at most
         ``pair_exact`` fires together (default :data:`PAIR_EXACT`; 0 turns it
-        off), by each UAV with no cheap move left with its ``pair_partners``
-        idle neighbours of best single-move score (default :data:`PAIR_PARTNERS`).
+        off), by two linked UAVs with no cheap move left that each rank the
+        other among their ``pair_partners`` idle neighbours of best single-move
+        score (default :data:`PAIR_PARTNERS`; the same rule for ``cross`` and
+        ``chain`` on larger pairs).
     **creds_options
         Options of :func:`creds.planner.plan_creds` (``cost``, ``rules``,
         ``w1``, ``w2``, ``max_iter``, ``bundle``, ``max_bundle``).
@@ -1494,19 +1497,19 @@ def plan_exchange(
             (lens[:, None] * (1 + lens[None, :]))[on].sum())
         cands, score = _candidates(routes, adj, unassigned, enabled, eps, m, {})
         if pair_kinds:
-            # the costlier pair moves, only between UAVs with no cheap move left, each with
-            # its `pair_partners` best-scored idle neighbours
+            # the costlier pair moves, only between UAVs with no cheap move left that rank
+            # each other among their `pair_partners` best-scored idle neighbours
             busy = {u for c in cands for u in c[0][3]}
             extra: dict[tuple[int, int], list[_PairMove]] = {}
-            chosen_links: set[tuple[int, int]] = set()
             sc = score.tolist()
+            top: dict[int, set[int]] = {}
             for i in range(m):
                 if i in busy:
                     continue
                 row = sc[i]
                 ranked = sorted((-row[w], w) for w in nbrs[i] if w not in busy)
-                for _s, w in ranked[:pair_partners]:
-                    chosen_links.add((min(i, w), max(i, w)))
+                top[i] = {w for _s, w in ranked[:pair_partners]}
+            chosen_links = {(i, k) for i, ws in top.items() for k in ws if i < k and i in top[k]}
             for i, k in sorted(chosen_links):
                 ck = (i, k, tuple(paths[i]), tuple(paths[k]))
                 if ck not in pair_cache:
