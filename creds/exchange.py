@@ -494,6 +494,12 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
     sN = np.zeros(L + 2)
     slk = np.full(L + 2, np.inf)
     lat = np.full(L + 1, np.inf)
+    # the positions of one insertion, ordered by their lower bound: bound, position, figure and
+    # free time after the inserted fire
+    plb = np.empty(L + 1)
+    pe = np.empty(L + 1, dtype=np.int64)
+    pacc = np.empty(L + 1)
+    pt = np.empty(L + 1)
     fig_full = 0.0
     for row in range(L + 1):
         Ls = 0
@@ -571,8 +577,11 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                 continue
             if inpath[j] and not (row > 0 and j == path[row - 1]):
                 continue
-            best = np.inf
-            be = 0
+            # first a lower bound of every position (best-independent); then the positions in
+            # increasing order of their bound, each evaluated in full only while its bound can
+            # still beat (or, earlier, tie) the best so far: the same best position (ties to the
+            # earliest) as in position order, found with fewer full evaluations
+            npos = 0
             for e in range(Ls + 1):
                 # sub[:e] + [j] + sub[e:], evaluated from the state before position e
                 t = tb[e]
@@ -590,10 +599,8 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                     acc += math.pi * r * r
                 else:
                     acc += ts
-                if acc + (ab[Ls] - ab[e]) >= best:  # the rest of the path only gets later
-                    continue
+                lb = acc + (ab[Ls] - ab[e])  # the rest of the path only gets later
                 t = ts + _quench(r, crit[u, j], coef[u, j], qm[u, j], sp[j])
-                last = j
                 if e < Ls:
                     # the next task is delayed by dd, and so is every task after it up to one
                     # that waited for its ignition: prune on its deadline slack and on the
@@ -612,8 +619,33 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                             grow = math.pi * dd * (2.0 * sA[e] + dd * sB[e])
                         else:
                             grow = dd * sN[e]
-                        if acc + (ab[Ls] - ab[e]) + grow * (1.0 - 1e-12) >= best:
-                            continue
+                        lg = acc + (ab[Ls] - ab[e]) + grow * (1.0 - 1e-12)
+                        if lg > lb:
+                            lb = lg
+                # insert position e into the order by (bound, position)
+                y = npos
+                while y > 0 and plb[y - 1] > lb:
+                    plb[y] = plb[y - 1]
+                    pe[y] = pe[y - 1]
+                    pacc[y] = pacc[y - 1]
+                    pt[y] = pt[y - 1]
+                    y -= 1
+                plb[y] = lb
+                pe[y] = e
+                pacc[y] = acc
+                pt[y] = t
+                npos += 1
+            best = np.inf
+            be = 0
+            for y in range(npos):
+                e = pe[y]
+                if plb[y] > best:
+                    break  # every later bound is at least as large
+                if plb[y] == best and e > be:
+                    continue
+                acc = pacc[y]
+                t = pt[y]
+                last = j
                 ok = True
                 for x in range(e, Ls):
                     jj = sub[x]
@@ -629,12 +661,12 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                         acc += math.pi * r * r
                     else:
                         acc += ts
-                    if acc >= best:
+                    if acc > best or (acc == best and e > be):
                         ok = False
                         break
                     t = ts + _quench(r, crit[u, jj], coef[u, jj], qm[u, jj], sp[jj])
                     last = jj
-                if ok and acc < best:
+                if ok and (acc < best or (acc == best and e < be)):
                     best = acc
                     be = e
             if best < np.inf:
