@@ -877,8 +877,11 @@ class _Eval:
                 _WORK[slot] = (np.empty((ns, KMAX, 3)), np.zeros(ns, dtype=np.int64))
             work.append(_WORK[slot])
         (lab0, cnt0), (lab1, cnt1) = work
-        best, tot, refi, refk = _nb_pair(self.K, self.cand_mask, self.lo, self.t0_arr,
-                                         self.base_arr, self.area, i, k,
+        # the programme of the UAV run second is bounded by the other's exact best: run the
+        # slower UAV first (it reaches fewer subsets in time), the faster one second
+        a, b = (k, i) if self.v[k] > self.v[i] else (i, k)
+        best, tot, refa, refb = _nb_pair(self.K, self.cand_mask, self.lo, self.t0_arr,
+                                         self.base_arr, self.area, a, b,
                                          np.array(fires, dtype=np.int64), cur - eps,
                                          lab0, cnt0, lab1, cnt1)
         if best < 0:
@@ -893,8 +896,8 @@ class _Eval:
                 x = int(lab[sid, x % KMAX, 2])
             return seq[::-1]
 
-        return (cur - float(tot), path(int(best), refi, lab1),
-                path((1 << f) - 1 - int(best), refk, lab0))
+        pa, pb = path(int(best), refa, lab1), path((1 << f) - 1 - int(best), refb, lab0)
+        return (cur - float(tot), pa, pb) if a == i else (cur - float(tot), pb, pa)
 
     def states(self, i: int, path: list[int]) -> tuple[list[float], list[float]]:
         """Free time and figure before each position of a feasible path (and after its end)."""
