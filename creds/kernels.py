@@ -1072,6 +1072,32 @@ def stepping(mode: npt.NDArray[np.int8], s1: FloatArray, t: float, search: int,
 
 
 @njit(cache=True)
+def next_times(status: npt.NDArray[np.int8], lost_at: FloatArray, s1: FloatArray,
+               active: int) -> tuple[float, float]:
+    """``(t_loss, t_seg)``: the earliest loss time of a fire in status ``active``, the earliest segment end."""
+    t_loss = math.inf
+    for j in range(status.shape[0]):
+        if status[j] == active and lost_at[j] < t_loss:
+            t_loss = lost_at[j]
+    t_seg = math.inf
+    for i in range(s1.shape[0]):
+        if s1[i] < t_seg:
+            t_seg = s1[i]
+    return t_loss, t_seg
+
+
+@njit(cache=True)
+def ended(s1: FloatArray, t: float, idx: IntArray) -> int:
+    """UAVs whose segment has ended by ``t`` go to ``idx[:k]``; returns ``k``."""
+    k = 0
+    for i in range(s1.shape[0]):
+        if s1[i] <= t:
+            idx[k] = i
+            k += 1
+    return k
+
+
+@njit(cache=True)
 def set_segments(idx: IntArray, frm: FloatArray, to: FloatArray, t: float, t_end: float,
                  code: int, p0: FloatArray, p1: FloatArray, s0: FloatArray, s1: FloatArray,
                  mode: npt.NDArray[np.int8]) -> None:
@@ -1211,6 +1237,8 @@ def _warm_mission(m: int, n: int) -> None:
     stepping(mode, span, 0.0, 1, np.zeros(m, dtype=np.int64))
     set_segments(uav_rows, xy[:1], xy[:1], 0.0, 1.0, 1, xy.copy(), xy.copy(), span.copy(),
                  span.copy(), mode)
+    next_times(np.zeros(n, dtype=np.int8), span[:n], span, 0)
+    ended(span, 0.0, np.zeros(m, dtype=np.int64))
 
 
 def as_kproblem(**arrays: Any) -> KProblem:

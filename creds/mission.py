@@ -321,9 +321,7 @@ class _Sim(SearchLoop, Sensing, Sharing):
         while True:
             if self.finished():
                 return t
-            active = self.status == ACTIVE
-            t_loss = float(self.lost_at[active].min()) if active.any() else math.inf
-            t_seg = float(self.s1.min()) if self.m else math.inf
+            t_loss, t_seg = kernels.next_times(self.status, self.lost_at, self.s1, ACTIVE)
             t_det, pairs = self.next_detection(t)
             t_hop = self.next_relay(t)
             t_next = min(t_loss, t_seg, t_det, t_hop)
@@ -331,7 +329,7 @@ class _Sim(SearchLoop, Sensing, Sharing):
                 return self.horizon
             t = t_next
             if t_loss <= t:
-                lost = np.flatnonzero(active & (self.lost_at <= t))
+                lost = np.flatnonzero((self.status == ACTIVE) & (self.lost_at <= t))
                 for j in lost.tolist():
                     self.status[j] = LOST
                     self.n_open -= 1
@@ -340,7 +338,8 @@ class _Sim(SearchLoop, Sensing, Sharing):
                         self.failed = (j, t)
                 if self.stop_on_loss:
                     return t
-            for i in np.flatnonzero(self.s1 <= t).tolist():
+            k = kernels.ended(self.s1, t, self._idx_buf)
+            for i in self._idx_buf[:k].tolist():
                 if self.mode[i] == TRAVEL:
                     j = int(self.target[i])
                     if self.status[j] == ACTIVE:
