@@ -76,6 +76,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -814,26 +815,16 @@ class _Eval:
     """
 
     def __init__(self, prob: Problem, cost: PathCost):
-        self.D = np.asarray(prob.dist, dtype=float).tolist()
-        self.ign = prob.ign.tolist()
-        self.r0 = prob.r0.tolist()
-        self.s = prob.s.tolist()
+        self.prob = prob
         self.area = not isinstance(cost, SumStartCost)
         self.v = [a.speed for a in prob.agents]
-        self.d0 = [a.origin_dist.tolist() for a in prob.agents]
-        self.dl = [a.deadline.tolist() for a in prob.agents]
-        # the physics of the shared kernels (instances.physics, compiled in creds.kernels):
-        # radius_scalar and quench_time_coef with the critical radius and r_c / s
         kp = prob.kp
-        self.crit = kp.crit.tolist()
-        self.coef = kp.coef.tolist()
         self.q = [a.quench_rate for a in prob.agents]
         qm = np.repeat(np.asarray(self.q, dtype=float)[:, None], prob.n_fires, axis=1)
         self.t0 = [a.origin_time for a in prob.agents]
         self.base = [float(a.base[0]) if len(a.base) else 0.0 for a in prob.agents]
         self.t0_arr = np.array(self.t0, dtype=float)
         self.base_arr = np.array(self.base, dtype=float)
-        self.cand = [set(a.candidates.tolist()) for a in prob.agents]
         self.np_D = np.asarray(prob.dist, dtype=float)
         self.np_fire = np.array([prob.ign, prob.r0, prob.s], dtype=float)  # (3, n)
         self.np_uav = np.array([[a.origin_dist for a in prob.agents],
@@ -855,6 +846,46 @@ class _Eval:
             r = self.np_fire[1] + self.np_fire[2] * np.maximum(ts - self.np_fire[0], 0.0)
             lo = math.pi * r * r if self.area else ts
         self.lo = np.where(self.cand_mask & (ts < self.np_uav[1]), lo, _INF)
+
+    # the plain-float copies of the scalar rules (states, lower; tests), made on first use:
+    # a plan reads only the arrays above
+    @cached_property
+    def D(self) -> list[list[float]]:  # noqa: N802  (the distance matrix, as in the kernels)
+        return np.asarray(self.prob.dist, dtype=float).tolist()  # type: ignore[no-any-return]
+
+    @cached_property
+    def ign(self) -> list[float]:
+        return self.prob.ign.tolist()  # type: ignore[no-any-return]
+
+    @cached_property
+    def r0(self) -> list[float]:
+        return self.prob.r0.tolist()  # type: ignore[no-any-return]
+
+    @cached_property
+    def s(self) -> list[float]:
+        return self.prob.s.tolist()  # type: ignore[no-any-return]
+
+    @cached_property
+    def d0(self) -> list[list[float]]:
+        return [a.origin_dist.tolist() for a in self.prob.agents]
+
+    @cached_property
+    def dl(self) -> list[list[float]]:
+        return [a.deadline.tolist() for a in self.prob.agents]
+
+    @cached_property
+    def crit(self) -> list[list[float]]:
+        # the physics of the shared kernels (instances.physics, compiled in creds.kernels):
+        # radius_scalar and quench_time_coef with the critical radius and r_c / s
+        return self.prob.kp.crit.tolist()  # type: ignore[no-any-return]
+
+    @cached_property
+    def coef(self) -> list[list[float]]:
+        return self.prob.kp.coef.tolist()  # type: ignore[no-any-return]
+
+    @cached_property
+    def cand(self) -> list[set[int]]:
+        return [set(a.candidates.tolist()) for a in self.prob.agents]
 
     def pair_exact(self, i: int, k: int, Pi: list[int], Pk: list[int], cur: float,
                    eps: float) -> tuple[float, list[int], list[int]] | None:
