@@ -1554,13 +1554,14 @@ def plan_exchange(
             msg["route"] += deg[i]
             byt["route"] += deg[i] * (HEADER_BYTES + (IDX_BYTES + FLOAT_BYTES) * len(paths[i]))
         # an offer on every directed link (s, r) with a changed endpoint: 8 + 8 L_s (1 + L_r)
-        chg = np.zeros(m, dtype=bool)
-        chg[ch] = True
-        lens = np.array([len(p) for p in paths], dtype=np.int64)
-        on = adj & (chg[:, None] | chg[None, :])
-        msg["offer"] += int(on.sum())
-        byt["offer"] += int(on.sum()) * HEADER_BYTES + FLOAT_BYTES * int(
-            (lens[:, None] * (1 + lens[None, :]))[on].sum())
+        for s in ch:
+            ls = len(paths[s])
+            for r in nbrs[s]:
+                if r < s and r in changed:
+                    continue  # the link's two offers were counted from r
+                lr = len(paths[r])
+                msg["offer"] += 2
+                byt["offer"] += 2 * HEADER_BYTES + FLOAT_BYTES * (ls * (1 + lr) + lr * (1 + ls))
         cands, score = _candidates(routes, adj, unassigned, enabled, eps, m, {})
         if pair_kinds:
             # the costlier pair moves, only between UAVs with no cheap move left that rank
