@@ -200,6 +200,8 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
             tt[a, b] = D[a, b] / v
     trm = np.empty(f)
     split = best_other.shape[0] > 0
+    rb = np.empty(f)  # radius at that start
+    full = (1 << f) - 1
     sub = np.empty(1 << f)  # sum of trm over a subset of the fires left (split bound)
     low = np.zeros(1 << f, dtype=np.int64)  # index of a subset's lowest fire
     for s in range(2, 1 << f):
@@ -236,17 +238,20 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                     par = sid * KMAX + x
                 lbsum = base_other
                 dead = False
-                for b in range(f):
-                    if (mask >> b) & 1:
-                        continue
+                ttl = tt0 if last < 0 else tt[last]
+                left = full ^ mask
+                while left:  # the fires outside mask
+                    b = low[left]
+                    left &= left - 1
                     trm[b] = np.inf
                     if allowed[b]:
-                        ts = t + (tt0[b] if last < 0 else tt[last, b])
+                        ts = t + ttl[b]
                         if ts < ign[b]:
                             ts = ign[b]
                         if ts < dl[b]:
                             r = _radius(r0[b], sp[b], ign[b], ts)
                             tsb[b] = ts
+                            rb[b] = r
                             trm[b] = math.pi * r * r if area else ts
                     cb = trm[b] if trm[b] < lo_other[b] else lo_other[b]
                     if cb == np.inf:
@@ -258,17 +263,18 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                 if split and not _split_bound(f, mask, trm, best_other, cap - acc, sub,
                                               low) < cap - acc:
                     continue
-                for b in range(f):
-                    if (mask >> b) & 1 or trm[b] == np.inf:
+                left = full ^ mask
+                while left:
+                    b = low[left]
+                    left &= left - 1
+                    if trm[b] == np.inf:
                         continue
                     nacc = acc + trm[b]
                     cb = trm[b] if trm[b] < lo_other[b] else lo_other[b]
                     m2 = mask | (1 << b)
                     if nacc + lbsum - cb >= cap or nacc + rest[m2] >= cap:
                         continue
-                    ts = tsb[b]
-                    r = _radius(r0[b], sp[b], ign[b], ts)
-                    nt = ts + _quench(r, crit[b], coef[b], qv[b], sp[b])
+                    nt = tsb[b] + _quench(rb[b], crit[b], coef[b], qv[b], sp[b])
                     s2 = m2 * f + b
                     c = cnt[s2]
                     dom = False
