@@ -158,6 +158,16 @@ _NO_BEST = np.empty(0)
 #: it reads (a plan's result never depends on an earlier call).
 _WORK: dict[int, tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]] = {}
 
+
+def _work(f: int, side: int) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """The pair programme's work arrays for ``f`` fires and one side (one set per side: the
+    parents are read after both sides ran)."""
+    slot = 2 * f + side
+    if slot not in _WORK:
+        ns = f << f
+        _WORK[slot] = (np.empty((ns, KMAX, 3)), np.zeros(ns, dtype=np.int64))
+    return _WORK[slot]
+
 @njit(cache=True)
 def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: ignore[no-untyped-def]
                allowed, area, cap, rest, lo_other, base_other, best_other, lab, cnt):
@@ -906,14 +916,7 @@ class _Eval:
         f = len(fires)
         if f == 0:
             return None
-        work = []
-        for side in (0, 1):  # one work set per side: the parents are read afterwards
-            slot = 2 * f + side
-            if slot not in _WORK:
-                ns = f << f
-                _WORK[slot] = (np.empty((ns, KMAX, 3)), np.zeros(ns, dtype=np.int64))
-            work.append(_WORK[slot])
-        (lab0, cnt0), (lab1, cnt1) = work
+        (lab0, cnt0), (lab1, cnt1) = _work(f, 0), _work(f, 1)
         # the programme of the UAV run second is bounded by the other's exact best: run the
         # slower UAV first (it reaches fewer subsets in time), the faster one second
         a, b = (k, i) if self.v[k] > self.v[i] else (i, k)
@@ -1704,10 +1707,16 @@ def _warm_up() -> None:
 
     Run at import, as :mod:`creds.planner` loads its kernels, so that no
     planning call (and no reported ``runtime_s``) pays for it: one 5x25
-    paper instance exercises every kernel.
+    paper instance exercises every kernel. The pair programme's work arrays
+    for the default ``pair_exact`` (about 8 MiB) are allocated and touched
+    here too, so that a fresh process's first plan does not pay their page
+    faults.
     """
     from instances import generators
 
+    for f in range(1, PAIR_EXACT + 1):  # the default's work arrays, their pages touched
+        for side in (0, 1):
+            _work(f, side)[0].fill(0.0)
     plan_exchange(generators.paper(25, "heterogeneous", 0))
 
 
