@@ -16,9 +16,15 @@ The machine, its load average before and after and the number of runs are
 printed and written with the figures to ``benchmarks/results/startup.json``
 (or ``--out``), so a quoted figure always says under what load it was taken.
 
+It then times, in ``--runs`` fresh interpreters, the phases of such a
+process one after the other (numpy, numba's import, ``scipy.linalg``, which
+numba's initialisation imports, the kernels module, the first kernels loaded
+from the cache, the next ones) and, with ``--cold``, one ``creds solve`` with
+an empty numba cache (what the first command on a new machine pays).
+
 Usage::
 
-    .venv/bin/python benchmarks/startup.py [--runs 7] [--out FILE]
+    .venv/bin/python benchmarks/startup.py [--runs 7] [--cold] [--out FILE]
 
 The console script next to this interpreter (``creds`` in the same ``bin``
 folder) is used if present, else ``python -m``-style ``-c`` start-up of
@@ -75,6 +81,44 @@ def time_once(cmd: list[str]) -> float:
     return elapsed
 
 
+#: Phases of a process that plans with the compiled kernels, timed one after the other in a
+#: fresh interpreter: what the whole-process figure of ``creds solve`` is made of.
+_PHASES = r"""
+import json, sys, time
+out = {}
+t = time.perf_counter(); import numpy; out["numpy"] = time.perf_counter() - t
+t = time.perf_counter(); import numba; out["numba import"] = time.perf_counter() - t
+t = time.perf_counter(); import scipy.linalg; out["scipy.linalg (numba imports it)"] = time.perf_counter() - t
+t = time.perf_counter(); import creds.kernels as k; out["creds.kernels module"] = time.perf_counter() - t
+t = time.perf_counter(); k.warm_up("planner"); out["first kernels: numba init + planner group"] = time.perf_counter() - t
+t = time.perf_counter(); k.warm_up("mission"); out["next kernels: mission group"] = time.perf_counter() - t
+json.dump(out, sys.stdout)
+"""
+
+
+def phases(runs: int) -> dict[str, float]:
+    """Median seconds of each of :data:`_PHASES` over ``runs`` fresh interpreters."""
+    got: dict[str, list[float]] = {}
+    for _ in range(runs):
+        proc = subprocess.run([sys.executable, "-c", _PHASES], capture_output=True, text=True,
+                              check=True, cwd=ROOT)
+        for k, v in json.loads(proc.stdout).items():
+            got.setdefault(k, []).append(v)
+    return {k: statistics.median(v) for k, v in got.items()}
+
+
+def cold_compile(base: list[str]) -> float:
+    """Seconds of ``creds solve lib:paper-example`` with an empty numba cache (a new machine)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
+        t0 = time.perf_counter()
+        subprocess.run([*base, "solve", "lib:paper-example"], stdout=subprocess.DEVNULL,
+                       check=True, env=env)
+        return time.perf_counter() - t0
+
+
 def load_average() -> list[float] | None:
     """The 1, 5 and 15 minute load averages, where the platform has them."""
     try:
@@ -88,6 +132,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=7, help="fresh processes per command (>= 5)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "startup.json"),
                     help="JSON result file")
+    ap.add_argument("--cold", action="store_true",
+                    help="also time one creds solve with an empty kernel cache (compiles)")
     args = ap.parse_args(argv)
     if args.runs < 5:
         ap.error("--runs must be at least 5")
@@ -125,6 +171,15 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'runtime_s 5x25 (fresh)':<22} median {1e3 * med:6.2f} ms  max {1e3 * max(rts):6.2f}"
           f"  target <= {1e3 * RUNTIME_TARGET_S:g} ms: "
           f"{'met' if med <= RUNTIME_TARGET_S else 'NOT met'}", flush=True)
+    ph = phases(args.runs)
+    for k, v in ph.items():
+        print(f"  phase {k:<42} median {1e3 * v:7.1f} ms", flush=True)
+    rows.append({"phases_median_s": ph, "runs": args.runs})
+    if args.cold:
+        cold = cold_compile(base)
+        rows.append({"command": "creds solve lib:paper-example (empty numba cache)",
+                     "runs": 1, "seconds": round(cold, 2)})
+        print(f"{'solve, empty cache':<22} {cold:6.1f} s (compiles the kernels it needs)")
     load_after = load_average()
     print(f"load average after: {load_after}")
     out = Path(args.out)
