@@ -327,3 +327,83 @@ def test_warm_up_loads_the_named_groups_only() -> None:
     kernels.warm_up("mission", "costs")  # loads without error (cached or compiled)
     with pytest.raises(ValueError, match="unknown kernel groups"):
         kernels.warm_up("planner", "bogus")
+
+
+def _new_flights_reference(state: Any, uavs: np.ndarray, pos: np.ndarray,
+                           rng: np.random.Generator, params: Any, width: float,
+                           height: float) -> None:
+    """The numpy new_flights the kernel replaced (written out, as it was)."""
+    from creds.oms import LEVY, levy_lengths
+
+    l_max = params.levy_max if params.levy_max is not None else math.hypot(width, height)
+    ang = rng.uniform(0.0, 2.0 * math.pi, size=uavs.size)
+    head = np.column_stack([np.cos(ang), np.sin(ang)])
+
+    def room_of(p: np.ndarray, h: np.ndarray) -> np.ndarray:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            hx, hy = h[:, 0], h[:, 1]
+            tx = np.where(hx > 0, (width - p[:, 0]) / hx, np.where(hx < 0, -p[:, 0] / hx, np.inf))
+            ty = np.where(hy > 0, (height - p[:, 1]) / hy, np.where(hy < 0, -p[:, 1] / hy, np.inf))
+        return np.maximum(np.minimum(tx, ty), 0.0)
+
+    room = room_of(pos, head)
+    tight = room < params.levy_min
+    if np.any(tight):
+        h = head[tight]
+        pt = pos[tight]
+        near_lo = pt < params.levy_min
+        near_hi = pt > np.array([width, height]) - params.levy_min
+        h = np.where(near_lo & (h < 0), -h, h)
+        h = np.where(near_hi & (h > 0), -h, h)
+        head[tight] = h
+        room[tight] = room_of(pt, h)
+    length = levy_lengths(rng, uavs.size, params.levy_exponent, params.levy_min, l_max)
+    state.heading[uavs] = head
+    state.remaining[uavs] = np.minimum(length, room)
+    state.level[uavs] = LEVY
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_new_flights_kernel_is_the_numpy_rule(seed: int) -> None:
+    """Headings, wall reflections, truncated lengths and the random draws, bit for bit."""
+    from creds.oms import OMSParams, OMSState, new_flights
+
+    rng = np.random.default_rng(seed)
+    m = 12
+    pos = rng.uniform(0, 1000, (m, 2))
+    pos[:6] = rng.choice([0.0, 5.0, 995.0, 1000.0], size=(6, 2))  # at or near walls, corners
+    uavs = rng.permutation(m)[:8].astype(np.int64)
+    params = OMSParams()
+    a, b = OMSState(m), OMSState(m)
+    ra, rb = np.random.default_rng(seed + 1), np.random.default_rng(seed + 1)
+    new_flights(a, uavs, pos[uavs], ra, params, 1000.0, 1000.0)
+    _new_flights_reference(b, uavs, pos[uavs], rb, params, 1000.0, 1000.0)
+    for name in ("heading", "remaining", "level"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert ra.bit_generator.state == rb.bit_generator.state
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_mission_loop_kernels_are_their_numpy_expressions(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    m, n = 7, 30
+    mode = rng.integers(0, 4, m).astype(np.int8)
+    s1 = np.where(rng.random(m) < 0.2, np.inf, rng.uniform(0, 100, m))
+    status = rng.integers(0, 4, n).astype(np.int8)
+    lost_at = rng.uniform(0, 1000, n)
+    known = rng.random((m, n)) < 0.5
+    t = 50.0
+    idx = np.empty(m, dtype=np.int64)
+    k = kernels.stepping(mode, s1, t, 1, idx)
+    np.testing.assert_array_equal(idx[:k], np.flatnonzero((mode == 1) & (s1 <= t)))
+    k = kernels.ended(s1, t, idx)
+    np.testing.assert_array_equal(idx[:k], np.flatnonzero(s1 <= t))
+    t_loss, t_seg = kernels.next_times(status, lost_at, s1, 0)
+    act = status == 0
+    assert t_loss == (lost_at[act].min() if act.any() else math.inf)
+    assert t_seg == s1.min()
+    cand = np.empty((m, n), dtype=bool)
+    count = kernels.open_unknown(known, status, cand)
+    ref = ~known & (status != 2)[None, :]
+    np.testing.assert_array_equal(cand, ref)
+    assert count == ref.sum()
