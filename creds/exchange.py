@@ -617,13 +617,23 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                 else:
                     acc += ts
                 lb = acc + (ab[Ls] - ab[e])  # the rest of the path only gets later
-                t = ts + _quench(r, crit[u, j], coef[u, j], qm[u, j], sp[j])
+                t = ts  # at the end of the path: its free time is never read (no quench)
                 if e < Ls:
                     # the next task is delayed by dd, and so is every task after it up to one
                     # that waited for its ignition: prune on its deadline slack and on the
-                    # least growth of their areas (both exact bounds, with a rounding margin)
+                    # least growth of their areas (both exact bounds, with a rounding margin);
+                    # first without the inserted fire's quench time (an earlier next start,
+                    # rounding is monotone: what it prunes, the true start prunes too), so
+                    # that a pruned position costs no quench
                     nx = sub[e]
-                    ns = t + D[j, nx] / vu
+                    tf = D[j, nx] / vu
+                    ns = ts + tf
+                    if ns > lat[e] + 1e-6:
+                        continue
+                    if (ign[nx] if ns < ign[nx] else ns) - sts[e] > slk[e] + 1e-9:
+                        continue
+                    t = ts + _quench(r, crit[u, j], coef[u, j], qm[u, j], sp[j])
+                    ns = t + tf
                     if ns > lat[e] + 1e-6:
                         continue
                     if ns < ign[nx]:
@@ -681,7 +691,8 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                     if acc > best or (acc == best and e > be):
                         ok = False
                         break
-                    t = ts + _quench(r, crit[u, jj], coef[u, jj], qm[u, jj], sp[jj])
+                    if x + 1 < Ls:  # the last task's free time is never read
+                        t = ts + _quench(r, crit[u, jj], coef[u, jj], qm[u, jj], sp[jj])
                     last = jj
                 if ok and (acc < best or (acc == best and e < be)):
                     best = acc
