@@ -415,7 +415,7 @@ def _nb_pair(K, cm, lo, t0s, bases, area, i, k, fa, cap, lab0, cnt0, lab1,  # ty
     ``lab1`` for ``i``, ``lab0`` for ``k``), or ``mask = -1`` if no split beats
     ``cap``.
     """
-    Dall, d0all, dlall, critall, coefall, qmall, ignall, r0all, spall, v = K
+    Dall, d0all, dlall, critall, coefall, qmall, ignall, r0all, spall, v, _tt, _tt0 = K
     f = len(fa)
     full = (1 << f) - 1
     D = np.empty((f, f))
@@ -459,12 +459,10 @@ def _nb_pair(K, cm, lo, t0s, bases, area, i, k, fa, cap, lab0, cnt0, lab1,  # ty
 @njit(cache=True)
 def _nb_run(K, u, t, last, acc, seq, L, area):  # type: ignore[no-untyped-def]
     """Figure after flying ``seq[:L]`` from ``last`` (free at ``t``, figure ``acc``); inf if late."""
-    D, d0, dl, crit, coef, qm, ign, r0, sp, v = K
-    vu = v[u]
+    _D, _d0, dl, crit, coef, qm, ign, r0, sp, _v, tt, tt0 = K
     for x in range(L):
         j = seq[x]
-        d = d0[u, j] if last < 0 else D[last, j]
-        ts = t + d / vu
+        ts = t + (tt0[u, j] if last < 0 else tt[u, last, j])
         if ts < ign[j]:
             ts = ign[j]
         if not ts < dl[u, j]:
@@ -491,8 +489,9 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
     earliest). ``rem[p]`` is the figure saved by removing ``path[p]``; ``bef``
     and ``accs`` the free time and figure before each position of the path.
     """
-    D, d0, dl, crit, coef, qm, ign, r0, sp, v = K
-    vu = v[u]
+    _D, _d0, dl, crit, coef, qm, ign, r0, sp, _v, tt, tt0 = K
+    TT = tt[u]  # flight times of UAV u (D / v, divided once per plan: the same numbers)
+    T0 = tt0[u]
     L = len(path)
     n = ins.shape[1]
     inpath = np.zeros(n, dtype=np.bool_)
@@ -530,8 +529,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
         ab[0] = acc
         for x in range(Ls):
             j = sub[x]
-            d = d0[u, j] if last < 0 else D[last, j]
-            ts = t + d / vu
+            ts = t + (T0[j] if last < 0 else TT[last, j])
             waited[x] = ts < ign[j]
             if ts < ign[j]:
                 ts = ign[j]
@@ -569,7 +567,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
             top = Ls - 2
         for x in range(top, -1, -1):
             j = sub[x]
-            target = lat[x + 1] - D[j, sub[x + 1]] / vu
+            target = lat[x + 1] - TT[j, sub[x + 1]]
             lo = sts[x]
             hi = dl[u, j]
             for _ in range(40):  # hi stays an upper bound: fewer steps only prune less
@@ -605,8 +603,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                 acc = ab[e]
                 last = sub[e - 1] if e > 0 else -1
                 # the inserted fire first
-                d = d0[u, j] if last < 0 else D[last, j]
-                ts = t + d / vu
+                ts = t + (T0[j] if last < 0 else TT[last, j])
                 if ts < ign[j]:
                     ts = ign[j]
                 if not ts < dl[u, j]:
@@ -626,7 +623,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                     # rounding is monotone: what it prunes, the true start prunes too), so
                     # that a pruned position costs no quench
                     nx = sub[e]
-                    tf = D[j, nx] / vu
+                    tf = TT[j, nx]
                     ns = ts + tf
                     if ns > lat[e] + 1e-6:
                         continue
@@ -676,8 +673,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                 ok = True
                 for x in range(e, Ls):
                     jj = sub[x]
-                    d = d0[u, jj] if last < 0 else D[last, jj]
-                    ts = t + d / vu
+                    ts = t + (T0[jj] if last < 0 else TT[last, jj])
                     if ts < ign[jj]:
                         ts = ign[jj]
                     if not ts < dl[u, jj]:
@@ -861,11 +857,16 @@ class _Eval:
         for a in prob.agents:
             self.cand_mask[a.i, a.candidates] = True
         u = self.np_uav
-        self.K = (self.np_D, np.ascontiguousarray(u[0]), np.ascontiguousarray(u[1]),
+        vel = np.array(self.v, dtype=float)
+        d0 = np.ascontiguousarray(u[0])
+        # the last two: flight times per UAV (distance / speed), divided once here: the very
+        # numbers the kernels divided in their loops before
+        self.K = (self.np_D, d0, np.ascontiguousarray(u[1]),
                   np.ascontiguousarray(u[2]), np.ascontiguousarray(u[3]),
                   np.ascontiguousarray(u[4]), np.ascontiguousarray(self.np_fire[0]),
                   np.ascontiguousarray(self.np_fire[1]), np.ascontiguousarray(self.np_fire[2]),
-                  np.array(self.v, dtype=float))
+                  vel, np.ascontiguousarray(self.np_D[None, :, :] / vel[:, None, None]),
+                  d0 / vel[:, None])
         # lower(i, j) for every UAV and fire, as an array (the same arithmetic)
         with np.errstate(invalid="ignore"):
             ts = np.maximum(np.asarray(self.t0)[:, None] + self.np_uav[0] / self.K[9][:, None],
