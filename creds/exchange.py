@@ -459,6 +459,14 @@ def _nb_pair(K, cm, lo, t0s, bases, area, i, k, fa, cap, lab0, cnt0, lab1,  # ty
 @njit(cache=True)
 def _nb_run(K, u, t, last, acc, seq, L, area):  # type: ignore[no-untyped-def]
     """Figure after flying ``seq[:L]`` from ``last`` (free at ``t``, figure ``acc``); inf if late."""
+    return _nb_runc(K, u, t, last, acc, seq, L, area, np.inf)
+
+
+@njit(cache=True)
+def _nb_runc(K, u, t, last, acc, seq, L, area, cap):  # type: ignore[no-untyped-def]
+    """:func:`_nb_run`, also ``inf`` as soon as an area figure exceeds ``cap`` (area terms are
+    non-negative: the figure can only grow); the last task's quench time is not computed (never
+    read)."""
     _D, _d0, dl, crit, coef, qm, ign, r0, sp, _v, tt, tt0 = K
     for x in range(L):
         j = seq[x]
@@ -468,13 +476,22 @@ def _nb_run(K, u, t, last, acc, seq, L, area):  # type: ignore[no-untyped-def]
         if not ts < dl[u, j]:
             return np.inf
         r = _radius(r0[j], sp[j], ign[j], ts)
-        t = ts + _quench(r, crit[u, j], coef[u, j], qm[u, j], sp[j])
         if area:
             acc += math.pi * r * r
+            if acc > cap:
+                return np.inf
         else:
             acc += ts
+        if x + 1 < L:
+            t = ts + _quench(r, crit[u, j], coef[u, j], qm[u, j], sp[j])
         last = j
     return acc
+
+
+@njit(cache=True)
+def _above(x, best):  # type: ignore[no-untyped-def]
+    """A figure above which ``x - figure`` cannot exceed ``best`` (with a rounding margin)."""
+    return (x - best) + 1e-9 * (abs(x) + abs(best))
 
 
 @njit(cache=True)
@@ -715,7 +732,7 @@ def _nb_reorder(K, u, path, L, before, accs, area, out):  # type: ignore[no-unty
             for x in range(q + 1, L):
                 buf[n] = path[x]
                 n += 1
-            g = fig - _nb_run(K, u, before[p], last, accs[p], buf, n, area)
+            g = fig - _nb_runc(K, u, before[p], last, accs[p], buf, n, area, _above(fig, best))
             if g > best:
                 best = g
                 out[:p] = path[:p]
@@ -740,7 +757,8 @@ def _nb_reorder(K, u, path, L, before, accs, area, out):  # type: ignore[no-unty
                         r += 1
                 f0 = min(e, p)
                 last = path[f0 - 1] if f0 > 0 else -1
-                g = fig - _nb_run(K, u, before[f0], last, accs[f0], new[f0:], L - f0, area)
+                g = fig - _nb_runc(K, u, before[f0], last, accs[f0], new[f0:], L - f0, area,
+                                   _above(fig, best))
                 if g > best:
                     best = g
                     out[:L] = new[:L]
@@ -768,7 +786,8 @@ def _nb_cross(K, cm, i, k, Pi, bi, ai, Pk, bk, ak, area, eps):  # type: ignore[n
             nk = _nb_run(K, k, bk[q], Pk[q - 1] if q > 0 else -1, ak[q], Pi[p:], Li - p, area)
             if nk == np.inf:
                 continue
-            ni = _nb_run(K, i, bi[p], Pi[p - 1] if p > 0 else -1, ai[p], Pk[q:], Lk - q, area)
+            ni = _nb_runc(K, i, bi[p], Pi[p - 1] if p > 0 else -1, ai[p], Pk[q:], Lk - q, area,
+                          _above(fi + fk - nk, best))
             g = fi + fk - nk - ni
             if g > best:
                 best, bp, bq = g, p, q
@@ -790,8 +809,8 @@ def _nb_chain(K, cm, a, b, Pa, ba, aa, Pb, bb, ab, area, eps):  # type: ignore[n
                     ok = False
             if not ok:
                 continue
-            saved = fa - _nb_run(K, a, ba[p], Pa[p - 1] if p > 0 else -1, aa[p], Pa[p + c:],
-                                 La - p - c, area)
+            saved = fa - _nb_runc(K, a, ba[p], Pa[p - 1] if p > 0 else -1, aa[p], Pa[p + c:],
+                                  La - p - c, area, _above(fa, best))
             if not saved > best:
                 continue
             for e in range(Lb + 1):
@@ -802,8 +821,8 @@ def _nb_chain(K, cm, a, b, Pa, ba, aa, Pb, bb, ab, area, eps):  # type: ignore[n
                 for x in range(e, Lb):
                     buf[n] = Pb[x]
                     n += 1
-                g = saved - (_nb_run(K, b, bb[e], Pb[e - 1] if e > 0 else -1, ab[e], buf, n,
-                                     area) - fb)
+                g = saved - (_nb_runc(K, b, bb[e], Pb[e - 1] if e > 0 else -1, ab[e], buf, n,
+                                      area, _above(saved + fb, best)) - fb)
                 if g > best:
                     best, bc, bp, be = g, c, p, e
     return best, bc, bp, be
