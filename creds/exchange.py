@@ -834,17 +834,15 @@ class _Route:
 
     path: list[int]
     figure: float
-    rem: list[float]  # rem[p]: figure saved by removing path[p]
+    rem: npt.NDArray[np.float64]  # rem[p]: figure saved by removing path[p]
     ins: npt.NDArray[np.float64]  # (n,) marginal cost of inserting each fire (inf if not allowed)
     eta: npt.NDArray[np.int64]  # (n,) its best position
     ins_minus: npt.NDArray[np.float64]  # (L, n): the same into path without path[p]
     eta_minus: npt.NDArray[np.int64]
     rev: tuple[float, list[int]]  # best 2-opt / or-opt re-order of the path: (gain, new path)
-    before: list[float]  # time free before each task (relative), and after the last
-    acc: list[float]  # figure of the tasks before each position (locked task included)
-    arr: npt.NDArray[np.int64]  # the path, before and acc as arrays (for the kernels)
-    bef: npt.NDArray[np.float64]
-    accs: npt.NDArray[np.float64]
+    arr: npt.NDArray[np.int64]  # the path as an array (for the kernels)
+    bef: npt.NDArray[np.float64]  # time free before each task (relative), and after the last
+    accs: npt.NDArray[np.float64]  # figure of the tasks before each position (locked included)
 
 
 class _Eval:
@@ -1024,10 +1022,10 @@ def _tables(ev: _Eval, agents: list[AgentView], paths: list[list[int]], n: int,
         arr = np.array(path, dtype=np.int64)
         fig = float(_nb_tables(ev.K, ev.cand_mask, i, arr, float(ev.t0[i]), float(ev.base[i]),
                                ev.area, ins, eta, rem, bef, accs))
-        rt = _Route(path=list(path), figure=fig, rem=rem.tolist(), ins=ins[0], eta=eta[0],
-                    ins_minus=ins[1:], eta_minus=eta[1:], rev=(0.0, []), before=bef.tolist(),
-                    acc=accs.tolist(), arr=arr, bef=bef, accs=accs)
-        if reorder:
+        rt = _Route(path=list(path), figure=fig, rem=rem, ins=ins[0], eta=eta[0],
+                    ins_minus=ins[1:], eta_minus=eta[1:], rev=(0.0, []), arr=arr, bef=bef,
+                    accs=accs)
+        if reorder and 3 <= L <= TWO_OPT_MAX:
             rt.rev = _best_reorder(ev, i, rt)
         out.append(rt)
     return out
@@ -1071,9 +1069,9 @@ def _tables_reference(prob: Problem, cost: PathCost, ev: _Eval, agents: list[Age
         fig = float(full.cost)
         rem = [fig - float(s.cost) if math.isfinite(s.cost) else -_INF for s in minus]
         before, accs = ev.states(a.i, path)
-        rt = _Route(path=list(path), figure=fig, rem=rem, ins=ins[0], eta=eta[0],
-                    ins_minus=ins[1:], eta_minus=eta[1:], rev=(0.0, []), before=before,
-                    acc=accs, arr=np.array(path, dtype=np.int64), bef=np.array(before),
+        rt = _Route(path=list(path), figure=fig, rem=np.array(rem, dtype=float), ins=ins[0],
+                    eta=eta[0], ins_minus=ins[1:], eta_minus=eta[1:], rev=(0.0, []),
+                    arr=np.array(path, dtype=np.int64), bef=np.array(before),
                     accs=np.array(accs))
         if reorder:
             rt.rev = _best_reorder(ev, a.i, rt)
@@ -1107,7 +1105,7 @@ def _pair_moves(ev: _Eval, routes: list[_Route], i: int, k: int, eps: float,
     Pi, Pk = ri.path, rk.path
     out: list[_PairMove] = []
     if "pair" in enabled and 0 < len(Pi) + len(Pk) <= pair_exact:
-        res = ev.pair_exact(i, k, Pi, Pk, ri.acc[-1] + rk.acc[-1], eps)
+        res = ev.pair_exact(i, k, Pi, Pk, float(ri.accs[-1]) + float(rk.accs[-1]), eps)
         if res is not None:
             g, ni, nk = res
             out.append((g, "pair", tuple(sorted(Pi + Pk)), {i: ni, k: nk}))
@@ -1155,17 +1153,22 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
     if none is feasible), which ranks the partners for the costlier pair moves.
     """
     score = np.full((m, m), -_INF)
-    uav_r: list[int] = []
-    pos_r: list[int] = []
-    fire_r: list[int] = []
-    rem_l: list[float] = []
-    for i, rt in enumerate(routes):
-        for p, j in enumerate(rt.path):
-            uav_r.append(i)
-            pos_r.append(p)
-            fire_r.append(j)
-            rem_l.append(rt.rem[p])
-    R = len(uav_r)
+    # the tasks of all paths in a row: UAV, fire, removal saving, position (the offsets below)
+    lens = [len(rt.path) for rt in routes]
+    R = sum(lens)
+    if R:
+        uav_a = np.repeat(np.arange(m, dtype=np.int64), lens)
+        fire_a = np.concatenate([rt.arr for rt in routes])
+        rem_a = np.concatenate([rt.rem for rt in routes])
+    else:
+        uav_a = fire_a = np.empty(0, dtype=np.int64)
+        rem_a = np.empty(0)
+    uav_r: list[int] = uav_a.tolist()
+    fire_r: list[int] = fire_a.tolist()
+    first = [0] * m  # index of each UAV's first task
+    for i in range(1, m):
+        first[i] = first[i - 1] + lens[i - 1]
+    pos_r = [r - first[u] for r, u in enumerate(uav_r)]
     best: dict[tuple[tuple[int, ...], int], _Cand] = {}
 
     def offer(dcount: int, gain: float, kind: str, uavs: tuple[int, ...], fires: tuple[int, ...],
@@ -1175,8 +1178,7 @@ def _candidates(routes: list[_Route], adj: npt.NDArray[np.bool_], unassigned: li
     ins_f = np.vstack([rt.ins for rt in routes])  # (m, n)
     ins_m = np.vstack([rt.ins_minus for rt in routes if rt.path]) if R else np.empty((0, ins_f.shape[1]))
     flags = sum(1 << b for b, kind in enumerate(_SCAN_KINDS) if kind in enabled)
-    codes, rows, gains = _nb_scan(np.array(uav_r, dtype=np.int64), np.array(fire_r, dtype=np.int64),
-                                  np.array(rem_l, dtype=float), ins_f, ins_m, adj,
+    codes, rows, gains = _nb_scan(uav_a, fire_a, rem_a, ins_f, ins_m, adj,
                                   np.array(unassigned, dtype=np.int64), float(eps), flags, score)
     for c, (r, x, k), g in zip(codes.tolist(), rows.tolist(), gains.tolist(), strict=True):
         if c == 0:
