@@ -121,6 +121,11 @@ EXCHANGE_OPTIONS = ("max_rounds", "moves", "pair_exact", "pair_partners")
 OPTIONS = (*CREDS_OPTIONS, *EXCHANGE_OPTIONS)
 #: Move types, in tie-break order.
 MOVES = ("insert", "eject", "pair", "move", "swap", "cross", "chain", "replace", "reorder")
+#: Move types allowed by default: all but ``chain`` (2-3 consecutive fires to the other route of
+#: a pair too large for ``pair``). It changed no area plan (lib:paper, the plan_speed instances
+#: 5x25 to 20x100, random 8x40) and one sum_start plan in 200 runs, at about 3 % of a 5x25 plan's
+#: time; ``moves=`` still enables it.
+DEFAULT_MOVES = tuple(x for x in MOVES if x != "chain")
 #: Default round cap. Every round that executes a move strictly improves the
 #: lexicographic objective, so the loop ends anyway; the cap bounds the time.
 MAX_ROUNDS = 100
@@ -1473,8 +1478,8 @@ def plan_exchange(
     max_rounds
         Round cap (default :data:`MAX_ROUNDS`); ``0`` returns CREDS' plan.
     moves
-        Move types allowed (default: all of :data:`MOVES`); a comma-separated
-        string or a sequence.
+        Move types allowed (default :data:`DEFAULT_MOVES`: all of :data:`MOVES`
+        but ``chain``); a comma-separated string or a sequence.
     objective
         ``"area"`` (moves scored by :class:`creds.costs.AreaCost`) or
         ``"sum_start"`` (:class:`creds.costs.SumStartCost`); ``"makespan"``,
@@ -1490,7 +1495,7 @@ def plan_exchange(
         off), by two linked UAVs with no cheap move left that each rank the
         other among their ``pair_partners`` idle neighbours of best single-move
         score (default :data:`PAIR_PARTNERS`; the same rule for ``cross`` and
-        ``chain`` on larger pairs).
+        ``chain`` on larger pairs, where enabled).
     **creds_options
         Options of :func:`creds.planner.plan_creds` (``cost``, ``rules``,
         ``w1``, ``w2``, ``max_iter``, ``bundle``, ``max_bundle``).
@@ -1521,7 +1526,7 @@ def plan_exchange(
             or pair_partners < 0:
         raise ValueError(f"pair_partners must be a non-negative integer, got {pair_partners!r}")
     if moves is None:
-        enabled = frozenset(MOVES)
+        enabled = frozenset(DEFAULT_MOVES)
     else:
         names = [x.strip() for x in moves.split(",")] if isinstance(moves, str) else list(moves)
         bad = sorted(set(names) - set(MOVES))
@@ -1740,7 +1745,8 @@ def _warm_up() -> None:
 
     Run at import, as :mod:`creds.planner` loads its kernels, so that no
     planning call (and no reported ``runtime_s``) pays for it: one 5x25
-    paper instance exercises every kernel. The pair programme's work arrays
+    paper instance exercises every kernel of the default moves, and one
+    direct call the optional ``chain`` move's. The pair programme's work arrays
     for the default ``pair_exact`` (about 8 MiB) are allocated and touched
     here too, so that a fresh process's first plan does not pay their page
     faults.
@@ -1750,9 +1756,15 @@ def _warm_up() -> None:
     for f in range(1, PAIR_EXACT + 1):  # the default's work arrays, their pages touched
         for side in (0, 1):
             _work(f, side)[0].fill(0.0)
-    plan_exchange(generators.paper(25, "heterogeneous", 0))
+    inst = generators.paper(25, "heterogeneous", 0)
+    plan_exchange(inst)
+    cost = AreaCost()
+    ev = _Eval(build_problem(inst, cost), cost)
+    path, states = np.arange(3, dtype=np.int64), np.zeros(4)
+    _nb_chain(ev.K, ev.cand_mask, 0, 1, path, states, states, path, states, states, ev.area, 0.0)
 
 
 _warm_up()
 
-__all__ = ["MAX_ROUNDS", "MOVES", "OPTIONS", "ExchangeRun", "plan_exchange", "solve"]
+__all__ = ["DEFAULT_MOVES", "MAX_ROUNDS", "MOVES", "OPTIONS", "ExchangeRun", "plan_exchange",
+           "solve"]

@@ -21,6 +21,7 @@ from analysis import registry
 from creds import comm
 from creds.costs import AreaCost, SumStartCost, build_problem, schedule
 from creds.exchange import (
+    DEFAULT_MOVES,
     MAX_ROUNDS,
     MOVES,
     OPTIONS,
@@ -98,6 +99,15 @@ def test_the_suite_exercises_every_move():
     # chain (2-3 consecutive fires to a neighbour) rarely improves once moves and swaps ran;
     # test_chain_and_cross_kernels_match_brute_force checks it
     assert all(v > 0 for key, v in used.items() if key != "chain"), used
+
+
+def test_default_moves_leave_chain_out():
+    # chain is off by default (it changed no area plan where measured) and still an option
+    assert set(DEFAULT_MOVES) == set(MOVES) - {"chain"}
+    inst = generators.paper(25, "heterogeneous", 1)
+    assert plan_exchange(inst).info["exchange"]["moves"]["chain"] == 0
+    run = plan_exchange(inst, moves=MOVES)
+    assert run.info["exchange"]["moves"].keys() == set(MOVES)
 
 
 @pytest.mark.parametrize("k", [k for k in CASES if 1 + k % 6 >= 2][:20])
