@@ -42,7 +42,8 @@ fires are never planned.
 
 **Guarantees** (tested in ``tests/creds/test_exchange.py``): conflict-free after
 every round (each fire in at most one route); every routed fire stays
-feasible (every executed move is re-scheduled and kept only if feasible and
+feasible (every executed move is re-scheduled in full, with the arithmetic of
+:func:`creds.costs.schedule` compiled, and kept only if feasible and
 strictly improving, otherwise reverted); the lexicographic objective strictly
 improves in every round that executes a move and never gets worse; at most
 ``max_rounds`` rounds (default :data:`MAX_ROUNDS`); deterministic (ties by move
@@ -973,6 +974,12 @@ class _Eval:
         pa, pb = path(int(best), refa, lab1), path((1 << f) - 1 - int(best), refb, lab0)
         return (cur - float(tot), pa, pb) if a == i else (cur - float(tot), pb, pa)
 
+    def figure(self, i: int, path: list[int]) -> float:
+        """The figure of UAV ``i`` flying ``path`` (``inf`` if a task starts too late):
+        :func:`creds.costs.schedule`'s cost, bit for bit, compiled."""
+        return float(_nb_run(self.K, i, float(self.t0[i]), -1, float(self.base[i]),
+                             np.array(path, dtype=np.int64), len(path), self.area))
+
     def states(self, i: int, path: list[int]) -> tuple[list[float], list[float]]:
         """Free time and figure before each position of a feasible path (and after its end)."""
         v, crit, coef, q = self.v[i], self.crit[i], self.coef[i], self.q[i]
@@ -1646,10 +1653,13 @@ def plan_exchange(
         executed: list[list[int]] = []
         for key, kind, _res, spec in chosen:
             new = _apply(spec, routes)
-            scheds = {i: schedule(prob, agents[i], cost, p) for i, p in new.items()}
+            # each new path re-scored in full (inf if a task starts too late): the compiled
+            # _nb_run, the very arithmetic and figure of creds.costs.schedule
+            # (test_path_figure_is_schedules_cost) without its Python overhead
+            figs = {i: ev.figure(i, p) for i, p in new.items()}
             dcount = sum(len(p) - len(paths[i]) for i, p in new.items())
-            dfig = sum(figures[i] - float(s.cost) for i, s in scheds.items())
-            if not all(s.feasible for s in scheds.values()) or dcount < 0 or \
+            dfig = sum(figures[i] - fg for i, fg in figs.items())
+            if not all(fg < _INF for fg in figs.values()) or dcount < 0 or \
                     (dcount == 0 and not dfig > 0.5 * eps):
                 rejected += 1  # rounding made the move no better: not executed
                 continue
@@ -1667,7 +1677,7 @@ def plan_exchange(
             unassigned.sort()
             for i, p in new.items():
                 paths[i] = p
-                figures[i] = float(scheds[i].cost)
+                figures[i] = figs[i]
                 changed.add(i)
             counts[kind if kind in MOVES else "reorder"] += 1
             if len(new) == 2:

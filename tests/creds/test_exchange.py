@@ -307,6 +307,28 @@ def test_scalar_evaluator_matches_schedule():
             assert got == math.inf
 
 
+@pytest.mark.parametrize("k", range(0, 48, 3))
+def test_path_figure_is_schedules_cost(k):
+    # the executed moves are re-scored with _Eval.figure: schedule's cost bit for bit (inf
+    # where schedule finds the path infeasible), random paths on the mission-state cases
+    inst, _graph_, mask, state = _case(k)
+    rng = np.random.default_rng(k)
+    for cost in (AreaCost(), SumStartCost()):
+        prob = build_problem(inst, cost, state, mask)
+        ev = _Eval(prob, cost)
+        infeasible = 0
+        for _ in range(60):
+            a = prob.agents[int(rng.integers(inst.n_uavs))]
+            pool = a.candidates.tolist()
+            path = [int(j) for j in rng.permutation(pool)[: int(rng.integers(0, 7))]] \
+                if pool else []
+            s = schedule(prob, a, cost, path)
+            got = ev.figure(a.i, path)
+            assert got == (float(s.cost) if s.feasible else math.inf)
+            infeasible += not s.feasible
+        assert infeasible < 60
+
+
 def _brute_pair(ev, i, k, fires):  # type: ignore[no-untyped-def]
     best = math.inf
     for split in itertools.product((0, 1), repeat=len(fires)):
