@@ -1550,11 +1550,13 @@ def plan_exchange(
     adj, graph_kind = _adjacency(instance, graph, comm_range, state)
     m, n = instance.n_uavs, instance.n_fires
     agents = prob.agents
+    ev = _Eval(prob, cost)
     paths: list[list[int]] = []
     figures: list[float] = []
     for a, r in zip(agents, run.plan.routes, strict=True):
         p = list(r[1:]) if a.locked is not None and r and r[0] == a.locked else list(r)
-        kept, fig = _feasible_prefix(prob, a, cost, p)
+        fig = ev.figure(a.i, p)  # schedule's cost (inf: infeasible), compiled
+        kept, fig = (p, fig) if fig < _INF else _feasible_prefix(prob, a, cost, p)
         paths.append(kept)
         figures.append(fig)
     locked_ok = sum(1 for a in agents if a.locked is not None and a.locked_feasible)
@@ -1590,7 +1592,6 @@ def plan_exchange(
     converged: bool = False
     time_hit = False
     reorder = "reorder" in enabled
-    ev = _Eval(prob, cost)
     links = [(i, k) for i in range(m) for k in nbrs[i] if i < k]
     pair_evals = 0
     pair_cache: dict[tuple[int, int, tuple[int, ...], tuple[int, ...]], list[_PairMove]] = {}
