@@ -179,7 +179,8 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                allowed, area, cap, rest, lo_other, base_other, best_other, lab, cnt):
     """Exact best figure per subset of ``f`` fires for one UAV of a pair (label-setting).
 
-    States are (subset mask, last fire) with Pareto labels (free time, figure);
+    States are (subset mask, last fire) with Pareto labels (start of the last fire, which
+    orders them as their free time does, and figure);
     masks are processed in increasing order, a topological order of the
     subsets. Every fire must end up with this UAV or the other one, so a
     label is dropped when a fire outside its subset can be done by neither
@@ -197,7 +198,8 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
     mask (``inf`` if none), the best label per mask and the labels (their
     parents, ``lab[state, label, 2]``, rebuild the paths).
     """
-    # lab: (>= f 2^f states, KMAX, 3) work array, one record per label: free time, figure and
+    # lab: (>= f 2^f states, KMAX, 3) work array, one record per label: start of its last fire
+    # (its free time is that plus the fire's quench time, computed when it is expanded), figure and
     # parent (state * KMAX + label, -1 for the origin; an integer held exactly as a float),
     # side by side so that a state's labels share a cache line; cnt: labels per state, all
     # zero on entry and on return (a state is cleared once its labels are expanded, so no
@@ -216,7 +218,6 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
             tt[a, b] = D[a, b] / v
     trm = np.empty(f)
     split = best_other.shape[0] > 0
-    rb = np.empty(f)  # radius at that start
     full = (1 << f) - 1
     sub = np.empty(1 << f)  # sum of trm over a subset of the fires left (split bound)
     low = np.zeros(1 << f, dtype=np.int64)  # index of a subset's lowest fire
@@ -249,7 +250,11 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                     acc = base
                     par = -1
                 else:
+                    # a label holds its last fire's start: its free time (the same number the
+                    # label's creation would have stored) computed only for expanded labels
                     t = lab[sid, x, 0]
+                    t += _quench(_radius(r0[last], sp[last], ign[last], t), crit[last],
+                                 coef[last], qv[last], sp[last])
                     acc = lab[sid, x, 1]
                     par = sid * KMAX + x
                 lbsum = base_other
@@ -267,7 +272,6 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                         if ts < dl[b]:
                             r = _radius(r0[b], sp[b], ign[b], ts)
                             tsb[b] = ts
-                            rb[b] = r
                             trm[b] = math.pi * r * r if area else ts
                     cb = trm[b] if trm[b] < lo_other[b] else lo_other[b]
                     if cb == np.inf:
@@ -290,7 +294,9 @@ def _subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: 
                     m2 = mask | (1 << b)
                     if nacc + lbsum - cb >= cap or nacc + rest[m2] >= cap:
                         continue
-                    nt = tsb[b] + _quench(rb[b], crit[b], coef[b], qv[b], sp[b])
+                    # the labels of a state share their last fire b, and its free time grows
+                    # with its start: the start orders them as the free time does
+                    nt = tsb[b]
                     s2 = m2 * f + b
                     c = cnt[s2]
                     dom = False
