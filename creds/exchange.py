@@ -427,7 +427,7 @@ def _nb_pair(K, cm, lo, t0s, bases, area, i, k, fa, cap, lab0, cnt0, lab1,  # ty
     ``lab1`` for ``i``, ``lab0`` for ``k``), or ``mask = -1`` if no split beats
     ``cap``.
     """
-    Dall, d0all, dlall, critall, coefall, qmall, ignall, r0all, spall, v, _tt, _tt0 = K
+    Dall, d0all, dlall, critall, coefall, qmall, ignall, r0all, spall, v = K
     f = len(fa)
     full = (1 << f) - 1
     D = np.empty((f, f))
@@ -479,10 +479,12 @@ def _nb_runc(K, u, t, last, acc, seq, L, area, cap):  # type: ignore[no-untyped-
     """:func:`_nb_run`, also ``inf`` as soon as an area figure exceeds ``cap`` (area terms are
     non-negative: the figure can only grow); the last task's quench time is not computed (never
     read)."""
-    _D, _d0, dl, crit, coef, qm, ign, r0, sp, _v, tt, tt0 = K
+    D, d0, dl, crit, coef, qm, ign, r0, sp, v = K
+    vu = v[u]
     for x in range(L):
         j = seq[x]
-        ts = t + (tt0[u, j] if last < 0 else tt[u, last, j])
+        d = d0[u, j] if last < 0 else D[last, j]
+        ts = t + d / vu
         if ts < ign[j]:
             ts = ign[j]
         if not ts < dl[u, j]:
@@ -518,14 +520,26 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
     earliest). ``rem[p]`` is the figure saved by removing ``path[p]``; ``bef``
     and ``accs`` the free time and figure before each position of the path.
     """
-    _D, _d0, dl, crit, coef, qm, ign, r0, sp, _v, tt, tt0 = K
-    TT = tt[u]  # flight times of UAV u (D / v, divided once per plan: the same numbers)
-    T0 = tt0[u]
+    D, d0, dl, crit, coef, qm, ign, r0, sp, v = K
+    vu = v[u]
     L = len(path)
     n = ins.shape[1]
     inpath = np.zeros(n, dtype=np.bool_)
+    pos = np.full(n, -1, dtype=np.int64)  # position of a fire in the path
     for x in range(L):
         inpath[path[x]] = True
+        pos[path[x]] = x
+    # flight times of UAV u from every path fire to every fire (TR), from every fire to every
+    # path fire (TC) and from the origin (T0), divided once per call: the same numbers the
+    # loops divided before (every flight of the tables starts or ends at a path fire)
+    TR = np.empty((L, n))
+    TC = np.empty((n, L))
+    T0 = np.empty(n)
+    for b in range(n):
+        T0[b] = d0[u, b] / vu
+        for x in range(L):
+            TR[x, b] = D[path[x], b] / vu
+            TC[b, x] = D[b, path[x]] / vu
     sub = np.empty(L + 1, dtype=np.int64)
     tb = np.empty(L + 1)
     ab = np.empty(L + 1)
@@ -558,7 +572,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
         ab[0] = acc
         for x in range(Ls):
             j = sub[x]
-            ts = t + (T0[j] if last < 0 else TT[last, j])
+            ts = t + (T0[j] if last < 0 else TC[last, pos[j]])
             waited[x] = ts < ign[j]
             if ts < ign[j]:
                 ts = ign[j]
@@ -596,7 +610,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
             top = Ls - 2
         for x in range(top, -1, -1):
             j = sub[x]
-            target = lat[x + 1] - TT[j, sub[x + 1]]
+            target = lat[x + 1] - TC[j, pos[sub[x + 1]]]
             lo = sts[x]
             hi = dl[u, j]
             for _ in range(40):  # hi stays an upper bound: fewer steps only prune less
@@ -632,7 +646,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                 acc = ab[e]
                 last = sub[e - 1] if e > 0 else -1
                 # the inserted fire first
-                ts = t + (T0[j] if last < 0 else TT[last, j])
+                ts = t + (T0[j] if last < 0 else TR[pos[last], j])
                 if ts < ign[j]:
                     ts = ign[j]
                 if not ts < dl[u, j]:
@@ -652,7 +666,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                     # rounding is monotone: what it prunes, the true start prunes too), so
                     # that a pruned position costs no quench
                     nx = sub[e]
-                    tf = TT[j, nx]
+                    tf = TC[j, pos[nx]]
                     ns = ts + tf
                     if ns > lat[e] + 1e-6:
                         continue
@@ -702,7 +716,7 @@ def _nb_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # typ
                 ok = True
                 for x in range(e, Ls):
                     jj = sub[x]
-                    ts = t + (T0[jj] if last < 0 else TT[last, jj])
+                    ts = t + (T0[jj] if last < 0 else TC[last, pos[jj]])
                     if ts < ign[jj]:
                         ts = ign[jj]
                     if not ts < dl[u, jj]:
@@ -886,16 +900,11 @@ class _Eval:
         for a in prob.agents:
             self.cand_mask[a.i, a.candidates] = True
         u = self.np_uav
-        vel = np.array(self.v, dtype=float)
-        d0 = np.ascontiguousarray(u[0])
-        # the last two: flight times per UAV (distance / speed), divided once here: the very
-        # numbers the kernels divided in their loops before
-        self.K = (self.np_D, d0, np.ascontiguousarray(u[1]),
+        self.K = (self.np_D, np.ascontiguousarray(u[0]), np.ascontiguousarray(u[1]),
                   np.ascontiguousarray(u[2]), np.ascontiguousarray(u[3]),
                   np.ascontiguousarray(u[4]), np.ascontiguousarray(self.np_fire[0]),
                   np.ascontiguousarray(self.np_fire[1]), np.ascontiguousarray(self.np_fire[2]),
-                  vel, np.ascontiguousarray(self.np_D[None, :, :] / vel[:, None, None]),
-                  d0 / vel[:, None])
+                  np.array(self.v, dtype=float))
         # lower(i, j) for every UAV and fire, as an array (the same arithmetic)
         with np.errstate(invalid="ignore"):
             ts = np.maximum(np.asarray(self.t0)[:, None] + self.np_uav[0] / self.K[9][:, None],
