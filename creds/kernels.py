@@ -370,6 +370,30 @@ def reset_schedules(P: KProblem, S: KState) -> None:
 
 
 @njit(cache=True)
+def _ensure_costs(P: KProblem, S: KState, i: int) -> None:
+    """UAV ``i``'s marginal costs ``C``/``eta`` for its current path (recomputed if stale)."""
+    if not S.cvalid[i]:
+        insertion(P, i, S.path[i], S.plen[i], S.before[i], S.prefix[i], S.scost[i], S.inb[i],
+                  S.C[i], S.eta[i])
+        S.cvalid[i] = True
+
+
+@njit(cache=True)
+def _insert(P: KProblem, S: KState, i: int, k: int) -> int:
+    """Insert UAV ``i``'s candidate ``k`` at its best path position ``eta``; returns the fire."""
+    j = P.cand[i, k]
+    e = S.eta[i, k]
+    L = S.plen[i]
+    for kk in range(L, e, -1):
+        S.path[i, kk] = S.path[i, kk - 1]
+    S.path[i, e] = j
+    S.plen[i] = L + 1
+    S.inb[i, j] = True
+    refresh(P, S, i)
+    return j
+
+
+@njit(cache=True)
 def add_one(P: KProblem, S: KState, i: int, Y: FloatArray, Z: IntArray) -> int:
     """REDS' bid of UAV ``i``: add its best valid task; return it, or -1 (then ``blocked``).
 
@@ -378,10 +402,7 @@ def add_one(P: KProblem, S: KState, i: int, Y: FloatArray, Z: IntArray) -> int:
     fire index. The task goes to the bundle's end and to its best path
     position; ``y_ij = C_ij``, ``z_ij = i``.
     """
-    if not S.cvalid[i]:
-        insertion(P, i, S.path[i], S.plen[i], S.before[i], S.prefix[i], S.scost[i], S.inb[i],
-                  S.C[i], S.eta[i])
-        S.cvalid[i] = True
+    _ensure_costs(P, S, i)
     best = math.inf
     bk = -1
     for k in range(P.ncand[i]):
@@ -397,18 +418,11 @@ def add_one(P: KProblem, S: KState, i: int, Y: FloatArray, Z: IntArray) -> int:
         S.blocked[i] = True
         return -1
     j = P.cand[i, bk]
-    e = S.eta[i, bk]
     S.bundle[i, S.blen[i]] = j
     S.blen[i] += 1
-    L = S.plen[i]
-    for kk in range(L, e, -1):
-        S.path[i, kk] = S.path[i, kk - 1]
-    S.path[i, e] = j
-    S.plen[i] = L + 1
-    S.inb[i, j] = True
     Y[i, j] = best
     Z[i, j] = i
-    refresh(P, S, i)
+    _insert(P, S, i, bk)
     return j
 
 
@@ -522,10 +536,7 @@ def greedy(P: KProblem, S: KState) -> int:
         for i in range(m):
             if P.ncand[i] == 0:
                 continue
-            if not S.cvalid[i]:
-                insertion(P, i, S.path[i], S.plen[i], S.before[i], S.prefix[i], S.scost[i],
-                          S.inb[i], S.C[i], S.eta[i])
-                S.cvalid[i] = True
+            _ensure_costs(P, S, i)
             for k in range(P.ncand[i]):
                 if assigned[P.cand[i, k]]:
                     continue
@@ -536,16 +547,7 @@ def greedy(P: KProblem, S: KState) -> int:
                     bk = k
         if bi < 0:
             return steps
-        j = P.cand[bi, bk]
-        e = S.eta[bi, bk]
-        L = S.plen[bi]
-        for kk in range(L, e, -1):
-            S.path[bi, kk] = S.path[bi, kk - 1]
-        S.path[bi, e] = j
-        S.plen[bi] = L + 1
-        S.inb[bi, j] = True
-        assigned[j] = True
-        refresh(P, S, bi)
+        assigned[_insert(P, S, bi, bk)] = True
         steps += 1
 
 
@@ -1027,36 +1029,65 @@ def boundary_room(pos: FloatArray, heading: FloatArray, width: float, height: fl
 
 
 @njit(cache=True)
+def _reflect(x: float, y: float, hx: float, hy: float, levy_min: float, width: float,
+             height: float) -> tuple[float, float, float]:
+    """A Lévy heading off a near wall, and its room to the border (:func:`creds.oms.new_flights`).
+
+    With less than ``levy_min`` of room along ``(hx, hy)``, each component
+    that points into a wall closer than ``levy_min`` is reversed. Returns the
+    heading and the distance along it to the border.
+    """
+    room = _room(x, y, hx, hy, width, height)
+    if room < levy_min:
+        if x < levy_min and hx < 0:
+            hx = -hx
+        if x > width - levy_min and hx > 0:
+            hx = -hx
+        if y < levy_min and hy < 0:
+            hy = -hy
+        if y > height - levy_min and hy > 0:
+            hy = -hy
+        room = _room(x, y, hx, hy, width, height)
+    return hx, hy, room
+
+
+@njit(cache=True)
 def flights_finish(pos: FloatArray, head: FloatArray, length: FloatArray, uavs: IntArray,
                    levy_min: float, width: float, height: float, heading: FloatArray,
                    remaining: FloatArray, level: npt.NDArray[np.int8]) -> None:
     """Record new Lévy flights (:func:`creds.oms.new_flights`) of heading ``head`` and length ``length``.
 
-    A UAV with less than ``levy_min`` of room along its heading has the
-    components that point into a near wall (closer than ``levy_min``)
-    reversed; the flight is cut where it would leave the area.
+    Headings are reflected off near walls (:func:`_reflect`); the flight is
+    cut where it would leave the area.
     """
     for k in range(uavs.shape[0]):
-        x = pos[k, 0]
-        y = pos[k, 1]
-        hx = head[k, 0]
-        hy = head[k, 1]
-        room = _room(x, y, hx, hy, width, height)
-        if room < levy_min:
-            if x < levy_min and hx < 0:
-                hx = -hx
-            if x > width - levy_min and hx > 0:
-                hx = -hx
-            if y < levy_min and hy < 0:
-                hy = -hy
-            if y > height - levy_min and hy > 0:
-                hy = -hy
-            room = _room(x, y, hx, hy, width, height)
+        hx, hy, room = _reflect(pos[k, 0], pos[k, 1], head[k, 0], head[k, 1], levy_min, width,
+                                height)
         u = uavs[k]
         heading[u, 0] = hx
         heading[u, 1] = hy
         remaining[u] = min(length[k], room)
         level[u] = 0
+
+
+@njit(cache=True)
+def levy_chain(x: float, y: float, hx: FloatArray, hy: FloatArray, length: FloatArray,
+               levy_min: float, width: float, height: float, out: FloatArray) -> None:
+    """Waypoints of consecutive Lévy flights from ``(x, y)`` (:func:`creds.oms.levy_walk`).
+
+    Flight ``k`` has heading ``(hx[k], hy[k])``, reflected off near walls
+    (:func:`_reflect`), and length ``length[k]``, cut at the border. ``out``
+    ``(len + 1, 2)`` receives the start and each flight's end.
+    """
+    out[0, 0] = x
+    out[0, 1] = y
+    for k in range(length.shape[0]):
+        ax, ay, room = _reflect(x, y, hx[k], hy[k], levy_min, width, height)
+        d = min(length[k], room)
+        x = min(max(x + ax * d, 0.0), width)
+        y = min(max(y + ay * d, 0.0), height)
+        out[k + 1, 0] = x
+        out[k + 1, 1] = y
 
 
 @njit(cache=True)
@@ -1160,8 +1191,8 @@ def warm_up(*groups: str) -> None:
     Loading one kernel from numba's cache costs some 10 ms, so each module
     loads only what it calls, at its import, and no call it makes pays for
     it: ``planner`` (:func:`creds.planner.plan_creds`: :func:`reset_schedules`
-    and :func:`iteration`, which holds the bundle phase, the consensus rounds
-    and the release), ``greedy``, ``costs`` (:func:`path_schedule`,
+    and :func:`rounds`, whose iterations hold the bundle phase, the consensus
+    rounds and the release), ``greedy``, ``costs`` (:func:`path_schedule`,
     :func:`insertion`), ``consensus`` (the rounds on their own, for
     :func:`creds.consensus.consensus_round`) and ``mission`` (motion, sensing
     and the OMS steps). No argument: every group.
@@ -1181,11 +1212,6 @@ def warm_up(*groups: str) -> None:
     St = np.zeros((m, m + 1))
     if "planner" in want:
         reset_schedules(P, S)
-        stats = np.zeros(8, dtype=np.int64)
-        for paper in (True, False):
-            iteration(P, S, Y, Z, rows, True, -1, paper, False, Y.copy(), Z.copy(), St,
-                      St.copy(), indptr, indices, 1.0, Z.copy(), np.zeros(m, dtype=np.int64), n,
-                      stats)
         rec = np.zeros((3, 8), dtype=np.int64)
         rounds(P, S, Y, Z, rows, True, -1, True, False, Y.copy(), Z.copy(), St, St.copy(),
                indptr, indices, Z.copy(), np.zeros(m, dtype=np.int64), n, 0, 0, 1, 3, rec)
@@ -1233,6 +1259,7 @@ def _warm_mission(m: int, n: int) -> None:
     boundary_room(xy[:1], xy[:1].copy(), 1.0, 1.0, room)
     flights_finish(xy[:1], xy[:1].copy(), one, uav_rows, 20.0, 1.0, 1.0, xy.copy(), span.copy(),
                    lev.copy())
+    levy_chain(0.0, 0.0, one, one, one, 20.0, 1.0, 1.0, np.zeros((2, 2)))
     mode = np.zeros(m, dtype=np.int8)
     stepping(mode, span, 0.0, 1, np.zeros(m, dtype=np.int64))
     set_segments(uav_rows, xy[:1], xy[:1], 0.0, 1.0, 1, xy.copy(), xy.copy(), span.copy(),

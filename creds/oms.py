@@ -365,34 +365,17 @@ def levy_walk(rng: np.random.Generator, start: tuple[float, float], n_flights: i
 
     The same law as the flights of :func:`oms_step` (:func:`new_flights`:
     uniform heading, reversed near a wall, truncated power-law length, cut
-    at the border), drawn in one batch and chained in plain Python: this is
+    at the border, :func:`creds.kernels.levy_chain`), drawn in one batch: this is
     what a UAV that can detect nothing new (ambient temperature everywhere)
     flies, and the simulation uses it to move such UAVs without stepping.
     Returns ``n_flights + 1`` points, ``start`` first.
     """
     l_max = params.levy_max if params.levy_max is not None else math.hypot(width, height)
     ang = rng.uniform(0.0, 2.0 * math.pi, size=n_flights).tolist()
-    lengths = levy_lengths(rng, n_flights, params.levy_exponent, params.levy_min, l_max).tolist()
-    lo = params.levy_min
-    x, y = float(start[0]), float(start[1])
-    pts = [(x, y)]
-    for a, length in zip(ang, lengths, strict=True):
-        hx, hy = math.cos(a), math.sin(a)
-        room = _room(x, y, hx, hy, width, height)
-        if room < lo:
-            if (x < lo and hx < 0) or (x > width - lo and hx > 0):
-                hx = -hx
-            if (y < lo and hy < 0) or (y > height - lo and hy > 0):
-                hy = -hy
-            room = _room(x, y, hx, hy, width, height)
-        d = min(length, room)
-        x = min(max(x + hx * d, 0.0), width)
-        y = min(max(y + hy * d, 0.0), height)
-        pts.append((x, y))
-    return pts
-
-
-def _room(x: float, y: float, hx: float, hy: float, width: float, height: float) -> float:
-    tx = (width - x) / hx if hx > 0 else (-x / hx if hx < 0 else math.inf)
-    ty = (height - y) / hy if hy > 0 else (-y / hy if hy < 0 else math.inf)
-    return max(min(tx, ty), 0.0)
+    lengths = levy_lengths(rng, n_flights, params.levy_exponent, params.levy_min, l_max)
+    hx = np.array([math.cos(a) for a in ang])  # the C library's cos and sin, per flight
+    hy = np.array([math.sin(a) for a in ang])
+    out = np.empty((n_flights + 1, 2))
+    kernels.levy_chain(float(start[0]), float(start[1]), hx, hy, lengths,
+                       float(params.levy_min), float(width), float(height), out)
+    return [(float(px), float(py)) for px, py in out.tolist()]

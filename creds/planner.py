@@ -267,31 +267,21 @@ def plan_creds(
     snapshots: list[_Snapshot] = []
     quiet = False  # the last round changed no belief and released nothing
     rounds_skipped = 0  # rounds whose (unchanged) outcome was not recomputed
-    round_out = np.zeros(8, dtype=np.int64)
     # A skipped round (stats column 7): the beliefs are those the previous round produced
     # and left unchanged, so it (a deterministic function of them) would change nothing
     # either (the messages are still sent: a UAV cannot know that).
     while True:
-        if time_limit is None and it < cap:
-            # up to the cap, nothing is checked between iterations: one kernel call
-            block = np.empty((cap - it, 8), dtype=np.int64)
-            first = it
-            it, stable, quiet = kernels.rounds(kp, S, Y, Z, rows, single, mb, paper, quiet, Ys,
-                                               Zs, S_ts, Ss, indptr, indices, prev_Z, comp_label,
-                                               n, it, stable, int(w1), cap, block)
-            for r in block[:it - first].tolist():
-                rec.append(tuple(r[:7]))
-                rounds_skipped += r[7]
-        else:
-            it += 1
-            quiet = kernels.iteration(kp, S, Y, Z, rows, single, mb, paper, quiet, Ys, Zs, S_ts,
-                                      Ss, indptr, indices, float(it), prev_Z, comp_label, n,
-                                      round_out)
-            added, conflicts, msg_changed, released, assigned, agree, changed, skipped = \
-                round_out.tolist()
-            rounds_skipped += skipped
-            stable = stable + 1 if (agree and not changed) else 0
-            rec.append((added, conflicts, msg_changed, released, assigned, agree, changed))
+        # up to the cap, when no time limit is checked between iterations, every iteration
+        # runs in one kernel call; otherwise one iteration per call
+        stop = cap if (time_limit is None and it < cap) else it + 1
+        block = np.empty((stop - it, 8), dtype=np.int64)
+        first = it
+        it, stable, quiet = kernels.rounds(kp, S, Y, Z, rows, single, mb, paper, quiet, Ys, Zs,
+                                           S_ts, Ss, indptr, indices, prev_Z, comp_label, n, it,
+                                           stable, int(w1), stop, block)
+        for r in block[:it - first].tolist():
+            rec.append(tuple(r[:7]))
+            rounds_skipped += r[7]
         if stable >= w1:
             converged = not deadlock
             if deadlock:
