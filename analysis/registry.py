@@ -340,12 +340,39 @@ def get(name: str) -> Callable[..., Result]:
 
 def _named(name: str, fn: Callable[..., Result]) -> Callable[..., Result]:
     def method(instance: Any, /, **kwargs: Any) -> Result:
-        return fn(instance, **kwargs)
+        import logging
+
+        log = logging.getLogger(f"analysis.methods.{name}")
+        if log.isEnabledFor(logging.INFO):
+            log.info("%s: planning %d UAVs x %d fires", name, instance.n_uavs, instance.n_fires)
+        res = fn(instance, **kwargs)
+        if log.isEnabledFor(logging.INFO):
+            log_progress(log, name, res)
+        return res
 
     method.__name__ = method.__qualname__ = name
     method.__doc__ = fn.__doc__
     method.__wrapped__ = fn  # type: ignore[attr-defined]
     return method
+
+
+def log_progress(log: Any, name: str, res: Result) -> None:
+    """Log a heuristic's run: one line per consensus iteration (from ``info["stats"]``, when
+    the planner records them) and one line for the result (``--log``)."""
+    stats = res.info.get("stats") if isinstance(res.info, dict) else None
+    if isinstance(stats, dict):
+        added = list(stats.get("added", []))
+        conflicts = list(stats.get("conflicts", []))
+        for k in range(max(len(added), len(conflicts))):
+            a = added[k] if k < len(added) else "-"
+            c = conflicts[k] if k < len(conflicts) else "-"
+            log.info("%s: iteration %d: %s tasks added, %s conflicts", name, k + 1, a, c)
+    extra = ""
+    if "iterations" in res.info:
+        extra = (f", {res.info['iterations']} iterations, converged "
+                 f"{bool(res.info.get('converged'))}")
+    log.info("%s: %s, %s fires planned%s, %.3f s", name, res.status,
+             res.figures.get("mitigated"), extra, res.runtime_s)
 
 
 def __getattr__(attr: str) -> Any:

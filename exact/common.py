@@ -515,24 +515,42 @@ def check_common_args(seed: int, options: dict[str, Any], known: Sequence[str], 
 
 # ---------------------------------------------------------------- MILP helpers
 class _QuietStdout:
-    """Redirect the process's file descriptor 1 to /dev/null (HiGHS prints a banner on fd 1).
+    """Silence standard output for a block: file descriptor 1 and :data:`sys.stdout`.
 
     ``creds solve --json`` must print exactly one JSON object, so solver
-    chatter written by C++ code straight to the descriptor is silenced.
+    chatter is silenced at both levels: C++ code (HiGHS, CP-SAT) writes straight
+    to the descriptor, Python code (cvxpy's verbose report) to
+    :data:`sys.stdout`.
     """
 
+    def _target(self) -> int:
+        import os
+
+        return os.open(os.devnull, os.O_WRONLY)
+
     def __enter__(self) -> None:
+        import io
         import os
         import sys
 
         sys.stdout.flush()
         self._saved = os.dup(1)
-        self._null = os.open(os.devnull, os.O_WRONLY)
+        self._null = self._target()
         os.dup2(self._null, 1)
+        self._py = sys.stdout
+        sys.stdout = io.open(os.dup(self._null), "w", encoding="utf-8", errors="replace",
+                             closefd=True)
 
     def __exit__(self, *exc: object) -> None:
         import os
+        import sys
 
+        try:
+            sys.stdout.flush()
+            sys.stdout.close()
+        except (OSError, ValueError):
+            pass
+        sys.stdout = self._py
         os.dup2(self._saved, 1)
         os.close(self._saved)
         os.close(self._null)
@@ -551,17 +569,43 @@ def solver_log() -> bool:
 
 
 class _StdoutToStderr(_QuietStdout):
-    """Send fd 1 to fd 2 for a block: solver logs (HiGHS prints on fd 1) reach stderr, and
-    ``--json`` output on stdout stays clean."""
+    """Send standard output to stderr for a block (descriptor 1 and :data:`sys.stdout`):
+    solver logs reach stderr, and ``--json`` output on stdout stays clean."""
 
-    def __enter__(self) -> None:
+    def _target(self) -> int:
         import os
         import sys
 
-        sys.stdout.flush()
-        self._saved = os.dup(1)
-        self._null = os.dup(2)
-        os.dup2(self._null, 1)
+        sys.stderr.flush()
+        return os.dup(2)
+
+
+def cpsat_solver(workers: int, seed: int, time_limit: float) -> Any:
+    """A CP-SAT solver set up as every backend here uses it.
+
+    ``workers`` search threads, the seed reduced to CP-SAT's range, the time
+    limit when it is finite, and with :func:`solver_log` the search log
+    (``log_search_progress``) sent to stderr through a callback, never to
+    stdout.
+    """
+    import sys
+
+    from ortools.sat.python import cp_model
+
+    solver = cp_model.CpSolver()
+    solver.parameters.num_workers = int(workers)
+    solver.parameters.random_seed = int(seed) % (2**31)
+    if math.isfinite(time_limit):
+        solver.parameters.max_time_in_seconds = max(0.05, float(time_limit))
+    if solver_log():
+        solver.parameters.log_search_progress = True
+        solver.parameters.log_to_stdout = False
+
+        def to_stderr(line: str) -> None:
+            sys.stderr.write(line + "\n")
+
+        solver.log_callback = to_stderr
+    return solver
 
 
 def solver_output() -> _QuietStdout:
@@ -624,7 +668,8 @@ def solve_highs(prob: Any, time_limit: float, *, integral_objective: bool = Fals
         # status is checked below instead
         warnings.simplefilter("ignore", UserWarning)
         try:
-            prob.solve(solver=cp.HIGHS, **opts)
+            # cvxpy sets HiGHS's log_to_console from ``verbose``: the log needs both
+            prob.solve(solver=cp.HIGHS, verbose=solver_log(), **opts)
         except cp.SolverError as exc:
             return MilpOutcome(False, False, math.inf, -math.inf, f"error: {exc}",
                                time.perf_counter() - t)

@@ -58,6 +58,7 @@ from .common import (
     best_start,
     check_common_args,
     check_start_plans,
+    cpsat_solver,
     finish,
     greedy_routes,
     improve_routes,
@@ -315,13 +316,9 @@ class _Model:
                 for (ii, a, b), lit in v["arc"].items():
                     if ii == i:
                         md.add_hint(lit, (a, b) in used)
-        solver = cp_model.CpSolver()
-        solver.parameters.num_workers = workers
-        solver.parameters.random_seed = int(seed) % (2**31)
+        solver = cpsat_solver(workers, seed, time_limit)
         if linearization is not None:
             solver.parameters.linearization_level = int(linearization)
-        if math.isfinite(time_limit):
-            solver.parameters.max_time_in_seconds = max(0.05, time_limit)
         st = solver.solve(md)
         res: dict[str, Any] = {"status": solver.status_name(st), "routes": None,
                                "proven": st == cp_model.OPTIMAL,
@@ -456,10 +453,7 @@ def _network_ip(net: TimeNetwork, prep: Prepared, k_goal: int, cut: float, unit:
                 node = int(net.arc_head[e2])
         for e in range(E):
             md.add_hint(z[e], e in used)
-    solver = cp_model.CpSolver()
-    solver.parameters.num_workers = workers
-    solver.parameters.random_seed = int(seed) % (2**31)
-    solver.parameters.max_time_in_seconds = max(0.05, time_limit)
+    solver = cpsat_solver(workers, seed, time_limit)
     # below an incumbent, any solution is likely a better plan: stop at the first one
     solver.parameters.stop_after_first_solution = bool(first_solution)
     solver.parameters.linearization_level = 2
@@ -511,10 +505,7 @@ def _network_count(prep: Prepared, resolution: float, max_arcs: int, time_limit:
     md, z, fire_to = _walk_flow_model(net)
     E = net.n_arcs
     md.maximize(sum(z))
-    solver = cp_model.CpSolver()
-    solver.parameters.num_workers = workers
-    solver.parameters.random_seed = int(seed) % (2**31)
-    solver.parameters.max_time_in_seconds = max(0.05, stop - time.perf_counter())
+    solver = cpsat_solver(workers, seed, stop - time.perf_counter())
     st = solver.solve(md)
     out: dict[str, Any] = {"status": solver.status_name(st), "routes": None, "arcs": E,
                            "bound": float(solver.best_objective_bound)}

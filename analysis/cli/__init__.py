@@ -118,12 +118,77 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``creds`` console script; returns the exit status."""
     if signal.getsignal(signal.SIGINT) is _interrupted_at_start:
         signal.signal(signal.SIGINT, signal.default_int_handler)  # KeyboardInterrupt from now on
+    guard = _StdoutGuard()
     try:
         return _main(argv)
     except KeyboardInterrupt:
         # also while an error message is printed or a handler below runs
         _say_interrupted()
         return 130
+    finally:
+        guard.close()
+
+
+class _StdoutGuard:
+    """Keep file descriptor 1 away from everything but the command's own output.
+
+    Solver libraries (HiGHS, CP-SAT, numba's compiler) write to the descriptor,
+    not to :data:`sys.stdout`, and a banner or a log line there corrupts
+    ``--json`` or ``--csv`` output. The guard moves the real standard output to
+    a private descriptor that only :data:`sys.stdout` writes to, and points
+    descriptor 1 at standard error: whatever a library prints reaches stderr
+    (where ``--log`` wants it) and never stdout. Child processes inherit the
+    same arrangement. Nothing is done when :data:`sys.stdout` is not descriptor
+    1 (a test runner's captured stream).
+    """
+
+    def __init__(self) -> None:
+        self._saved: int | None = None
+        self._old: Any = None
+        try:
+            if sys.stdout is None or sys.stdout.fileno() != 1:
+                return
+            sys.stdout.flush()
+        except (AttributeError, OSError, ValueError):
+            return
+        import io
+
+        try:
+            self._saved = os.dup(1)
+            os.dup2(2, 1)
+        except OSError:
+            self._saved = None
+            return
+        self._old = sys.stdout
+        stream = io.open(os.dup(self._saved), "w", buffering=-1, encoding=sys.stdout.encoding,
+                         errors=sys.stdout.errors, newline=None, closefd=True)
+        if self._old.line_buffering:
+            stream.reconfigure(line_buffering=True)
+        sys.stdout = stream
+
+    def close(self) -> None:
+        """Flush the command's output and give descriptor 1 back."""
+        if self._saved is None:
+            return
+        try:
+            try:
+                sys.stdout.flush()
+            except BrokenPipeError:
+                # the reader went away (``creds library | head -1``): nothing more to say
+                devnull = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(devnull, sys.stdout.fileno())
+                os.close(devnull)
+            except (OSError, ValueError):
+                pass
+            try:
+                sys.stdout.close()
+            except (OSError, ValueError):
+                pass
+            sys.stdout = self._old
+            os.dup2(self._saved, 1)
+        finally:
+            os.close(self._saved)
+            self._saved = None
 
 
 def _say_interrupted() -> None:
@@ -149,6 +214,10 @@ def _main(argv: list[str] | None) -> int:
         _say_interrupted()
         return 130
     except SystemExit as exc:
+        if type(sys.stdout).__name__.endswith("PacifyFlushWrapper"):
+            # click's answer to a closed pipe (``creds library | head -1``) is exit 1; the
+            # reader has all it asked for, which is success
+            return 0
         code = exc.code
         return code if isinstance(code, int) else (0 if code is None else 1)
     except BrokenPipeError:
