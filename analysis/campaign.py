@@ -85,6 +85,11 @@ def make_task(instance: Instance, method: str, *, kind: str = "solve", seed: int
                               "observability": observability, "options": dict(options or {})}
     if kind == "mission":
         params["mission"] = dict(mission or {})
+        if observability == "partial":
+            # the detection-sharing model is part of the setting, stated in the key: the
+            # default changed from "graph" to the paper's "none" (D_i), and a store must
+            # never mix the two under one key
+            params["mission"].setdefault("sharing", "none")
     params = _roundtrip(params)
     h = instance.content_hash
     return Task(instance=instance.to_dict(), instance_hash=h, instance_name=instance.name,
@@ -287,6 +292,12 @@ def mission_row(inst: Instance, out: Any) -> dict[str, Any]:
     for j in sorted(started, key=lambda j: float(out.fire_start[j])):
         routes[inst.uav_ids[int(out.fire_uav[j])]].append(inst.fire_ids[j])
     info = {k: v for k, v in met.items() if k not in ("instance", "planner", "seed", "objective")}
+    if not met["success"]:
+        from creds.loss_anatomy import loss_anatomy
+
+        # why the mission failed (creds.loss_anatomy): read by the paper's loss table
+        info["losses"] = [{k: rec[k] for k in ("fire", "reason", "slack", "other_could")}
+                          for rec in loss_anatomy(out, inst)]
     # messages and bytes of the planner calls (decentralized methods report them)
     info.setdefault("messages", getattr(out, "messages", None))
     info.setdefault("bytes", getattr(out, "bytes", None))

@@ -128,3 +128,58 @@ def wilcoxon_paired(first: Iterable[float], second: Iterable[float]) -> PairedTe
 
 __all__ = ["McNemar", "PairedTest", "discordant", "mcnemar_exact", "mcnemar_paired",
            "wilcoxon_paired"]
+
+
+def two_sample_exact(k1: int, n1: int, k2: int, n2: int, *, method: str = "fisher") -> float:
+    """Two-sided exact p-value that two success rates ``k1/n1`` and ``k2/n2`` are equal.
+
+    For comparing our runs of a cell with the paper's own runs of it (the
+    paper's percentage of 100 runs is ``k2`` of ``n2 = 100``): both samples
+    carry sampling error, so a one-sample check of our interval against the
+    paper's point value overstates differences.
+
+    Parameters
+    ----------
+    k1, n1, k2, n2
+        Successes and runs of the two samples (``0 <= k <= n``, ``n >= 1``).
+    method
+        ``"fisher"`` (Fisher's exact test, conditional on the margins) or
+        ``"barnard"`` (Barnard's unconditional exact test, more powerful).
+
+    Returns
+    -------
+    float
+        The two-sided p-value (1.0 when both samples are all successes or all failures).
+    """
+    for k, n, name in ((k1, n1, "first"), (k2, n2, "second")):
+        if not (int(n) >= 1 and 0 <= int(k) <= int(n)):
+            raise ValueError(f"{name} sample: need 0 <= successes <= runs and runs >= 1, "
+                             f"got {k} of {n}")
+    table = [[int(k1), int(n1) - int(k1)], [int(k2), int(n2) - int(k2)]]
+    if (k1 + k2) in (0, n1 + n2):
+        return 1.0
+    from scipy import stats
+
+    if method == "fisher":
+        return float(stats.fisher_exact(table, alternative="two-sided").pvalue)
+    if method == "barnard":
+        return float(stats.barnard_exact(table, alternative="two-sided").pvalue)
+    raise ValueError(f"unknown method {method!r}; choose fisher or barnard")
+
+
+def holm(p_values: Iterable[float]) -> list[float]:
+    """Holm's step-down adjustment of a family of p-values (same order as given).
+
+    A difference is significant at level ``alpha`` with the family-wise error
+    controlled when its adjusted p-value is below ``alpha``. ``nan`` entries
+    (no test) are kept as ``nan`` and do not count in the family.
+    """
+    ps = [float(p) for p in p_values]
+    idx = sorted((i for i, p in enumerate(ps) if not math.isnan(p)), key=lambda i: ps[i])
+    m = len(idx)
+    out = [math.nan] * len(ps)
+    running = 0.0
+    for rank, i in enumerate(idx):
+        running = max(running, min(1.0, (m - rank) * ps[i]))
+        out[i] = running
+    return out

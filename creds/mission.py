@@ -38,11 +38,11 @@ Model
   ``partial``: UAV ``i`` knows the fires whose centre has come within
   ``r_sen_i`` of it since their ignition (the paper's ``D_i``; knowledge is
   kept) and, depending on ``sharing`` (:mod:`creds.sharing`), what the others
-  told it: ``"graph"`` (the default) floods each detection at once over the
-  communication graph (links between UAVs closer than ``comm_range``;
-  ``None``: a complete graph), ``"none"`` shares nothing (the paper's
-  ``D_i``, what ``creds paper`` runs), ``"hops"`` relays detections one link
-  per ``hop_dt`` tick over the range-limited graph.
+  told it: ``"none"`` (the default) shares nothing (the paper's ``D_i``,
+  what ``creds paper`` runs), ``"graph"`` floods each detection at once over
+  the communication graph (links between UAVs closer than ``comm_range``;
+  ``None``: a complete graph), ``"hops"`` relays detections one link per
+  ``hop_dt`` tick over the range-limited graph.
 * **Conflicts.** A UAV that arrives at a fire another UAV has started (two
   components of a disconnected graph can plan the same fire) goes on with
   its route (a ``taken`` event).
@@ -433,7 +433,7 @@ def simulate(
     seed: int = 0,
     *,
     objective: str = "area",
-    sharing: str = "graph",
+    sharing: str = "none",
     comm_range: float | None = None,
     horizon: float = 7200.0,
     dt: float = 1.0,

@@ -127,7 +127,8 @@ def _mission_case(k: int) -> dict[str, Any]:
     inst = generators.paper(n, "heterogeneous" if k % 2 else "homogeneous", run=k, set_seed=5)
     obs = "partial" if k % 4 >= 2 else "full"
     planner = "baseline" if k % 6 == 5 else "creds"
-    res = simulate(inst, planner, obs, seed=k, record_trace=False)
+    # recorded when "graph" was the default sharing model (it only matters under partial)
+    res = simulate(inst, planner, obs, seed=k, record_trace=False, sharing="graph")
     out = res.metrics()
     return {key: (_f(v) if isinstance(v, float) else v) for key, v in out.items()}
 

@@ -131,7 +131,8 @@ def test_paper_example_partial_uav_searches_after_its_path_empties() -> None:
 @pytest.mark.parametrize("planner", PLANNERS)
 def test_partial_detections_are_within_sensing_range(planner: str) -> None:
     inst = generators.paper(20, "heterogeneous", 4)
-    res = simulate(inst, planner, "partial", seed=3, record_trace=False, stop_on_loss=False)
+    res = simulate(inst, planner, "partial", seed=3, record_trace=False, stop_on_loss=False,
+                   sharing="graph")  # with flooding, a replan is caused by a first detection
     detects = [(t, i, j) for t, k, i, j in res.events if k == "detect"]
     assert detects
     for t, i, j in detects:
@@ -195,7 +196,8 @@ def _recording(planner: str, log: list[dict[str, Any]]):
 def test_sharing_rules() -> None:
     inst = generators.paper(20, "heterogeneous", 2)
     shared: list[dict[str, Any]] = []
-    simulate(inst, _recording("edf", shared), "partial", seed=1, record_trace=False)
+    simulate(inst, _recording("edf", shared), "partial", seed=1, record_trace=False,
+             sharing="graph")
     for call in shared:  # complete graph: every UAV knows every detection
         obs = call["observed"]
         for i, lk in enumerate(call["locked"]):
@@ -210,7 +212,8 @@ def test_sharing_rules() -> None:
     np.testing.assert_array_equal(first, within)  # own detections only
     assert not np.all(first == first[0])
     # comm_range 0 isolates every UAV: same as no sharing
-    iso = simulate(inst, "edf", "partial", seed=1, comm_range=0.0, record_trace=False)
+    iso = simulate(inst, "edf", "partial", seed=1, comm_range=0.0, record_trace=False,
+                   sharing="graph")
     assert iso.events == res.events
 
 
@@ -222,7 +225,7 @@ def test_sharing_floods_over_the_communication_graph() -> None:
                     radius=[5.0, 5.0], spread_rate=[0.01, 0.01], ignition_time=[0.0, 0.0])
     log: list[dict[str, Any]] = []
     simulate(inst, _recording("edf", log), "partial", seed=0, comm_range=350.0, record_trace=False,
-             horizon=30.0)
+             horizon=30.0, sharing="graph")
     np.testing.assert_array_equal(log[0]["observed"][:, 0], [True, True, False])
     assert not log[0]["observed"][:, 1].any()
 
