@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -223,6 +224,8 @@ def paper(
     radius: tuple[float, float] = (5.0, 15.0),
     speed: float | Sequence[float] | None = None,
     quench_rate: float | Sequence[float] | None = None,
+    clusters: int | None = None,
+    cluster_std: float = 120.0,
 ) -> Instance:
     """One Monte-Carlo run of the CREDS paper's study.
 
@@ -231,6 +234,13 @@ def paper(
     drawn per ``run``. ``team`` is ``"homogeneous"`` (all 20 m/s, 20 m^2/s) or
     ``"heterogeneous"`` (two at 26/26, three at 16/16); ``speed`` and
     ``quench_rate`` override it (the scalability study varies them).
+
+    Centres are uniform in the area by default. With ``clusters=k`` they
+    are spatially clustered, as the seed describes its scenario: ``k``
+    cluster points uniform in the area (kept ``min(2 cluster_std, 25 %)``
+    from the border), each fire offset from one of them (chosen uniformly)
+    by ``N(0, cluster_std^2)`` per axis, clipped to the area; still fixed per
+    set. The instance name then ends in ``-c{k}s{cluster_std}``.
     """
     if team not in PAPER_TEAMS:
         raise ValueError(f"team must be one of {sorted(PAPER_TEAMS)}")
@@ -241,7 +251,17 @@ def paper(
     sp = _per_uav(speeds if speed is None else speed, n_uavs, "speed")
     qr = _per_uav(quenches if quench_rate is None else quench_rate, n_uavs, "quench_rate")
     centre_rng = np.random.default_rng([set_seed, n_fires, 1])
-    fire_xy = centre_rng.uniform([0.0, 0.0], [width, height], size=(n_fires, 2))
+    if clusters is None:
+        fire_xy = centre_rng.uniform([0.0, 0.0], [width, height], size=(n_fires, 2))
+    else:
+        if int(clusters) < 1 or not (math.isfinite(cluster_std) and cluster_std > 0):
+            raise ValueError(f"clusters must be >= 1 and cluster_std > 0, got {clusters}, "
+                             f"{cluster_std}")
+        pad = min(2 * cluster_std, 0.25 * min(width, height))
+        cpts = centre_rng.uniform([pad, pad], [width - pad, height - pad], size=(int(clusters), 2))
+        which = centre_rng.integers(0, int(clusters), size=n_fires)
+        fire_xy = np.clip(cpts[which] + centre_rng.normal(0.0, cluster_std, size=(n_fires, 2)),
+                          [0.0, 0.0], [width, height])
     run_rng = np.random.default_rng([set_seed, n_fires, 2, run])
     radii = run_rng.uniform(radius[0], radius[1], size=n_fires)
     uav_xy = run_rng.uniform([0.0, 0.0], [width, height], size=(n_uavs, 2))
@@ -255,8 +275,13 @@ def paper(
     tag = "homo" if team == "homogeneous" else "hetero"
     if speed is not None or quench_rate is not None:
         tag = "custom"
+    layout = ""
+    if clusters is not None:
+        meta["params"].update(clusters=int(clusters), cluster_std=float(cluster_std))
+        layout = f"-c{int(clusters)}s{cluster_std:g}"
     return _build(
-        f"paper-{tag}-{n_uavs}x{n_fires}-set{set_seed}-run{run}", width, height, uav_xy, sp, qr,
+        f"paper-{tag}-{n_uavs}x{n_fires}-set{set_seed}-run{run}{layout}", width, height, uav_xy,
+        sp, qr,
         np.full(n_uavs, sensing_radius), fire_xy, radii, np.full(n_fires, spread_rate),
         np.zeros(n_fires), meta,
     )

@@ -270,20 +270,32 @@ def test_solve_reads_standard_input() -> None:
 
 
 def test_ctrl_c_during_start_up_exits_130_without_traceback() -> None:
-    """SIGINT at several moments of `creds solve` (most of them during its imports)."""
+    """SIGINT at several moments of `creds solve` (most of them during its imports).
+
+    A SIGINT that arrives while CPython itself is still initialising (processing
+    the site-packages ``.pth`` files, before any code of the toolkit runs) ends
+    the interpreter with CPython's own ``Fatal Python error: init_import_site``;
+    nothing of the toolkit can run that early. On a loaded machine that window
+    can last longer than the first delays, so such a case is recognised and the
+    test goes on to later delays until it has seen the toolkit's own handling.
+    """
     codes = []
-    for delay in (0.05, 0.1, 0.15, 0.2, 0.3):
+    for delay in (0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 0.8, 1.2):
         proc = subprocess.Popen([*CREDS, "solve", EXAMPLE, "-m", "creds"], stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, text=True)
         time.sleep(delay)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
+        if "Fatal Python error: init_import_site" in err:
+            continue  # before the interpreter could run any code (docstring)
         assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
         # -SIGINT only if the signal came before the interpreter installed its handler
         assert proc.returncode in (0, 130, -signal.SIGINT), (proc.returncode, err)
         if proc.returncode == 130:
             assert err.strip() == "creds: interrupted"  # click adds a newline after ^C
         codes.append(proc.returncode)
+        if 130 in codes and delay >= 0.3:
+            break
     assert 130 in codes
 
 
