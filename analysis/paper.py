@@ -62,7 +62,11 @@ from instances import generators
 
 from .campaign import Task, make_task, run_campaign
 from .report import load, pm, to_markdown
+from .stats import holm, two_sample_exact
 from .store import ResultsStore
+
+#: Runs per cell of the paper's Monte-Carlo study (the two-sample tests' second sample).
+PAPER_RUNS = 100
 
 TEAMS = ("homogeneous", "heterogeneous")
 #: The paper's two observabilities; PO is the paper's per-UAV ``D_i`` (own detections only).
@@ -246,6 +250,11 @@ def scalability_tasks(runs: int, *, spread_rate: float | None = None, set_seed: 
 
     Fire centres come from ``set_seed=1`` (the main study uses set 0), so no
     scalability run coincides with a study run.
+
+    The iteration cap grows with the fires per UAV (:func:`scalability_cap`):
+    each consensus iteration adds at most one task per UAV, so the main
+    study's fixed ``3 m`` cuts bundles short from about 6 fires per UAV on,
+    and "not converged" there measured the cap, not the planner.
     """
     sr = generators.PAPER_SPREAD_RATE if spread_rate is None else spread_rate
     configs = sorted({(20.0, q) for q in quench_rates} | {(v, 20.0) for v in speeds})
@@ -257,8 +266,18 @@ def scalability_tasks(runs: int, *, spread_rate: float | None = None, set_seed: 
                                         spread_rate=sr, speed=v, quench_rate=q)
                 tasks.append(make_task(inst, method, kind="mission", seed=k,
                                        group=f"scal-v{v:g}-q{q:g}", observability="full",
-                                       options=paper_options(inst.n_uavs)))
+                                       options={"max_iter": scalability_cap(inst.n_uavs,
+                                                                            inst.n_fires)}))
     return tasks
+
+
+def scalability_cap(n_uavs: int, n_fires: int) -> int:
+    """Iteration cap of a scalability mission: ``max(3 m, 3 ceil(n / m))``.
+
+    ``3 m`` (the paper's cap) up to 3 fires per UAV, then three iterations per
+    task a UAV's bundle may need to hold (each iteration adds at most one).
+    """
+    return max(3 * int(n_uavs), 3 * -(-int(n_fires) // int(n_uavs)))
 
 
 def grid(runs: int, scal_runs: int, *, range_runs: int | None = None,
@@ -393,9 +412,12 @@ def tables(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
                 "errors": int((g["status"] == "error").sum())}
         lo, hi = wilson(int(ok.sum()), len(g))
         ps = p["success_rate"] if p else np.nan
+        # both samples carry sampling error: a two-sided exact test against the paper's 100
+        # runs (Fisher), Holm-adjusted over the cells below
+        p2 = (two_sample_exact(int(ok.sum()), len(g), int(round(ps)), PAPER_RUNS)
+              if p else np.nan)
         succ.append(dict(base, success_ours=sr, ci95_low=lo, ci95_high=hi, success_paper=ps,
-                         diff=sr - ps,
-                         paper_in_ci=bool(lo - 1e-9 <= ps <= hi + 1e-9) if p else None))
+                         diff=sr - ps, p_two_sample=p2))
         good = g[ok]
         rec = dict(base, successes=len(good))
         for col, key, scale in (("completion_time", "completion_time_min", 60.0),
@@ -433,7 +455,11 @@ def tables(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
                 .agg(runs=("ok", "size"), failure_pct=("ok", lambda s: 100.0 * (1 - s.mean())),
                      converged_pct=("conv", lambda s: 100.0 * float(s.mean())))
                 .reset_index())
-    return {"success": _order(pd.DataFrame(succ)), "indices": _order(pd.DataFrame(ind)),
+    st = pd.DataFrame(succ)
+    if len(st):
+        st["p_holm"] = holm(st["p_two_sample"].tolist())
+        st["differs_holm_5pct"] = [None if q != q else bool(q < 0.05) for q in st["p_holm"]]
+    return {"success": _order(st), "indices": _order(pd.DataFrame(ind)),
             "convergence": _order(pd.DataFrame(conv)), "scalability": scal}
 
 
@@ -697,8 +723,38 @@ def _fmt_succ(t: pd.DataFrame) -> pd.DataFrame:
     out["95% CI (Wilson)"] = [f"{a:.0f}-{b:.0f}" for a, b in zip(t["ci95_low"], t["ci95_high"], strict=True)]
     out["paper"] = t["success_paper"]
     out["diff"] = t["diff"]
-    out["paper in CI"] = t["paper_in_ci"].map({True: "yes", False: "no"}).fillna("-")
+    out["p (Fisher, vs paper's 100 runs)"] = [f"{x:.3f}" if x == x else "-" for x in t["p_two_sample"]]
+    out["p Holm"] = [f"{x:.3f}" if x == x else "-" for x in t["p_holm"]]
+    out["differs (Holm 5%)"] = t["differs_holm_5pct"].map({True: "yes", False: "no"}).fillna("-")
     return out
+
+
+def loss_table(df: pd.DataFrame) -> pd.DataFrame:
+    """Loss anatomy per cell: the share (%) of the failed missions' lost fires by reason.
+
+    Read from each failed mission's stored ``info["losses"]``
+    (:func:`creds.loss_anatomy.loss_anatomy`); missions stored before the
+    anatomy existed have none and are counted under ``unrecorded``.
+    """
+    from creds.loss_anatomy import REASONS
+
+    d = _split_group(df)
+    if d.empty:
+        return pd.DataFrame()
+    d = d[~d["ok"].astype(bool)]
+    rows = []
+    for (team, obs, n, m), g in d.groupby(["team", "obs", "nf", "method"], sort=True):
+        reasons: list[str] = []
+        for x in g["info"]:
+            info = json.loads(x) if isinstance(x, str) else (x or {})
+            losses = info.get("losses")
+            reasons += ["unrecorded"] if losses is None else [r["reason"] for r in losses]
+        nl = len(reasons)
+        rows.append({"team": team, "obs": obs, "n_fires": int(n), "method": m,
+                     "failed missions": len(g), "lost fires": nl,
+                     **{r: round(100.0 * reasons.count(r) / nl, 1) if nl else 0.0
+                        for r in (*REASONS, "unrecorded")}})
+    return _order(pd.DataFrame(rows)) if rows else pd.DataFrame()
 
 
 def _fmt_ind(t: pd.DataFrame) -> pd.DataFrame:
@@ -810,8 +866,22 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
         lines += ["## Success rate (%) — paper Table `tab_SRresults`", "",
                   "FO and PO as the paper defines them (PO: each UAV plans only the fires it has "
                   "detected itself, `D_i`). Beside the paper's two methods, creds-exchange and the "
-                  "CBBA peer (no paper value).", "",
+                  "CBBA peer (no paper value). `p`: two-sided Fisher exact test of our runs "
+                  "against the paper's 100 runs of the cell (both samples carry sampling error); "
+                  "`p Holm`: Holm's adjustment over every cell of this table with a paper value; "
+                  "`differs` says whether the adjusted p is below 0.05.", "",
                   to_markdown(_fmt_succ(su_main), 1), ""]
+    lt = loss_table(df)
+    if len(lt):
+        _csv(lt, outp, paths, "paper_losses.csv")
+        lines += ["## Loss anatomy: why the failed missions failed", "",
+                  "For every fire a failed mission lost, its reason from the mission's own record "
+                  "(`creds.loss_anatomy`; a mission stops at its first loss): `never_detected`, "
+                  "`known_too_late` (no UAV that knew it could still start it in time), "
+                  "`never_planned` (a knower could have, no replan routed it), `dropped` (routed "
+                  "once, left out by a later replan), `skipped` (its UAV reached it too late), "
+                  "`queued` (its UAV was still busy before it). Share (%) of the lost fires per "
+                  "cell.", "", to_markdown(lt, 1), ""]
     lines += _po_section(df, outp, paths)
     lines += _calibration_section(df, outp, paths)
     lines += _sweep_section(df, outp, paths)

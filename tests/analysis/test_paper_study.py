@@ -35,6 +35,10 @@ def test_grid_parts_and_their_settings() -> None:
             assert "sharing" not in mi and t.params["observability"] == "full"
         if t.method == "cbba":
             assert "max_iter" not in op
+        elif t.group.startswith("scal-"):
+            # the cap grows with the fires per UAV (paper.scalability_cap)
+            assert op["max_iter"] == paper.scalability_cap(t.n_uavs, t.n_fires)
+            assert op["max_iter"] == max(15, 3 * -(-t.n_fires // t.n_uavs))
         elif t.method in ("creds", "baseline") and "-POR-" not in t.group:
             assert op["max_iter"] == 15
         if t.group.startswith("abl-"):
