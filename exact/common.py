@@ -529,7 +529,6 @@ class _QuietStdout:
         return os.open(os.devnull, os.O_WRONLY)
 
     def __enter__(self) -> None:
-        import io
         import os
         import sys
 
@@ -538,7 +537,7 @@ class _QuietStdout:
         self._null = self._target()
         os.dup2(self._null, 1)
         self._py = sys.stdout
-        sys.stdout = io.open(os.dup(self._null), "w", encoding="utf-8", errors="replace",
+        sys.stdout = open(os.dup(self._null), "w", encoding="utf-8", errors="replace",
                              closefd=True)
 
     def __exit__(self, *exc: object) -> None:

@@ -160,7 +160,7 @@ class _StdoutGuard:
             self._saved = None
             return
         self._old = sys.stdout
-        stream = io.open(os.dup(self._saved), "w", buffering=-1, encoding=sys.stdout.encoding,
+        stream = open(os.dup(self._saved), "w", buffering=-1, encoding=sys.stdout.encoding,
                          errors=sys.stdout.errors, newline=None, closefd=True)
         if self._old.line_buffering:
             stream.reconfigure(line_buffering=True)
