@@ -151,7 +151,6 @@ class _StdoutGuard:
             sys.stdout.flush()
         except (AttributeError, OSError, ValueError):
             return
-        import io
 
         try:
             self._saved = os.dup(1)
