@@ -277,7 +277,9 @@ def paper(
         tag = "custom"
     layout = ""
     if clusters is not None:
-        meta["params"].update(clusters=int(clusters), cluster_std=float(cluster_std))
+        params = dict(meta["params"])  # type: ignore[call-overload]
+        params.update(clusters=int(clusters), cluster_std=float(cluster_std))
+        meta["params"] = params
         layout = f"-c{int(clusters)}s{cluster_std:g}"
     return _build(
         f"paper-{tag}-{n_uavs}x{n_fires}-set{set_seed}-run{run}{layout}", width, height, uav_xy,
