@@ -89,6 +89,12 @@ MISSION: dict[str, dict[str, Any]] = {"FO": {"report_messages": True},
                                       SHARED: {"sharing": "graph", "report_messages": True}}
 FIRES = (15, 20, 25)
 METHODS = ("baseline", "creds")
+#: Fire-centre sets of the main FO/PO cells of the paper's two methods: PO success at 25
+#: fires ranges over about 25 points from one set to another (docs/paper_scenario.md), and the
+#: paper's own set is unknown, so one set cannot be compared with the paper. Set 0 is the
+#: first (the peers and the other parts run on it alone); 1 is the scalability study's and
+#: 11-13 the calibration's.
+STUDY_SETS = (0, 2, 3, 4)
 #: The paper's two (the reproduction) and, beside them, the toolkit's decentralized
 #: improvement of CREDS (issue 14; docs/planner.md, "creds-exchange").
 EXCHANGE = "creds-exchange"
@@ -306,6 +312,13 @@ def grid(runs: int, scal_runs: int, *, range_runs: int | None = None,
     tasks = study_tasks(runs, spread_rate=spread_rate, methods=methods,
                         range_runs=counts["range"], peer_runs=counts["peers PO"],
                         shared_runs=counts["shared PO"])
+    main_m = [m for m in methods if m in METHODS]
+    for s in STUDY_SETS[1:]:
+        # the paper's two methods, FO and PO, on every further centre set (same groups: the
+        # tables pool the sets and quote their spread)
+        tasks += study_tasks(runs, spread_rate=spread_rate, set_seed=s, methods=main_m,
+                             peer_runs=0)
+    counts["centre sets"] = len(STUDY_SETS)
     if "creds" in methods and counts["ablation"] > 0:
         tasks += ablation_tasks(counts["ablation"], spread_rate=spread_rate)
     sweep_m = [m for m in SWEEP_METHODS if m in methods]
@@ -412,6 +425,10 @@ def tables(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
                 "errors": int((g["status"] == "error").sum())}
         lo, hi = wilson(int(ok.sum()), len(g))
         ps = p["success_rate"] if p else np.nan
+        names = g["instance_name"] if "instance_name" in g else pd.Series("-set0-", index=g.index)
+        by_set = ok.groupby(names.astype(str).str.extract(r"-set(\d+)-")[0].fillna("?")).mean()
+        base["sets"] = len(by_set)
+        base["set_sd"] = 100.0 * float(by_set.std(ddof=1)) if len(by_set) > 1 else np.nan
         # both samples carry sampling error: a two-sided exact test against the paper's 100
         # runs (Fisher), Holm-adjusted over the cells below
         p2 = (two_sample_exact(int(ok.sum()), len(g), int(round(ps)), PAPER_RUNS)
@@ -463,8 +480,13 @@ def tables(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
             "convergence": _order(pd.DataFrame(conv)), "scalability": scal}
 
 
-def claims(tabs: dict[str, pd.DataFrame]) -> pd.DataFrame:
-    """The paper's qualitative claims, checked on our tables (claim, holds, detail)."""
+def claims(tabs: dict[str, pd.DataFrame], paired: pd.DataFrame | None = None) -> pd.DataFrame:
+    """The paper's qualitative claims, checked on our tables (claim, holds, detail).
+
+    ``paired`` (:func:`paired_stats`) makes the FER claim a paired test on the
+    same missions (baseline against CREDS, Wilcoxon signed-rank over the
+    missions both saved) instead of a comparison of unpaired means.
+    """
     out: list[dict[str, Any]] = []
     su, cv, sc = tabs["success"], tabs["convergence"], tabs["scalability"]
 
@@ -495,6 +517,42 @@ def claims(tabs: dict[str, pd.DataFrame]) -> pd.DataFrame:
               rate("heterogeneous", o, 25, "creds") >= rate("homogeneous", o, 25, "creds"))
              for o in OBS if rate("homogeneous", o, 25, "creds") == rate("homogeneous", o, 25, "creds")],
             succ_how + "; the heterogeneous team's against the homogeneous team's")
+        def runs(team: str, obs: str, n: int, m: str) -> int:
+            r = su[(su.team == team) & (su.obs == obs) & (su.n_fires == n) & (su.method == m)]
+            return int(r["runs"].iloc[0]) if len(r) and "runs" in r else 0
+
+        def diff_ci(a: tuple[str, str, int, str], b: tuple[str, str, int, str]) -> tuple[float, float, float]:
+            # difference of two success rates (pp) and its 95 % Wald interval
+            pa, pb = rate(*a) / 100.0, rate(*b) / 100.0
+            na, nb = runs(*a), runs(*b)
+            if not (na and nb):
+                return math.nan, math.nan, math.nan
+            se = math.sqrt(pa * (1 - pa) / na + pb * (1 - pb) / nb)
+            d = 100.0 * (pa - pb)
+            return d, d - 196.0 * se, d + 196.0 * se
+
+        mags = []
+        for label, a, b, paper_pp in (
+                ("CREDS - baseline, heterogeneous FO 25", ("heterogeneous", "FO", 25, "creds"),
+                 ("heterogeneous", "FO", 25, "baseline"), 21.0),
+                ("CREDS - baseline, heterogeneous PO 25", ("heterogeneous", "PO", 25, "creds"),
+                 ("heterogeneous", "PO", 25, "baseline"), 17.0),
+                ("heterogeneous - homogeneous CREDS, PO 25", ("heterogeneous", "PO", 25, "creds"),
+                 ("homogeneous", "PO", 25, "creds"), 13.0)):
+            d, lo, hi = diff_ci(a, b)
+            if d == d:
+                mags.append((f"{label}: {d:+.0f} pp (95% {lo:+.0f} to {hi:+.0f}) vs paper "
+                             f"+{paper_pp:.0f}", lo <= paper_pp <= hi))
+        add("the success gains of +21 (FO) and +17 (PO) points over the baseline and +13 of "
+            "the heterogeneous team (25 fires)", mags,
+            succ_how + "; difference of two rates with its 95% Wald interval (the runs of each "
+            "cell); holds when the paper's figure lies inside the interval")
+        if rate("homogeneous", "FO", 20, "baseline") == rate("homogeneous", "FO", 20, "baseline"):
+            fo, po = rate("homogeneous", "FO", 20, "baseline"), rate("homogeneous", "PO", 20,
+                                                                     "baseline")
+            add("the homogeneous baseline does better under PO than under FO at 20 fires",
+                [(f"homogeneous-20 baseline: PO {po:.0f}% vs FO {fo:.0f}%", po > fo)],
+                succ_how + "; PO against FO of the baseline, homogeneous team, 20 fires")
         add("partial observability lowers CREDS success at 25 fires",
             [(f"{t}-25: PO {rate(t, 'PO', 25, 'creds'):.0f}% vs FO {rate(t, 'FO', 25, 'creds'):.0f}%",
               rate(t, "PO", 25, "creds") <= rate(t, "FO", 25, "creds"))
@@ -517,11 +575,38 @@ def claims(tabs: dict[str, pd.DataFrame]) -> pd.DataFrame:
                     continue
                 more = 100.0 * (bi / ci - 1.0)
                 pairs.append((f"{t}-{n}: {more:+.0f}%", more >= 20.0))
+        dl = []
+        for n, g in cv[cv.method == "baseline"].groupby("n_fires", sort=True):
+            ho = g[g.team == "homogeneous"]["convergence_ours"]
+            he = g[g.team == "heterogeneous"]["convergence_ours"]
+            if len(ho) and len(he):
+                dl.append((f"FO-{n}: heterogeneous {float(he.iloc[0]):.0f}% vs homogeneous "
+                           f"{float(ho.iloc[0]):.0f}% converged",
+                           float(he.iloc[0]) <= float(ho.iloc[0])))
+        add("the heterogeneous baseline deadlocks (fails to converge) more than the homogeneous "
+            "one", dl, "convergence rate of the baseline's FO runs within the 3m cap, "
+            "heterogeneous against homogeneous team, per fire count")
         add("the baseline needs at least 20% more iterations than CREDS", pairs,
             "mean consensus iterations over the converged FO runs of each method (I_avg of "
             "docs/planner.md; runs stopped at the cap are left out), baseline / CREDS - 1, per "
             "team and fire count")
     ind = tabs.get("indices", pd.DataFrame())
+    if paired is not None and len(paired) and "FER a-b median" in paired:
+        pf = paired[(paired["a"] == "baseline") & (paired["b"] == "creds")
+                    & (paired["team"] == "heterogeneous") & paired["obs"].isin(list(OBS))]
+        pcells: list[tuple[str, bool]] = []
+        for _, r in pf.iterrows():
+            med, pv = float(r["FER a-b median"]), float(r["p FER (Wilcoxon)"])
+            if med == med:
+                # holds unless CREDS's FER is significantly higher (baseline - CREDS < 0, p < 0.05)
+                pcells.append((f"heterogeneous-{r['obs']}-{r['n_fires']}: baseline - CREDS median "
+                              f"{med:+.3f}, p {pv:.3f}", not (med < 0 and pv < 0.05)))
+        if pcells:
+            add("CREDS has lower or equal FER than the baseline in all heterogeneous cases "
+                "(paired)", pcells,
+                "FER of the same missions (both saved), baseline minus CREDS: median of the "
+                "paired difference and the two-sided Wilcoxon signed-rank p; fails where CREDS's "
+                "FER is significantly higher (p < 0.05, not adjusted)")
     if len(ind):
         def fer(obs: str, n: int, m: str) -> float:
             r = ind[(ind.team == "heterogeneous") & (ind.obs == obs) & (ind.n_fires == n)
@@ -545,7 +630,8 @@ def claims(tabs: dict[str, pd.DataFrame]) -> pd.DataFrame:
                         f"{worst['converged_pct']:.0f}% at ratio {worst['ratio']:g}", bad.empty))
         add("docs/planner.md: DPMC (CREDS) converges in every scalability run", cfg,
             "convergence rate = % of the FO scalability missions of CREDS (one planner call each) "
-            "converged within the 3m cap (deadlock removal does not count), per fires-per-UAV "
+            "converged within the cap max(3m, 3 ceil(n/m)) (deadlock removal does not count), "
+            "per fires-per-UAV "
             "ratio; holds for a speed/quench-rate configuration when it is 100% at every ratio")
     if len(sc):
         mean_fail = sc.groupby(["speed", "quench_rate"])["failure_pct"].mean()
@@ -719,7 +805,8 @@ def machine() -> str:
 
 
 def _fmt_succ(t: pd.DataFrame) -> pd.DataFrame:
-    out = t[["team", "obs", "n_fires", "method", "runs", "success_ours"]].copy()
+    out = t[["team", "obs", "n_fires", "method", "runs", "sets", "success_ours"]].copy()
+    out["sd over sets (pp)"] = [f"{x:.1f}" if x == x else "-" for x in t["set_sd"]]
     out["95% CI (Wilson)"] = [f"{a:.0f}-{b:.0f}" for a, b in zip(t["ci95_low"], t["ci95_high"], strict=True)]
     out["paper"] = t["success_paper"]
     out["diff"] = t["diff"]
@@ -853,7 +940,7 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
               "over the **successful** missions; the paper's values marked `*` include failed "
               "missions, whose indices the paper sets to 'a very high value', so they cannot be "
               "compared with ours.", ""]
-    cl = claims(tabs)
+    cl = claims(tabs, paired_stats(df))
     if len(cl):
         cl.to_csv(outp / "paper_claims.csv", index=False)
         paths["paper_claims.csv"] = outp / "paper_claims.csv"

@@ -98,7 +98,8 @@ def test_claims_logic_on_synthetic_tables() -> None:
             for n in paper.FIRES:
                 for m in paper.METHODS:
                     sr = 100.0 if n < 25 else (90.0 if m == "creds" else 80.0)
-                    rows.append({"team": team, "obs": obs, "n_fires": n, "method": m, "success_ours": sr})
+                    rows.append({"team": team, "obs": obs, "n_fires": n, "method": m,
+                                 "success_ours": sr, "runs": 400})
     rows[-1]["success_ours"] = 70.0  # heterogeneous-PO-25 creds below its baseline
     conv = pd.DataFrame([{"team": "homogeneous", "n_fires": 15, "method": "creds", "convergence_ours": 100.0,
                           "iterations_ours": 10.0},
@@ -113,3 +114,9 @@ def test_claims_logic_on_synthetic_tables() -> None:
     assert got["heterogeneous >= homogeneous team for CREDS at 25 fires"] == "1/2"
     assert got["the baseline needs at least 20% more iterations than CREDS"] == "0/1"
     assert got["raising the quench rate lowers failures more than raising the speed"] == "1/1"
+    # the paper's +21 / +17 / +13: our +10 (FO), -10 (PO), -20 (team) with 400 runs per cell:
+    # intervals of about +-6 pp exclude all three
+    gains = ("the success gains of +21 (FO) and +17 (PO) points over the baseline and +13 of "
+             "the heterogeneous team (25 fires)")
+    assert got[gains] == "0/3"
+    assert got["the homogeneous baseline does better under PO than under FO at 20 fires"] == "0/1"

@@ -16,7 +16,7 @@ from analysis import paper
 def test_grid_parts_and_their_settings() -> None:
     tasks, counts = paper.grid(4, 1)
     assert counts == {"main": 4, "peers PO": 2, "shared PO": 1, "range": 2, "ablation": 1,
-                      "sweep": 1, "belief": 1, "scalability": 1}
+                      "sweep": 1, "belief": 1, "scalability": 1, "centre sets": 4}
     assert len({t.key for t in tasks}) == len(tasks)
     by_group = Counter(t.group.split("-")[0] for t in tasks)
     assert {"homogeneous", "heterogeneous", "abl", "sweep", "belief", "scal"} <= set(by_group)
@@ -47,9 +47,13 @@ def test_grid_parts_and_their_settings() -> None:
             f = float(t.group.split("-")[1][1:])
             assert mi["belief_spread_rate"] == pytest.approx(f * 0.075)
         assert mi.get("report_messages") or t.group.startswith("scal-")
-    # peers' PO at peers PO runs, the paper's two at main runs
+    # peers' PO at peers PO runs on set 0, the paper's two at main runs on every centre set
     po = Counter(t.method for t in tasks if t.group == "homogeneous-PO-25")
-    assert po == {"baseline": 4, "creds": 4, "creds-exchange": 2, "cbba": 2}
+    n_sets = len(paper.STUDY_SETS)
+    assert po == {"baseline": 4 * n_sets, "creds": 4 * n_sets, "creds-exchange": 2, "cbba": 2}
+    sets = {t.instance_name.split("-set")[1].split("-")[0] for t in tasks
+            if t.group == "homogeneous-PO-25" and t.method == "creds"}
+    assert sets == {str(s) for s in paper.STUDY_SETS}
     sweep_sets = {t.group.split("-")[1] for t in tasks if t.group.startswith("sweep-")}
     assert sweep_sets == {f"set{s}" for s in paper.CAL_SETS}
 
