@@ -21,6 +21,62 @@ INSTANCE_FORMAT = "creds-instance/1"
 
 FloatArray = npt.NDArray[np.float64]
 
+
+@dataclass(frozen=True)
+class FieldRange:
+    """The range of one numeric field of an instance, where the physics stays finite.
+
+    A value must lie in ``[lo, hi]``, or be exactly 0 where ``zero`` is set
+    (a fire that never grows, a point fire, a UAV that senses nothing).
+
+    Parameters
+    ----------
+    lo, hi
+        The bounds of the range (inclusive).
+    unit
+        The unit, for the message.
+    zero
+        Whether 0 is also accepted (below ``lo``).
+    """
+
+    lo: float
+    hi: float
+    unit: str
+    zero: bool = False
+
+    def text(self) -> str:
+        """``"[0.001, 1e+09] m^2/s"``, or ``"0 or [...]"`` where 0 is accepted too."""
+        span = f"[{self.lo:g}, {self.hi:g}] {self.unit}"
+        return f"0 or {span}" if self.zero and self.lo > 0 else span
+
+    def holds(self, value: float) -> bool:
+        """Whether ``value`` is in the range."""
+        return (self.lo <= value <= self.hi) or (self.zero and value == 0.0)
+
+
+#: The range of every numeric field (``docs/design.md``, "File formats"). Chosen so that every
+#: derived quantity stays finite in float64 (max ~1.8e308), with room for any physical
+#: instance: with ``q <= 1e9`` and a spreading fire's ``s >= 1e-6`` the critical radius
+#: ``q / (2 pi s)`` is at most 1.6e14 m and ``r_c / s`` at most 1.6e20 s, so a deadline is at
+#: most ``1e9 + 1.6e20`` s; a quench time is at most ``37 r_c / s`` (``-ln(1 - rho) - rho``
+#: is at most 36.7 for a float ``rho < 1``) ~ 5.9e21 s, or ``pi r0^2 / q <= 3.2e15`` s for a fire
+#: that does not spread; a flight at most ``1.5e7 m / 1e-3 m/s`` ~ 1.5e10 s; so a completion
+#: time after ``n`` fires stays below ``n * 6e21`` s, a radius at a start below ``r_c``
+#: (or ``r0``), an area below 8e28 m^2 per fire, and the expansion ratio (area over the
+#: initial area, a positive radius being at least 1e-6 m) below ``n * 3e40``: all finite for
+#: any ``n`` that fits in memory. The upper ends are also far beyond any physical fire or UAV
+#: (10,000 km areas, 10 km/s, 1 km/s spread, 31 years).
+RANGES: dict[str, FieldRange] = {
+    "area.width": FieldRange(1e-3, 1e7, "m"),
+    "area.height": FieldRange(1e-3, 1e7, "m"),
+    "uavs.speed": FieldRange(1e-3, 1e4, "m/s"),
+    "uavs.quench_rate": FieldRange(1e-3, 1e9, "m^2/s"),
+    "uavs.sensing_radius": FieldRange(0.0, 1e7, "m"),
+    "fires.radius": FieldRange(1e-6, 1e6, "m", zero=True),
+    "fires.spread_rate": FieldRange(1e-6, 1e3, "m/s", zero=True),
+    "fires.ignition_time": FieldRange(0.0, 1e9, "s"),
+}
+
 _UAV_FIELDS = ("x", "y", "speed", "quench_rate", "sensing_radius")
 _FIRE_FIELDS = ("x", "y", "radius", "spread_rate")
 _TOP_KEYS = {"format", "name", "area", "uavs", "fires", "meta"}
@@ -113,6 +169,7 @@ class Instance:
         for label, value in (("area.width", self.width), ("area.height", self.height)):
             if not math.isfinite(value) or value <= 0:
                 raise InstanceError(f"must be a finite positive number, got {value!r}", field=label)
+            _check_range(RANGES[label], value, label)
         shapes = {
             "uav_xy": (self.uav_xy, (m, 2)),
             "speed": (self.speed, (m,)),
@@ -150,6 +207,8 @@ class Instance:
                     raise InstanceError(f"must be positive, got {v!r}", field=where)
                 if rule == "nonnegative" and v < 0:
                     raise InstanceError(f"must be non-negative, got {v!r}", field=where)
+                if rule is not None:
+                    _check_range(RANGES[f"{group}.{key}"], v, where)
         for group, xy in (("uavs", self.uav_xy), ("fires", self.fire_xy)):
             for k, (x, y) in enumerate(xy):
                 for key, val, hi in (("x", float(x), self.width), ("y", float(y), self.height)):
@@ -408,6 +467,12 @@ class Instance:
 
     def __repr__(self) -> str:
         return f"Instance(name={self.name!r}, uavs={self.n_uavs}, fires={self.n_fires})"
+
+
+def _check_range(rng: FieldRange, value: float, where: str) -> None:
+    if not rng.holds(value):
+        raise InstanceError(f"must be {rng.text()} (the range where the physics stays finite), "
+                            f"got {value!r}", field=where)
 
 
 def _no_unknown(obj: dict[str, Any], known: set[str], where: str | None) -> None:
