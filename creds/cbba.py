@@ -379,9 +379,12 @@ def solve(
     """
     check_objective(objective)
     check_options(options, OPTIONS)
+    options, graph_name = comm.with_named_graph(options, instance.n_uavs)
     started = time.perf_counter()
     plan, info = plan_cbba(instance, state=state, observed=observed, time_limit=time_limit,
                            **options)
+    if graph_name is not None:
+        info["graph"] = graph_name
     return make_result(instance, plan, "cbba", Status.FEASIBLE, started=started,
                        objective=objective, info=info, state=state)
 

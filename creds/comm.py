@@ -8,7 +8,7 @@ adjacency matrix returned by :func:`adjacency`.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -52,6 +52,35 @@ def ring(m: int) -> nx.Graph:
     import networkx as nx
 
     return nx.cycle_graph(m)
+
+
+#: Graphs a method option may name (``--option graph=line``): the builders above.
+GRAPH_NAMES = ("complete", "line", "ring")
+
+
+def named(name: str, m: int) -> nx.Graph | None:
+    """The graph called ``name`` (:data:`GRAPH_NAMES`) on ``m`` UAVs; ``None`` for complete.
+
+    ``None`` is the planners' own default (every pair linked), so ``graph=complete``
+    plans exactly as no graph option does.
+
+    Raises
+    ------
+    ValueError
+        An unknown name (the message lists the valid ones).
+    """
+    if name not in GRAPH_NAMES:
+        raise ValueError(f"graph must be one of {', '.join(GRAPH_NAMES)} (or a networkx graph "
+                         f"from Python), got {name!r}")
+    return None if name == "complete" else (line(m) if name == "line" else ring(m))
+
+
+def with_named_graph(options: dict[str, Any], m: int) -> tuple[dict[str, Any], str | None]:
+    """``options`` with a graph given by name replaced by the graph itself, and that name."""
+    name = options.get("graph")
+    if not isinstance(name, str):
+        return options, None
+    return {**options, "graph": named(name, m)}, name
 
 
 def range_limited(positions: npt.ArrayLike, comm_range: float) -> nx.Graph:

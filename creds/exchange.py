@@ -1752,9 +1752,12 @@ def solve(
     """
     check_objective(objective)
     check_options(options, OPTIONS)
+    options, graph_name = comm.with_named_graph(options, instance.n_uavs)
     started = time.perf_counter()
     run = plan_exchange(instance, state=state, observed=observed, objective=objective,
                         time_limit=time_limit, **options)
+    if graph_name is not None:
+        run.info["exchange"]["graph"] = run.info["creds"]["graph"] = graph_name
     plan = run.plan
     if plan != run.creds_plan:
         mine = objective_key(evaluate(instance, plan, state), objective)

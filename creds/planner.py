@@ -337,8 +337,11 @@ def _registry_solve(method: str, instance: Instance, objective: str, time_limit:
     """Validate the options, plan, and score the plan with the shared evaluator."""
     check_objective(objective)
     check_options(options, OPTIONS)
+    options, graph_name = comm.with_named_graph(options, instance.n_uavs)
     started = time.perf_counter()
     run = plan_creds(instance, state=state, observed=observed, time_limit=time_limit, **options)
+    if graph_name is not None:
+        run.info["graph"] = graph_name
     return make_result(instance, run.plan, method, Status.FEASIBLE, started=started,
                        objective=objective, info=run.info, state=state)
 

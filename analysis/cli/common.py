@@ -123,9 +123,17 @@ def parse_value(text: str) -> Any:
         return text
 
 
+class MethodOptions(dict[str, Any]):
+    """Parsed method options; ``raw`` keeps each value's text as given, for messages."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.raw: dict[str, str] = {}
+
+
 def parse_method_options(items: tuple[str, ...], method: str) -> dict[str, Any]:
     """``("max_fires=10",)`` -> ``{"max_fires": 10}`` for one method (``METHOD.KEY=`` also accepted)."""
-    out: dict[str, Any] = {}
+    out = MethodOptions()
     for item in items:
         key, eq, value = item.partition("=")
         key = key.strip()
@@ -135,6 +143,7 @@ def parse_method_options(items: tuple[str, ...], method: str) -> dict[str, Any]:
         if not (eq and key):
             raise click.BadParameter(f"expected KEY=VALUE, got {item!r}", param_hint="--option")
         out[key] = parse_value(value)
+        out.raw[key] = value
     return out
 
 
@@ -151,19 +160,35 @@ def _probe_instance() -> Instance:
 
 
 def check_method_options(method: str, options: Mapping[str, Any], option: str = "--option") -> None:
-    """Refuse options that ``method`` does not take, before any run starts.
+    """Refuse options that ``method`` does not take, or bad values, before any run starts.
 
-    The registry's methods check their own options (name and value) when
-    called; they are called here once on a one-UAV, one-fire instance with the
-    options, so an unknown or ill-typed option fails now, with the method's
-    own message, instead of in every run. A method that declares its options
-    (a ``options`` attribute of its registry entry) is checked by name first.
+    A built-in method's options are declared in :mod:`analysis.options` (name,
+    type, range); they are checked against the declarations, without running
+    anything. A method that declares nothing there (a plug-in) is called once on
+    a one-UAV, one-fire instance with the options, so that an unknown or
+    ill-typed option fails now, with the method's own message, instead of in
+    every run (a plug-in's MethodSpec or function with an ``options`` attribute
+    is checked by name first).
 
     Raises
     ------
     click.BadParameter
-        The method rejects the options.
+        An unknown option or a bad value; the message names ``--option KEY=VALUE``.
     """
+    from analysis import options as declared
+
+    if declared.declared(method) is not None:
+        for key, value in options.items():
+            try:
+                declared.check(method, {key: value})
+            except ValueError as exc:
+                raise click.UsageError(f"--option {_given(options, key)}: {method}: "
+                                       f"{_one_line(exc)}") from None
+        try:
+            declared.check(method, options)
+        except ValueError as exc:
+            raise click.UsageError(f"--option: {method}: {_one_line(exc)}") from None
+        return
     if not options:
         return
     from analysis import registry
@@ -179,10 +204,22 @@ def check_method_options(method: str, options: Mapping[str, Any], option: str = 
     try:
         fn(_probe_instance(), time_limit=1.0, seed=0, **dict(options))
     except (ValueError, TypeError) as exc:
-        raise click.BadParameter(f"{method}: {' '.join(str(exc).split())}",
-                                 param_hint=option) from None
+        raise click.BadParameter(f"{method}: {_one_line(exc)}", param_hint=option) from None
     except Exception:  # noqa: BLE001 - not an option problem; the real runs will tell
         return
+
+
+def _given(options: Mapping[str, Any], key: str) -> str:
+    """``"graph=line"``: the option as given on the command line (its value re-written if unknown)."""
+    raw = getattr(options, "raw", {}).get(key)
+    if raw is None:
+        value = options[key]
+        raw = value if isinstance(value, str) else json.dumps(value)
+    return f"{key}={raw}"
+
+
+def _one_line(exc: object) -> str:
+    return " ".join(str(exc).split())
 
 
 def add_log_handler(verbose: bool) -> None:
