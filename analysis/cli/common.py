@@ -12,7 +12,7 @@ import json
 import math
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -66,8 +66,13 @@ def print_json(doc: Any) -> None:
 
 
 def prepare_output(path: str | None, option: str, *, force: bool = True,
-                   suffixes: tuple[str, ...] | None = None) -> Path | None:
+                   suffixes: tuple[str, ...] | None = None,
+                   inputs: Sequence[str] = ()) -> Path | None:
     """Check an output file path up front and create its folder.
+
+    The rule of every ``-o`` (and other output file) of the command line: an
+    input of the command is never overwritten (not even with ``--force``), and
+    an existing file only with ``force`` (``--force``).
 
     Parameters
     ----------
@@ -79,18 +84,25 @@ def prepare_output(path: str | None, option: str, *, force: bool = True,
         Whether an existing file may be replaced (else it is refused).
     suffixes
         Accepted file name endings (lower case, with the dot), if restricted.
+    inputs
+        The command's input files as given (``lib:NAME`` and ``-`` are resolved
+        or skipped): ``path`` may not be one of them.
 
     Raises
     ------
     click.BadParameter
-        The path is a folder, has a refused suffix, exists (without ``force``)
-        or its folder cannot be created or written.
+        The path is a folder, an input, has a refused suffix, exists (without
+        ``force``) or its folder cannot be created or written.
     """
     if path is None:
         return None
     p = Path(path)
     if p.is_dir():
         raise click.BadParameter(f"{path}: is a directory, give a file name", param_hint=option)
+    for given in inputs:
+        if _same_file(p, given):
+            raise click.BadParameter(f"{path}: is the input {given}; write to another file "
+                                     "(an input is never overwritten)", param_hint=option)
     if suffixes is not None and p.suffix.lower() not in suffixes:
         raise click.BadParameter(f"{path}: expected a {' or '.join(suffixes)} file",
                                  param_hint=option)
@@ -98,6 +110,28 @@ def prepare_output(path: str | None, option: str, *, force: bool = True,
         raise click.BadParameter(f"{path}: exists; pass --force to overwrite it", param_hint=option)
     prepare_folder(str(p.parent) if str(p.parent) else ".", option)
     return p
+
+
+def _same_file(out: Path, given: str) -> bool:
+    """Whether the output ``out`` is the input ``given`` (a path or ``lib:NAME``; ``-`` is not)."""
+    if given == "-":
+        return False
+    src: Path
+    if given.startswith("lib:"):
+        try:
+            from instances.library import path as lib_path
+
+            src = Path(lib_path(given[4:]))
+        except (KeyError, ValueError, OSError):
+            return False
+    else:
+        src = Path(given)
+    try:
+        if out.exists() and src.exists():
+            return os.path.samefile(out, src)
+        return out.resolve() == src.resolve()
+    except OSError:
+        return False
 
 
 def prepare_folder(path: str, option: str) -> Path:

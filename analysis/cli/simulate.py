@@ -46,17 +46,19 @@ from .common import (
               help="Print one JSON object: metrics at top level, the trace under `trace`.")
 @click.option("--no-trace", is_flag=True, help="With --json, leave the trace out.")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None,
-              help="Write a map of the mission (PNG, SVG or PDF; its folder is created).")
+              help="Write a map of the mission (PNG, SVG or PDF; its folder is created; an existing "
+                   "file only with --force).")
 @click.option("--animate", type=click.Path(dir_okay=False), default=None,
               help="Write an animation of the mission (GIF, via Pillow).")
 @click.option("--frames", type=click.IntRange(min=2), default=120, show_default=True,
               help="Frames of the animation.")
 @click.option("--fps", type=click.IntRange(min=1), default=10, show_default=True,
               help="Frames per second of the animation.")
+@click.option("--force", is_flag=True, help="Let --plot and --animate replace existing files.")
 def command(instance: str, planner: str | None, observability: str, seed: int, objective: str,
             sharing: str, comm_range: float | None, horizon: float, dt: float,
             continue_after_loss: bool, time_limit: float | None, as_json: bool, no_trace: bool,
-            plot: str | None, animate: str | None, frames: int, fps: int) -> None:
+            plot: str | None, animate: str | None, frames: int, fps: int, force: bool) -> None:
     name = planner or default_planner()
     try:
         fn = registry.get(name)
@@ -66,8 +68,9 @@ def command(instance: str, planner: str | None, observability: str, seed: int, o
         raise click.BadParameter("the animation is written as a GIF: give a .gif path",
                                  param_hint="--animate")
     inst = load_instance(instance)
-    prepare_output(plot, "--plot", suffixes=(".png", ".svg", ".pdf"))
-    prepare_output(animate, "--animate")
+    prepare_output(plot, "--plot", suffixes=(".png", ".svg", ".pdf"), force=force,
+                   inputs=(instance,))
+    prepare_output(animate, "--animate", force=force, inputs=(instance,))
     res = simulate(inst, fn, observability, seed, objective=objective, sharing=sharing,
                    comm_range=comm_range, horizon=horizon, dt=dt,
                    stop_on_loss=not continue_after_loss, time_limit=time_limit,

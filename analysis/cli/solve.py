@@ -41,10 +41,12 @@ JSON when they parse as JSON), e.g. --option max_fires=10 for enumerate.""")
 @click.option("--json", "as_json", is_flag=True, help="Print exactly a creds-solution/1 object.")
 @click.option("--schedule", is_flag=True, help="With --json, add the per-fire schedule under `fires`.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
-              help="Also write the solution to this file (its folder is created).")
+              help="Also write the solution to this file (its folder is created); never the "
+                   "instance, and an existing file only with --force.")
+@click.option("--force", is_flag=True, help="Let -o replace an existing file.")
 def command(instance: str, method: str, objective: str, time_limit: float | None, seed: int,
             option: tuple[str, ...], log: bool, as_json: bool, schedule: bool,
-            output: str | None) -> None:
+            output: str | None, force: bool) -> None:
     started = time.perf_counter()  # an exact method's time limit counts from here (imports, reading)
     try:
         fn = registry.get(method)
@@ -52,7 +54,7 @@ def command(instance: str, method: str, objective: str, time_limit: float | None
         raise click.BadParameter(str(exc.args[0]), param_hint="--method") from None
     opts = parse_method_options(option, method)
     inst = load_instance(instance)
-    prepare_output(output, "--output")
+    prepare_output(output, "--output", force=force, inputs=(instance,))
     check_method_options(method, opts)
     add_log_handler(log)
     from analysis.runner import budget_from

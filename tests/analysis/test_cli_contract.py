@@ -320,7 +320,7 @@ def test_solution_file_written_atomically(tmp_path: Path, capsys, monkeypatch) -
         raise KeyboardInterrupt
 
     monkeypatch.setattr(io, "solution_json", boom)
-    code, _, _ = run_cli(["solve", EXAMPLE, "-m", "edf", "-o", str(target)], capsys)
+    code, _, _ = run_cli(["solve", EXAMPLE, "-m", "edf", "-o", str(target), "--force"], capsys)
     assert code == 130
     assert target.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["s.json"]
 
@@ -416,7 +416,8 @@ def test_convergence_progress_on_a_terminal(capsys, monkeypatch) -> None:
 
 def test_animation_progress_on_a_terminal(tmp_path: Path, capsys, monkeypatch) -> None:
     gif = tmp_path / "a" / "r.gif"
-    args = ["simulate", EXAMPLE, "--planner", "edf", "--animate", str(gif), "--frames", "3"]
+    args = ["simulate", EXAMPLE, "--planner", "edf", "--animate", str(gif), "--frames", "3",
+            "--force"]
     code, _, err = run_cli(args, capsys)
     assert code == 0 and "rendering" not in err and gif.read_bytes()[:3] == b"GIF"
     _as_terminal(monkeypatch)
