@@ -49,11 +49,23 @@ def _load_json(path: PathLike, error: type[InstanceError] | type[SolutionError])
     return _parse_json(text, str(p), error)
 
 
+class _NotJson(ValueError):
+    pass
+
+
+def _no_constants(name: str) -> Any:
+    raise _NotJson(name)
+
+
 def _parse_json(text: str, source: str, error: type[InstanceError] | type[SolutionError]) -> Any:
+    constants = _no_constants if error is SolutionError else None
     try:
-        return json.loads(text, object_pairs_hook=_no_duplicate_keys)
+        return json.loads(text, object_pairs_hook=_no_duplicate_keys, parse_constant=constants)
     except _DuplicateKey as exc:
         raise error(f"malformed JSON: duplicate key {exc.args[0]!r}", source=source) from None
+    except _NotJson as exc:
+        raise error(f"malformed JSON: {exc.args[0]} is not a JSON number (a figure that is not "
+                    "finite is written null)", source=source) from None
     except json.JSONDecodeError as exc:
         raise error(f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}",
                     source=source) from None
@@ -148,12 +160,123 @@ def solution_from_dict(doc: Any, instance: Instance, *, source: str | None = Non
             )
         if "routes" not in doc:
             raise SolutionError("missing", field="routes")
+        check_solution_fields(doc)
         if bind:
             _check_binding(doc, instance)
         plan = Plan.from_ids(instance, doc["routes"])
     except SolutionError as err:
         raise (err.with_source(source) if source else err) from None
     return plan, doc
+
+
+_HASH_CHARS = frozenset("0123456789abcdef")
+_STATUSES = ("optimal", "feasible", "infeasible", "time_limit", "error")
+_OBJECTIVES = ("area", "sum_start", "makespan")
+_FIGURES = ("area", "sum_start", "makespan", "quench_time", "fer")
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _is_integer(v: Any) -> bool:
+    # JSON Schema's "integer": a number with no fractional part (3.0 included)
+    return _is_number(v) and float(v).is_integer()
+
+
+def _kind(v: Any) -> str:
+    return json.dumps(v)[:40] if v is None or isinstance(v, (bool, int, float, str)) \
+        else type(v).__name__.replace("dict", "object").replace("list", "array")
+
+
+def _figure(v: Any, where: str) -> None:
+    if v is not None and not _is_number(v):
+        raise SolutionError(f"must be a number or null, got {_kind(v)}", field=where)
+
+
+def _count(v: Any, where: str) -> None:
+    if not _is_integer(v) or v < 0:
+        raise SolutionError(f"must be a non-negative integer, got {_kind(v)}", field=where)
+
+
+def _typed(doc: Mapping[str, Any], key: str, typ: type, what: str) -> Any:
+    v = doc.get(key)
+    if key in doc and not isinstance(v, typ):
+        raise SolutionError(f"must be {what}, got {_kind(v)}", field=key)
+    return v
+
+
+def check_solution_fields(doc: Mapping[str, Any]) -> None:
+    """Check every field of a ``creds-solution/1`` document as its JSON Schema does.
+
+    ``instances/schemas/creds-solution-1.schema.json`` and this function accept
+    and refuse the same documents (a test holds them to it): types, the
+    ``status`` and ``objective_name`` values, the figures (numbers or ``null``),
+    counts (non-negative integers), ``bound`` (``null`` or an object with
+    ``mitigated``), ``runtime_s`` (a number >= 0), the hash's form, the
+    per-fire rows. The routes are checked by :meth:`Plan.from_ids` (against the
+    instance). Raises :class:`SolutionError` naming the field.
+    """
+    for key in ("instance", "method", "toolkit_version"):
+        _typed(doc, key, str, "a string")
+    h = _typed(doc, "instance_hash", str, "a string")
+    if isinstance(h, str) and (len(h) != 64 or not set(h) <= _HASH_CHARS):
+        raise SolutionError("must be 64 lower-case hexadecimal digits (a SHA-256)",
+                            field="instance_hash")
+    for key, values in (("status", _STATUSES), ("objective_name", _OBJECTIVES)):
+        if key in doc and doc[key] not in values:
+            raise SolutionError(f"unknown {key.replace('_', ' ')} {_kind(doc[key])}; one of "
+                                f"{', '.join(values)}", field=key)
+    objective = _typed(doc, "objective", dict, "an object of figures")
+    if objective is not None:
+        if "mitigated" in objective:
+            _count(objective["mitigated"], "objective.mitigated")
+        if "success" in objective and not isinstance(objective["success"], bool):
+            raise SolutionError(f"must be true or false, got {_kind(objective['success'])}",
+                                field="objective.success")
+        for key, v in objective.items():
+            if key in _FIGURES:
+                _figure(v, f"objective.{key}")
+            elif key not in ("mitigated", "success"):
+                raise SolutionError(f"unknown figure; known: mitigated, success, "
+                                    f"{', '.join(_FIGURES)}", field=f"objective.{key}")
+    if "bound" in doc and doc["bound"] is not None:
+        bound = _typed(doc, "bound", dict, "null or an object")
+        if "mitigated" not in bound:
+            raise SolutionError("missing", field="bound.mitigated")
+        for key in ("mitigated", "min_count"):
+            if key in bound:
+                _count(bound[key], f"bound.{key}")
+        for key in _OBJECTIVES:
+            if key in bound:
+                _figure(bound[key], f"bound.{key}")
+        if "count_proven" in bound and not isinstance(bound["count_proven"], bool):
+            raise SolutionError(f"must be true or false, got {_kind(bound['count_proven'])}",
+                                field="bound.count_proven")
+    if "runtime_s" in doc:
+        v = doc["runtime_s"]
+        if not _is_number(v) or v < 0:
+            raise SolutionError(f"must be a number of seconds >= 0, got {_kind(v)}",
+                                field="runtime_s")
+    _typed(doc, "info", dict, "an object")
+    fires = _typed(doc, "fires", list, "an array of per-fire rows")
+    for k, row in enumerate(fires or ()):
+        where = f"fires[{k}]"
+        if not isinstance(row, dict):
+            raise SolutionError(f"must be an object, got {_kind(row)}", field=where)
+        if not isinstance(row.get("id"), str):
+            raise SolutionError("must be a string" if "id" in row else "missing",
+                                field=f"{where}.id")
+        if "uav" in row and row["uav"] is not None and not isinstance(row["uav"], str):
+            raise SolutionError(f"must be a string or null, got {_kind(row['uav'])}",
+                                field=f"{where}.uav")
+        for key in ("start", "completion", "area_start", "quench_time"):
+            if key in row:
+                _figure(row[key], f"{where}.{key}")
+        for key in ("missed", "done"):
+            if key in row and not isinstance(row[key], bool):
+                raise SolutionError(f"must be true or false, got {_kind(row[key])}",
+                                    field=f"{where}.{key}")
 
 
 def _check_binding(doc: Mapping[str, Any], instance: Instance) -> None:
@@ -194,7 +317,9 @@ def check_claims(doc: Mapping[str, Any], evaluation: Evaluation, *, source: str 
 
     ``status``, when present, must be one of :class:`~instances.result.Status`;
     each figure claimed under ``objective`` must equal the shared evaluator's
-    re-scoring of the routes (to ``rel_tol``/``abs_tol``; ``null`` claims a
+    re-scoring of the routes (to ``rel_tol``/``abs_tol``, or to the precision
+    the claim is written with: ``5234.1`` claims the figure rounded to one
+    decimal, see :func:`printed_precision`; counts exactly; ``null`` claims a
     figure that is not finite). Raises :class:`SolutionError` naming the field.
     """
     try:
@@ -228,9 +353,26 @@ def _same(claimed: Any, ours: Any, rel_tol: float, abs_tol: float) -> bool:
         return ours is None or (isinstance(ours, float) and not math.isfinite(ours))
     if not isinstance(claimed, (int, float)) or not isinstance(ours, (int, float)):
         return False
-    if not math.isfinite(float(ours)):
+    if not math.isfinite(float(ours)) or not math.isfinite(float(claimed)):
         return False
-    return math.isclose(float(claimed), float(ours), rel_tol=rel_tol, abs_tol=abs_tol)
+    if isinstance(ours, int):  # a count: exactly
+        return float(claimed) == float(ours)
+    if math.isclose(float(claimed), float(ours), rel_tol=rel_tol, abs_tol=abs_tol):
+        return True
+    # a figure rounded for print (the README's "area": 5234.1): equal to ours rounded to the
+    # digits written, i.e. within half a unit of its last digit
+    return abs(float(claimed) - float(ours)) <= printed_precision(claimed) * (1 + 1e-9)
+
+
+def printed_precision(value: float) -> float:
+    """Half a unit of the last digit of ``value`` as written (shortest repr): 0.05 for 5234.1.
+
+    ``812`` and ``812.0`` give 0.5 and 0.05, ``1.5e-07`` gives 5e-09.
+    """
+    text = repr(value) if isinstance(value, float) else str(int(value))
+    mantissa, _, exp = text.lower().partition("e")
+    decimals = len(mantissa.partition(".")[2]) - (int(exp) if exp else 0)
+    return 0.5 * 10.0 ** (-decimals)
 
 
 def solution_json(result: Result, instance: Instance, *, schedule: bool = False) -> str:
