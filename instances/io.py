@@ -114,6 +114,13 @@ def atomic_path(path: PathLike) -> Iterator[Path]:
     try:
         yield tmp_path
         os.replace(tmp_path, p)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            tmp_path.unlink()
+        if exc.filename is not None and str(exc.filename) == str(tmp_path):
+            # say which file was asked for, not the temporary name beside it
+            raise type(exc)(exc.errno, exc.strerror, str(p)) from None
+        raise
     except BaseException:
         with contextlib.suppress(OSError):
             tmp_path.unlink()

@@ -204,6 +204,11 @@ def _main(argv: list[str] | None) -> int:
         cli.main(args=argv, prog_name="creds", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return int(exc.exit_code or 0)
+    except click.exceptions.NoArgsIsHelpError as exc:
+        # bare ``creds``: the normal help, not squashed into one line; status 2 as for every
+        # other command line that names no work (click's own convention)
+        click.echo(exc.ctx.get_help(), err=True)
+        return 2
     except click.ClickException as exc:
         # one line, as for every other bad input (click's default adds a usage block)
         ctx = getattr(exc, "ctx", None)

@@ -39,6 +39,11 @@ class FiniteFloat(click.FloatRange):
 #: A time limit: a finite number of seconds > 0.
 SECONDS = FiniteFloat(min=0, min_open=True)
 
+#: A random seed: 0 <= seed <= 2^31 - 1, the range every backend takes (numpy's generators
+#: refuse negatives, HiGHS' and CP-SAT's seeds are 32-bit signed). Negative seeds are refused
+#: by every command, naming --seed, rather than accepted by some and failing in others.
+SEED = click.IntRange(min=0, max=2**31 - 1)
+
 
 def load_instance(path: str) -> Instance:
     """Read an instance file, a library instance (``lib:paper-example``) or ``-`` (stdin)."""
@@ -54,8 +59,26 @@ def load_instance(path: str) -> Instance:
         try:
             return read_instance(lib_path(path[4:]))
         except KeyError as exc:
-            raise click.BadParameter(str(exc.args[0])) from None
+            raise click.BadParameter(_library_hint(path[4:]) or str(exc.args[0]),
+                                     param_hint="INSTANCE") from None
     return read_instance(path)
+
+
+def _library_hint(name: str) -> str | None:
+    """For ``lib:NAME`` naming a set (a folder of the library) or nothing: what there is."""
+    from instances import library
+
+    sets = sorted(p.name for p in library.ROOT.iterdir()
+                  if p.is_dir() and any(p.glob("*.json")))
+    folder = library.ROOT / name
+    if folder.is_dir():
+        files = sorted(q.stem for q in folder.glob("*.json"))
+        if files:
+            return (f"lib:{name} is a set of {len(files)} instances, not one instance: give one "
+                    f"as lib:{name}/NAME (e.g. lib:{name}/{files[0]}), or run the whole set with "
+                    f"creds benchmark lib:{name}")
+    return (f"no library instance {name!r}; instances: {', '.join(library.names())}; sets "
+            f"(lib:SET/NAME): {', '.join(sets)}; creds library lists them")
 
 
 def print_json(doc: Any) -> None:
@@ -108,8 +131,22 @@ def prepare_output(path: str | None, option: str, *, force: bool = True,
                                  param_hint=option)
     if p.exists() and not force:
         raise click.BadParameter(f"{path}: exists; pass --force to overwrite it", param_hint=option)
-    prepare_folder(str(p.parent) if str(p.parent) else ".", option)
+    folder = prepare_folder(str(p.parent) if str(p.parent) else ".", option)
+    _try_writing(folder, path, option)
     return p
+
+
+def _try_writing(folder: Path, path: str, option: str) -> None:
+    """Create and remove a temporary file in ``folder``: a file system that refuses new files
+    (``/proc``, read-only mounts) fails now, naming ``path``, not after the work."""
+    import tempfile
+
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".creds-probe-", delete=True):
+            pass
+    except OSError as exc:
+        raise click.BadParameter(f"{path}: cannot write there ({exc.strerror or exc})",
+                                 param_hint=option) from None
 
 
 def _same_file(out: Path, given: str) -> bool:

@@ -23,7 +23,7 @@ import numpy as np
 from creds.planner import plan_creds
 from instances import evaluate, generators
 
-from .common import FiniteFloat
+from .common import SEED, FiniteFloat
 
 
 def _paper_table() -> dict[tuple[str, str, int], tuple[float, float]]:
@@ -130,6 +130,27 @@ def _int_list(value: str, name: str) -> list[int]:
     return out
 
 
+#: Bytes per fire pair of one CREDS plan (its n x n tables: measured ~48 n^2 bytes at 1,500
+#: fires) and of one instance of the study (its cached n x n distances, 8 n^2, kept per run).
+PLAN_BYTES_PER_PAIR, RUN_BYTES_PER_PAIR = 48, 8
+#: The study's memory budget: beyond it, it is refused up front.
+MEMORY_LIMIT = 4 * 2**30
+
+
+def study_bytes(n_fires: int, runs: int) -> int:
+    """An estimate of the peak memory of the study at ``n_fires`` fires and ``runs`` runs."""
+    return (PLAN_BYTES_PER_PAIR + RUN_BYTES_PER_PAIR * runs) * n_fires * n_fires
+
+
+def _check_memory(n_fires: int, runs: int) -> None:
+    need = study_bytes(n_fires, runs)
+    if need > MEMORY_LIMIT:
+        raise click.UsageError(
+            f"--fires {n_fires} with --runs {runs} would need about {need / 2**30:,.1f} GiB "
+            f"(~{PLAN_BYTES_PER_PAIR} + {RUN_BYTES_PER_PAIR} x runs bytes per pair of fires); "
+            f"the limit is {MEMORY_LIMIT / 2**30:g} GiB: lower --fires or --runs")
+
+
 def _choice_list(value: str, allowed: tuple[str, ...], name: str) -> list[str]:
     out = [x.strip() for x in value.split(",") if x.strip()]
     bad = [x for x in out if x not in allowed]
@@ -147,7 +168,8 @@ def _choice_list(value: str, allowed: tuple[str, ...], name: str) -> list[str]:
               help="Teams (homogeneous, heterogeneous).")
 @click.option("--costs", default="baseline,dpmc", show_default=True,
               help="Path costs (baseline, dpmc, area, sum_start).")
-@click.option("--set-seed", type=int, default=0, show_default=True, help="Fire-centre set seed.")
+@click.option("--set-seed", type=SEED, default=0, show_default=True,
+              help="Fire-centre set seed, 0 to 2^31 - 1.")
 @click.option("--spread-rate", type=FiniteFloat(min=0, min_open=True),
               default=generators.PAPER_SPREAD_RATE, show_default=True, help="Fire spread rate (m/s).")
 @click.option("--w1", type=click.IntRange(min=1), default=2, show_default=True,
@@ -166,6 +188,7 @@ def command(runs: int, fires: str, teams: str, costs: str, set_seed: int, spread
     fl = _int_list(fires, "--fires")
     tl = _choice_list(teams, tuple(generators.PAPER_TEAMS), "--teams")
     cl = _choice_list(costs, ("baseline", "dpmc", "area", "sum_start"), "--costs")
+    _check_memory(max(fl), runs)
     from .common import print_json, quiet_progress
 
     with _Progress(len(fl) * len(tl) * len(cl) * runs, not quiet_progress(as_json)) as bar:

@@ -13,6 +13,7 @@ from instances import Instance
 from .common import (
     OBJECTIVE_CHOICE,
     SECONDS,
+    SEED,
     FiniteFloat,
     load_instance,
     prepare_output,
@@ -27,7 +28,8 @@ from .common import (
               help=f"Planner: {', '.join(registry.names())} (default: creds if available, else edf).")
 @click.option("--observability", type=click.Choice(OBSERVABILITY), default="partial",
               show_default=True, help="full: every ignited fire is known; partial: sensing + sharing.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the search (and planner).")
+@click.option("--seed", type=SEED, default=0, show_default=True,
+              help="Seed of the search (and planner), 0 to 2^31 - 1.")
 @click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True,
               help="Objective handed to the planner.")
 @click.option("--sharing", type=click.Choice(SHARING), default="graph", show_default=True,

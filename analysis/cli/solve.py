@@ -11,6 +11,7 @@ from analysis import registry
 from .common import (
     OBJECTIVE_CHOICE,
     SECONDS,
+    SEED,
     add_log_handler,
     check_method_options,
     load_instance,
@@ -32,7 +33,8 @@ JSON when they parse as JSON), e.g. --option max_fires=10 for enumerate.""")
               help="Figure minimised after the number of fires mitigated.")
 @click.option("--time-limit", type=SECONDS, default=None,
               help="Time limit in seconds (exact solvers; CREDS stops consensus at it).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
+@click.option("--seed", type=SEED, default=0, show_default=True,
+              help="Random seed, 0 to 2^31 - 1.")
 @click.option("--option", "option", multiple=True, metavar="KEY=VALUE",
               help="A method option (repeatable), e.g. max_fires=10.")
 @click.option("--log", "--verbose", "log", is_flag=True,
