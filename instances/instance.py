@@ -45,16 +45,19 @@ class FieldRange:
     zero: bool = False
 
     def text(self) -> str:
-        """``"[0.001, 1e+09] m^2/s"``, or ``"0 or [...]"`` where 0 is accepted too."""
-        span = f"[{self.lo:g}, {self.hi:g}] {self.unit}"
-        return f"0 or {span}" if self.zero and self.lo > 0 else span
+        """``"[0.001, 1e+09] m^2/s"``."""
+        return f"[{self.lo:g}, {self.hi:g}] {self.unit}"
+
+    def phrase(self) -> str:
+        """``"in [0.001, 1e+09] m^2/s"``, or ``"0 or in [...]"`` where 0 is accepted too."""
+        return f"0 or in {self.text()}" if self.zero and self.lo > 0 else f"in {self.text()}"
 
     def holds(self, value: float) -> bool:
         """Whether ``value`` is in the range."""
         return (self.lo <= value <= self.hi) or (self.zero and value == 0.0)
 
 
-#: The range of every numeric field (``docs/design.md``, "File formats"). Chosen so that every
+#: The range of every numeric field (also in ``schemas/creds-instance-1.schema.json``). Chosen so every
 #: derived quantity stays finite in float64 (max ~1.8e308), with room for any physical
 #: instance: with ``q <= 1e9`` and a spreading fire's ``s >= 1e-6`` the critical radius
 #: ``q / (2 pi s)`` is at most 1.6e14 m and ``r_c / s`` at most 1.6e20 s, so a deadline is at
@@ -471,7 +474,7 @@ class Instance:
 
 def _check_range(rng: FieldRange, value: float, where: str) -> None:
     if not rng.holds(value):
-        raise InstanceError(f"must be {rng.text()} (the range where the physics stays finite), "
+        raise InstanceError(f"must be {rng.phrase()} (where the physics stays finite), "
                             f"got {value!r}", field=where)
 
 
