@@ -93,6 +93,45 @@ def _tangent_row(c: float, beta: float) -> tuple[int, int]:
     return kb, rhs
 
 
+#: CP-SAT's integer variables are 64-bit and its tangent rows multiply them by ``SCALE``
+#: (2^20): a deadline beyond this many ticks, or areas beyond this many area units, cannot
+#: be modelled (2^40 ticks of 0.01 s are 348 years; 2^40 units of 0.01 m^2 are 11,000 km^2).
+MAX_TICKS = 2**40
+MAX_AREA_UNITS = 2**40
+
+
+def _check_ticks(instance: Instance, prep: Prepared, h: float) -> None:
+    """Refuse (``ValueError``, one line) an instance the model's integers cannot hold.
+
+    A fire that does not spread has no deadline (``inf``); a deadline beyond
+    :data:`MAX_TICKS` ticks of ``h`` seconds, or a fire whose area at its
+    critical radius (the largest it can have when a UAV starts on it) exceeds
+    :data:`MAX_AREA_UNITS` area units, overflows CP-SAT's 64-bit integers. Each
+    would fail while the model is built; other methods (``routes``, ``milp``)
+    take such instances.
+    """
+    dl = np.where(prep.allowed, prep.deadline, 0.0)
+    free = np.asarray(prep.free, dtype=int)
+    rc = np.where(prep.allowed, instance.critical_radius[:, free], 0.0)
+    area_units = math.pi * rc**2 / AREA_UNIT
+    if (np.all(np.isfinite(dl)) and float(dl.max(initial=0.0)) / h <= MAX_TICKS
+            and float(area_units.max(initial=0.0)) <= MAX_AREA_UNITS):
+        return
+    bad_t = ~np.isfinite(dl) | (dl / h > MAX_TICKS)
+    i, k = (np.argwhere(bad_t) if bad_t.any() else np.argwhere(area_units > MAX_AREA_UNITS))[0]
+    fire = instance.fire_ids[prep.free[int(k)]]
+    d = float(dl[i, k])
+    if not math.isfinite(d):
+        what = "has no deadline (it does not spread)"
+    elif bad_t.any():
+        what = f"has its deadline at {d:.3g} s, beyond {MAX_TICKS:.3g} ticks of {h:g} s"
+    else:
+        what = (f"may reach {float(area_units[i, k]) * AREA_UNIT:.3g} m^2 before its deadline, "
+                f"beyond {MAX_AREA_UNITS * AREA_UNIT:.3g} m^2")
+    raise ValueError(f"cpsat: fire {fire!r} {what}: CP-SAT's integers cannot hold it; "
+                     "use --method routes or milp")
+
+
 class _Model:
     def __init__(self, prep: Prepared, h: float):
         self.prep, self.h = prep, h
@@ -621,6 +660,7 @@ def solve(
                      fig_lb=None, optimal_claim=True, timed_out=False, info=info)
         res.info["tolerance"] = 0.0
         return res
+    _check_ticks(instance, prep, h)
     model = _Model(prep, h)
     t_start = time.perf_counter()
     greedy = greedy_routes(prep)

@@ -122,3 +122,25 @@ def test_instance_schema_carries_the_same_ranges() -> None:
             assert not list(v.iter_errors(_set(doc, key, value))), (key, value)
         for value in bad:
             assert list(v.iter_errors(_set(doc, key, value))), (key, value)
+
+
+@pytest.mark.parametrize(("key", "value", "words"), [
+    ("fires.spread_rate", 0.0, "has no deadline (it does not spread)"),
+    ("uavs.quench_rate", 1e9, "CP-SAT's integers cannot hold it"),
+])
+def test_cpsat_refuses_what_its_integers_cannot_hold(tmp_path: Path, capsys, key: str,
+                                                     value: float, words: str) -> None:
+    # before: an internal error (OverflowError: cannot convert float infinity to integer, or
+    # ortools' Domain refusing a tick beyond 64 bits), exit 1, for an instance the reader accepts
+    doc = _set(example_doc(), key, value)
+    if key == "uavs.quench_rate":
+        for f in doc["fires"]:
+            f["spread_rate"] = 1e-6
+    p = tmp_path / "i.json"
+    p.write_text(json.dumps(doc))
+    code = main(["solve", str(p), "-m", "cpsat", "--time-limit", "5"])
+    out, err = capsys.readouterr()
+    assert code == 2 and one_error_line(err), err
+    assert words in err and "use --method routes or milp" in err
+    assert main(["solve", str(p), "-m", "routes", "--time-limit", "5", "--json"]) == 0
+    capsys.readouterr()
