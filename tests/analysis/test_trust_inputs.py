@@ -144,3 +144,16 @@ def test_cpsat_refuses_what_its_integers_cannot_hold(tmp_path: Path, capsys, key
     assert words in err and "use --method routes or milp" in err
     assert main(["solve", str(p), "-m", "routes", "--time-limit", "5", "--json"]) == 0
     capsys.readouterr()
+
+
+@pytest.mark.parametrize("method", ["edf", "creds", "baseline", "greedy", "creds-exchange", "cbba"])
+def test_heuristics_plan_with_finite_figures_at_the_edges_of_the_ranges(method: str) -> None:
+    from analysis import registry
+
+    fn = registry.get(method)
+    for q, s, r0, v, t0, side in itertools.product(
+            _edges("uavs.quench_rate"), _edges("fires.spread_rate"), _edges("fires.radius"),
+            _edges("uavs.speed"), _edges("fires.ignition_time"), _edges("area.width")):
+        res = fn(_edge_instance(q, s, r0, v, t0, side))
+        for name, value in res.figures.items():
+            assert math.isfinite(float(value)), (method, name, value, q, s, r0, v, t0, side)
