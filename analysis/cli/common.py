@@ -58,13 +58,13 @@ def load_instance(path: str) -> Instance:
 
         try:
             return read_instance(lib_path(path[4:]))
-        except KeyError as exc:
-            raise click.BadParameter(_library_hint(path[4:]) or str(exc.args[0]),
+        except KeyError:
+            raise click.BadParameter(_library_hint(path[4:]),
                                      param_hint="INSTANCE") from None
     return read_instance(path)
 
 
-def _library_hint(name: str) -> str | None:
+def _library_hint(name: str) -> str:
     """For ``lib:NAME`` naming a set (a folder of the library) or nothing: what there is."""
     from instances import library
 
