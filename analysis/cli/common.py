@@ -12,7 +12,7 @@ import json
 import math
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -39,6 +39,11 @@ class FiniteFloat(click.FloatRange):
 #: A time limit: a finite number of seconds > 0.
 SECONDS = FiniteFloat(min=0, min_open=True)
 
+#: A random seed: 0 <= seed <= 2^31 - 1, the range every backend takes (numpy's generators
+#: refuse negatives, HiGHS' and CP-SAT's seeds are 32-bit signed). Negative seeds are refused
+#: by every command, naming --seed, rather than accepted by some and failing in others.
+SEED = click.IntRange(min=0, max=2**31 - 1)
+
 
 def load_instance(path: str) -> Instance:
     """Read an instance file, a library instance (``lib:paper-example``) or ``-`` (stdin)."""
@@ -53,9 +58,27 @@ def load_instance(path: str) -> Instance:
 
         try:
             return read_instance(lib_path(path[4:]))
-        except KeyError as exc:
-            raise click.BadParameter(str(exc.args[0])) from None
+        except KeyError:
+            raise click.BadParameter(_library_hint(path[4:]),
+                                     param_hint="INSTANCE") from None
     return read_instance(path)
+
+
+def _library_hint(name: str) -> str:
+    """For ``lib:NAME`` naming a set (a folder of the library) or nothing: what there is."""
+    from instances import library
+
+    sets = sorted(p.name for p in library.ROOT.iterdir()
+                  if p.is_dir() and any(p.glob("*.json")))
+    folder = library.ROOT / name
+    if folder.is_dir():
+        files = sorted(q.stem for q in folder.glob("*.json"))
+        if files:
+            return (f"lib:{name} is a set of {len(files)} instances, not one instance: give one "
+                    f"as lib:{name}/NAME (e.g. lib:{name}/{files[0]}), or run the whole set with "
+                    f"creds benchmark lib:{name}")
+    return (f"no library instance {name!r}; instances: {', '.join(library.names())}; sets "
+            f"(lib:SET/NAME): {', '.join(sets)}; creds library lists them")
 
 
 def print_json(doc: Any) -> None:
@@ -66,8 +89,13 @@ def print_json(doc: Any) -> None:
 
 
 def prepare_output(path: str | None, option: str, *, force: bool = True,
-                   suffixes: tuple[str, ...] | None = None) -> Path | None:
+                   suffixes: tuple[str, ...] | None = None,
+                   inputs: Sequence[str] = ()) -> Path | None:
     """Check an output file path up front and create its folder.
+
+    The rule of every ``-o`` (and other output file) of the command line: an
+    input of the command is never overwritten (not even with ``--force``), and
+    an existing file only with ``force`` (``--force``).
 
     Parameters
     ----------
@@ -79,25 +107,68 @@ def prepare_output(path: str | None, option: str, *, force: bool = True,
         Whether an existing file may be replaced (else it is refused).
     suffixes
         Accepted file name endings (lower case, with the dot), if restricted.
+    inputs
+        The command's input files as given (``lib:NAME`` and ``-`` are resolved
+        or skipped): ``path`` may not be one of them.
 
     Raises
     ------
     click.BadParameter
-        The path is a folder, has a refused suffix, exists (without ``force``)
-        or its folder cannot be created or written.
+        The path is a folder, an input, has a refused suffix, exists (without
+        ``force``) or its folder cannot be created or written.
     """
     if path is None:
         return None
     p = Path(path)
     if p.is_dir():
         raise click.BadParameter(f"{path}: is a directory, give a file name", param_hint=option)
+    for given in inputs:
+        if _same_file(p, given):
+            raise click.BadParameter(f"{path}: is the input {given}; write to another file "
+                                     "(an input is never overwritten)", param_hint=option)
     if suffixes is not None and p.suffix.lower() not in suffixes:
         raise click.BadParameter(f"{path}: expected a {' or '.join(suffixes)} file",
                                  param_hint=option)
     if p.exists() and not force:
         raise click.BadParameter(f"{path}: exists; pass --force to overwrite it", param_hint=option)
-    prepare_folder(str(p.parent) if str(p.parent) else ".", option)
+    folder = prepare_folder(str(p.parent) if str(p.parent) else ".", option)
+    _try_writing(folder, path, option)
     return p
+
+
+def _try_writing(folder: Path, path: str, option: str) -> None:
+    """Create and remove a temporary file in ``folder``: a file system that refuses new files
+    (``/proc``, read-only mounts) fails now, naming ``path``, not after the work."""
+    import tempfile
+
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".creds-probe-", delete=True):
+            pass
+    except OSError as exc:
+        raise click.BadParameter(f"{path}: cannot write there ({exc.strerror or exc})",
+                                 param_hint=option) from None
+
+
+def _same_file(out: Path, given: str) -> bool:
+    """Whether the output ``out`` is the input ``given`` (a path or ``lib:NAME``; ``-`` is not)."""
+    if given == "-":
+        return False
+    src: Path
+    if given.startswith("lib:"):
+        try:
+            from instances.library import path as lib_path
+
+            src = Path(lib_path(given[4:]))
+        except (KeyError, ValueError, OSError):
+            return False
+    else:
+        src = Path(given)
+    try:
+        if out.exists() and src.exists():
+            return os.path.samefile(out, src)
+        return out.resolve() == src.resolve()
+    except OSError:
+        return False
 
 
 def prepare_folder(path: str, option: str) -> Path:
@@ -123,9 +194,17 @@ def parse_value(text: str) -> Any:
         return text
 
 
+class MethodOptions(dict[str, Any]):
+    """Parsed method options; ``raw`` keeps each value's text as given, for messages."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.raw: dict[str, str] = {}
+
+
 def parse_method_options(items: tuple[str, ...], method: str) -> dict[str, Any]:
     """``("max_fires=10",)`` -> ``{"max_fires": 10}`` for one method (``METHOD.KEY=`` also accepted)."""
-    out: dict[str, Any] = {}
+    out = MethodOptions()
     for item in items:
         key, eq, value = item.partition("=")
         key = key.strip()
@@ -135,6 +214,7 @@ def parse_method_options(items: tuple[str, ...], method: str) -> dict[str, Any]:
         if not (eq and key):
             raise click.BadParameter(f"expected KEY=VALUE, got {item!r}", param_hint="--option")
         out[key] = parse_value(value)
+        out.raw[key] = value
     return out
 
 
@@ -151,19 +231,35 @@ def _probe_instance() -> Instance:
 
 
 def check_method_options(method: str, options: Mapping[str, Any], option: str = "--option") -> None:
-    """Refuse options that ``method`` does not take, before any run starts.
+    """Refuse options that ``method`` does not take, or bad values, before any run starts.
 
-    The registry's methods check their own options (name and value) when
-    called; they are called here once on a one-UAV, one-fire instance with the
-    options, so an unknown or ill-typed option fails now, with the method's
-    own message, instead of in every run. A method that declares its options
-    (a ``options`` attribute of its registry entry) is checked by name first.
+    A built-in method's options are declared in :mod:`analysis.options` (name,
+    type, range); they are checked against the declarations, without running
+    anything. A method that declares nothing there (a plug-in) is called once on
+    a one-UAV, one-fire instance with the options, so that an unknown or
+    ill-typed option fails now, with the method's own message, instead of in
+    every run (a plug-in's MethodSpec or function with an ``options`` attribute
+    is checked by name first).
 
     Raises
     ------
     click.BadParameter
-        The method rejects the options.
+        An unknown option or a bad value; the message names ``--option KEY=VALUE``.
     """
+    from analysis import options as declared
+
+    if declared.declared(method) is not None:
+        for key, value in options.items():
+            try:
+                declared.check(method, {key: value})
+            except ValueError as exc:
+                raise click.UsageError(f"--option {_given(options, key)}: {method}: "
+                                       f"{_one_line(exc)}") from None
+        try:
+            declared.check(method, options)
+        except ValueError as exc:
+            raise click.UsageError(f"--option: {method}: {_one_line(exc)}") from None
+        return
     if not options:
         return
     from analysis import registry
@@ -179,10 +275,22 @@ def check_method_options(method: str, options: Mapping[str, Any], option: str = 
     try:
         fn(_probe_instance(), time_limit=1.0, seed=0, **dict(options))
     except (ValueError, TypeError) as exc:
-        raise click.BadParameter(f"{method}: {' '.join(str(exc).split())}",
-                                 param_hint=option) from None
+        raise click.BadParameter(f"{method}: {_one_line(exc)}", param_hint=option) from None
     except Exception:  # noqa: BLE001 - not an option problem; the real runs will tell
         return
+
+
+def _given(options: Mapping[str, Any], key: str) -> str:
+    """``"graph=line"``: the option as given on the command line (its value re-written if unknown)."""
+    raw = getattr(options, "raw", {}).get(key)
+    if raw is None:
+        value = options[key]
+        raw = value if isinstance(value, str) else json.dumps(value)
+    return f"{key}={raw}"
+
+
+def _one_line(exc: object) -> str:
+    return " ".join(str(exc).split())
 
 
 def add_log_handler(verbose: bool) -> None:

@@ -11,6 +11,7 @@ from analysis import registry
 from .common import (
     OBJECTIVE_CHOICE,
     SECONDS,
+    SEED,
     add_log_handler,
     check_method_options,
     load_instance,
@@ -32,7 +33,8 @@ JSON when they parse as JSON), e.g. --option max_fires=10 for enumerate.""")
               help="Figure minimised after the number of fires mitigated.")
 @click.option("--time-limit", type=SECONDS, default=None,
               help="Time limit in seconds (exact solvers; CREDS stops consensus at it).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
+@click.option("--seed", type=SEED, default=0, show_default=True,
+              help="Random seed, 0 to 2^31 - 1.")
 @click.option("--option", "option", multiple=True, metavar="KEY=VALUE",
               help="A method option (repeatable), e.g. max_fires=10.")
 @click.option("--log", "--verbose", "log", is_flag=True,
@@ -41,10 +43,12 @@ JSON when they parse as JSON), e.g. --option max_fires=10 for enumerate.""")
 @click.option("--json", "as_json", is_flag=True, help="Print exactly a creds-solution/1 object.")
 @click.option("--schedule", is_flag=True, help="With --json, add the per-fire schedule under `fires`.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
-              help="Also write the solution to this file (its folder is created).")
+              help="Also write the solution to this file (its folder is created); never the "
+                   "instance, and an existing file only with --force.")
+@click.option("--force", is_flag=True, help="Let -o replace an existing file.")
 def command(instance: str, method: str, objective: str, time_limit: float | None, seed: int,
             option: tuple[str, ...], log: bool, as_json: bool, schedule: bool,
-            output: str | None) -> None:
+            output: str | None, force: bool) -> None:
     started = time.perf_counter()  # an exact method's time limit counts from here (imports, reading)
     try:
         fn = registry.get(method)
@@ -52,7 +56,7 @@ def command(instance: str, method: str, objective: str, time_limit: float | None
         raise click.BadParameter(str(exc.args[0]), param_hint="--method") from None
     opts = parse_method_options(option, method)
     inst = load_instance(instance)
-    prepare_output(output, "--output")
+    prepare_output(output, "--output", force=force, inputs=(instance,))
     check_method_options(method, opts)
     add_log_handler(log)
     from analysis.runner import budget_from
