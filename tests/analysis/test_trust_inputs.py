@@ -138,7 +138,9 @@ def test_cpsat_refuses_what_its_integers_cannot_hold(tmp_path: Path, capsys, key
             f["spread_rate"] = 1e-6
     p = tmp_path / "i.json"
     p.write_text(json.dumps(doc))
-    code = main(["solve", str(p), "-m", "cpsat", "--time-limit", "5"])
+    # no time limit: the backend always starts (with one, a first run's compile of the start
+    # heuristics' kernels on a loaded machine can spend the budget before cpsat begins)
+    code = main(["solve", str(p), "-m", "cpsat"])
     out, err = capsys.readouterr()
     assert code == 2 and one_error_line(err), err
     assert words in err and "use --method routes or milp" in err
