@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from instances import objectives
+from instances import InputError, objectives
 
 from .reference import ReferenceSet
 
@@ -204,6 +204,7 @@ def with_gaps(df: pd.DataFrame, refs: ReferenceSet | None = None) -> pd.DataFram
         rs: dict[str, Ref | None] = {"opt": None, "best": None, "bound": None}
         if r.kind == "solve" and r.status != "error":
             entry = refs.get(str(name), str(r.instance_hash), str(r.objective)) if refs is not None else None
+            _check_entry(entry, r.n_fires)
             rs = reference_of(store.get((str(r.instance_hash), str(r.objective)),
                                         {"opt": None, "best": None, "bound": None}), entry)
         gaps: dict[str, dict[str, float]] = {}
@@ -251,6 +252,18 @@ def with_gaps(df: pd.DataFrame, refs: ReferenceSet | None = None) -> pd.DataFram
     for c, v in cols.items():
         out[c] = v
     return out
+
+
+def _check_entry(entry: Any, n_fires: Any) -> None:
+    """Refuse a reference entry that mitigates more fires than its instance has (file and row named)."""
+    if entry is None or n_fires is None or (isinstance(n_fires, float) and math.isnan(n_fires)):
+        return
+    for k in ("best_mitigated",):
+        v = getattr(entry, k)
+        if v is not None and v > int(n_fires):
+            raise InputError(f"{v} fires mitigated on an instance of {int(n_fires)} fires "
+                             f"({entry.name})", source=entry.source,
+                             field=f"{entry.where}.{k}" if entry.where else k)
 
 
 def finite(s: pd.Series) -> pd.Series:

@@ -76,7 +76,15 @@ class Reference:
     extra
         The other fields of the entry (routes, provenance, unknown columns),
         kept when the file is written back.
+    where
+        The row of the file it was read from (``row 3``, ``references[0]``),
+        for messages.
     """
+
+    @property
+    def origin(self) -> str:
+        """``<source>: <row>`` (what a message names)."""
+        return ": ".join(p for p in (self.source, self.where) if p)
 
     name: str
     hash: str
@@ -90,6 +98,7 @@ class Reference:
     bound_method: str = ""
     source: str = ""
     extra: dict[str, Any] = field(default_factory=dict, compare=False)
+    where: str = field(default="", compare=False)
 
     @property
     def key(self) -> tuple[str, str, str]:
@@ -236,7 +245,64 @@ def from_record(rec: Mapping[str, Any], *, source: str = "", where: str = "") ->
     if ref.proven and not ref.has_best:
         raise InputError("a proven entry needs best_mitigated and its figure", source=source,
                          field=f("proven"))
-    return ref
+    _check_values(ref, rec, source, f)
+    return replace(ref, where=where)
+
+
+def _check_values(ref: Reference, rec: Mapping[str, Any], source: str, f: Any) -> None:
+    """Refuse values no instance can have (one line naming the file, the row and the field).
+
+    Figures are never negative; a destroyed area of 0 with fires mitigated is
+    impossible for fires that burn (the figure is the area the mitigated fires
+    destroyed), so a proven or best area must be positive when it counts
+    fires; a count above the instance's ``n_fires`` (when the row gives it),
+    a best plan above its own proven count bound, and ``best_routes`` that do
+    not parse as routes (``{"UAV": ["fire", ...]}`` or a list of lists) are
+    refused.
+    """
+    best_key = "best_value" if "best_value" in rec else f"best_{ref.objective}"
+    bound_key = "bound_value" if "bound_value" in rec else f"bound_{ref.objective}"
+    for key, v in ((best_key, ref.best_value), (bound_key, ref.bound_value)):
+        if v is not None and v < 0:
+            raise InputError(f"must be non-negative (a {ref.objective} figure), got {v!r}",
+                             source=source, field=f(key))
+    if (ref.objective == "area" and ref.best_value is not None and ref.best_value <= 0
+            and (ref.best_mitigated or 0) > 0):
+        raise InputError(f"a destroyed area of {ref.best_value!r} with {ref.best_mitigated} fires "
+                         "mitigated is impossible (it must be positive)", source=source,
+                         field=f(best_key))
+    n_fires = _opt_int(rec.get("n_fires"), f("n_fires"), source)
+    if n_fires is not None and ref.best_mitigated is not None and ref.best_mitigated > n_fires:
+        raise InputError(f"{ref.best_mitigated} fires mitigated on an instance of {n_fires} fires",
+                         source=source, field=f("best_mitigated"))
+    if (ref.best_mitigated is not None and ref.bound_mitigated is not None
+            and ref.best_mitigated > ref.bound_mitigated):
+        raise InputError(f"the best plan mitigates {ref.best_mitigated} fires, above the entry's "
+                         f"proven bound of {ref.bound_mitigated}", source=source,
+                         field=f("best_mitigated"))
+    routes = rec.get("best_routes")
+    if routes is not None and not (isinstance(routes, str) and not routes.strip()):
+        if not _routes_ok(routes):
+            text = routes if isinstance(routes, str) else json.dumps(routes)
+            raise InputError(f"not routes ({{\"UAV\": [\"fire\", ...]}}): {text[:40]!r}",
+                             source=source, field=f("best_routes"))
+
+
+def _routes_ok(v: Any) -> bool:
+    """Whether ``v`` (JSON text or decoded) is routes: UAV -> list of fire ids, or a list of lists."""
+    if isinstance(v, str):
+        try:
+            v = json.loads(v)
+        except json.JSONDecodeError:
+            return False
+
+    def ids(x: Any) -> bool:
+        return isinstance(x, list) and all(isinstance(i, (str, int)) and not isinstance(i, bool)
+                                           for i in x)
+
+    if isinstance(v, Mapping):
+        return all(isinstance(k, str) and ids(x) for k, x in v.items())
+    return isinstance(v, list) and all(ids(x) for x in v)
 
 
 def read(path: str | os.PathLike[str], *, label: str | None = None) -> ReferenceSet:
@@ -286,8 +352,15 @@ def parse(text: str, *, source: str = "", json_format: bool = False) -> Referenc
         recs = list(reader)
         where = "row {}"
     out = ReferenceSet()
+    seen: dict[tuple[str, str, str], str] = {}
     for k, rec in enumerate(recs):
-        out.add(from_record(rec, source=source, where=where.format(k + 2 if not json_format else k)))
+        row = where.format(k + 2 if not json_format else k)
+        ref = from_record(rec, source=source, where=row)
+        if ref.key in seen:  # the last would silently win: refuse the file
+            raise InputError(f"a second entry for {ref.name} ({ref.objective}, the same content "
+                             f"hash) after {seen[ref.key]}: keep one", source=source, field=row)
+        seen[ref.key] = row
+        out.add(ref)
     return out
 
 
@@ -403,12 +476,45 @@ class UpdateSummary:
     bound_tightened: list[str] = field(default_factory=list)
     unchanged: int = 0
     conflicts: list[str] = field(default_factory=list)
+    contradicted: list[str] = field(default_factory=list)
 
     def line(self) -> str:
         """One line: counts of each kind of change."""
         return (f"{len(self.added)} new, {len(self.improved)} improved, {len(self.proven)} newly "
                 f"proven, {len(self.bound_tightened)} tighter bounds, {self.unchanged} unchanged"
-                + (f"; {len(self.conflicts)} conflicts" if self.conflicts else ""))
+                + (f"; {len(self.conflicts)} conflicts" if self.conflicts else "")
+                + (f"; {len(self.contradicted)} entries contradicted by a stored proof (kept)"
+                   if self.contradicted else ""))
+
+
+def contradictions(refs: ReferenceSet, df: pd.DataFrame) -> list[str]:
+    """Entries of ``refs`` that a stored proof contradicts, one message each (file and row named).
+
+    A stored proof is a static solve under full observability with status
+    ``optimal``. It contradicts an entry whose proven optimum differs from it
+    (either way), and an unproven entry whose best value is better than it
+    (a plan better than a proven optimum). ``df``: stored rows
+    (:meth:`ResultsStore.dataframe`, or prepared ones).
+    """
+    if df.empty:
+        return []
+    obs = df["observability"] if "observability" in df.columns else df["params"].map(_observability)
+    proofs = df[(df["kind"] == "solve") & (df["status"] == "optimal") & (obs.fillna("full") == "full")]
+    out: dict[tuple[str, str, str], str] = {}
+    for _, r in proofs.iterrows():
+        obj = str(r.get("objective") or objectives.CANONICAL)
+        ent = refs.get(str(r["instance_name"]), str(r["instance_hash"]), obj)
+        if ent is None or not ent.has_best or ent.key in out:
+            continue
+        c = objectives.compare(ent.best_figures(), r.to_dict(), obj)
+        if c == 0 or (c > 0 and not ent.proven):
+            continue  # agrees, or an unproven value the proof improves on (an update, not a contradiction)
+        what = "proven optimum" if ent.proven else "best-known value"
+        out[ent.key] = (f"{ent.origin}: {ent.name} ({obj}): the file's {what} ({ent.best_mitigated} "
+                        f"fires, {obj} {float(ent.best_value or 0.0):.6g}) contradicts the stored "
+                        f"optimal run of {r['method']} ({int(r['mitigated'])} fires, {obj} "
+                        f"{float(r[obj]):.6g})")
+    return list(out.values())
 
 
 def store_candidates(df: pd.DataFrame) -> list[Reference]:
@@ -494,6 +600,14 @@ def update_from_store(refs: ReferenceSet, df: pd.DataFrame) -> UpdateSummary:
         if old is None:
             refs.add(cand)
             s.added.append(label)
+            continue
+        if cand.proven and old.has_best and _better(old, cand) < 0:
+            # the file holds a plan better than a stored proof: one of them is wrong
+            s.contradicted.append(f"{old.origin or label}: {label}: the file's "
+                                  f"{'proven optimum' if old.proven else 'best-known value'} "
+                                  f"{old.best_mitigated} fires, {old.best_value:.6g} is better than "
+                                  f"the stored proof of {cand.bound_method or cand.best_method} "
+                                  f"({cand.best_mitigated} fires, {cand.best_value:.6g})")
             continue
         if old.proven and old.has_best and _better(cand, old) < 0:
             s.conflicts.append(f"{label}: {cand.best_method} found {cand.best_mitigated} fires, "

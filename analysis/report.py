@@ -1,6 +1,8 @@
 """Reports computed from stored rows only: tables (Markdown + CSV) and plots.
 
-Per method and instance group (and run kind, observability):
+Per instance group and **run setting** (:data:`SETTING_KEYS`: method, method
+options, objective, time limit, run kind, observability; never averaged
+across settings, a column of the Markdown tables appears when it varies):
 
 * ``runs``, ``errors`` (failed runs, stored with their error), ``statuses``
   (how many runs ended with each status, e.g. ``optimal 16, time_limit 4``)
@@ -41,15 +43,59 @@ from .gaps import KINDS, finite, with_gaps
 from .reference import ReferenceSet, available
 from .store import ResultsStore
 
+#: The run setting: runs that differ in any of these are never pooled in a table row, a
+#: plot's series or a summary line (the rest of a run's key is the instance and the seed).
+SETTING_KEYS = ["method", "options", "objective", "time_limit", "kind", "observability"]
+
+#: Always shown, in this order; the other setting columns only when they vary.
 GROUP_KEYS = ["kind", "instance_group", "observability", "method"]
+
+#: The grouping of :func:`summary`: the instance group and the whole run setting.
+RUN_KEYS = [*GROUP_KEYS, "options", "objective", "time_limit"]
+
+
+def options_text(opts: Any) -> str:
+    """A method's options as ``key=value`` text, sorted (``""`` for none): one value per setting."""
+    if isinstance(opts, str):
+        try:
+            opts = json.loads(opts)
+        except json.JSONDecodeError:
+            return opts
+    if not opts:
+        return ""
+    if not isinstance(opts, dict):
+        return json.dumps(opts, sort_keys=True)
+    return ",".join(f"{k}={json.dumps(v, sort_keys=True, separators=(',', ':'))}"
+                    if not isinstance(v, str) else f"{k}={v}" for k, v in sorted(opts.items()))
+
+
+def _time_limit(p: dict[str, Any]) -> float:
+    tl = p.get("time_limit")
+    try:
+        return math.nan if tl is None else float(tl)
+    except (TypeError, ValueError):
+        return math.nan
 
 
 def prepare(df: pd.DataFrame) -> pd.DataFrame:
-    """Decode parameters into columns (``observability``, ``time_limit``) and add ``ratio``."""
+    """Decode parameters into columns and add ``ratio``.
+
+    ``observability``, ``time_limit`` (seconds, ``nan`` for none), ``options``
+    (:func:`options_text`) and ``objective`` (from the parameters where the
+    column is empty) come from the run's parameters, so that every part of
+    the run setting (:data:`SETTING_KEYS`) is a column.
+    """
     out = df.copy()
     params = out["params"].map(lambda s: json.loads(s) if isinstance(s, str) else (s or {}))
     out["observability"] = params.map(lambda p: p.get("observability", "full"))
-    out["time_limit"] = params.map(lambda p: p.get("time_limit"))
+    out["time_limit"] = params.map(_time_limit).astype(float)
+    out["options"] = params.map(lambda p: options_text(p.get("options")))
+    obj = params.map(lambda p: p.get("objective"))
+    if "objective" in out.columns:
+        out["objective"] = out["objective"].where(out["objective"].notna(), obj)
+    else:
+        out["objective"] = obj
+    out["objective"] = out["objective"].fillna("area").astype(str)
     out["ratio"] = out["n_fires"] / out["n_uavs"]
     out["instance_group"] = out["instance_group"].fillna("")
     out["ok"] = out["success"].fillna(False).astype(bool) & (out["status"] != "error")
@@ -63,12 +109,55 @@ def _mean_std(s: pd.Series) -> tuple[float, float]:
     return float(s.mean()), float(s.std(ddof=1)) if len(s) > 1 else 0.0
 
 
+def varying(df: pd.DataFrame, keys: list[str] | None = None) -> list[str]:
+    """The setting columns (of ``keys``, default :data:`SETTING_KEYS`) with more than one value in ``df``."""
+    keys = SETTING_KEYS if keys is None else keys
+    return [k for k in keys if k in df.columns and df[k].nunique(dropna=False) > 1]
+
+
+def _setting_part(key: str, value: Any) -> str:
+    if key == "options":
+        return f"options {value}" if value else "default options"
+    if key == "time_limit":
+        return "no time limit" if value is None or value != value else f"limit {float(value):g} s"
+    if key == "objective":
+        return f"objective {value}"
+    if key == "observability":
+        return f"{value} obs."
+    return str(value)
+
+
+def setting_labels(df: pd.DataFrame, keys: list[str] | None = None) -> pd.Series:
+    """One label per row naming its run setting: the method and the other settings that vary.
+
+    A setting is named when it varies among the runs of one method (one that
+    only varies with the method, like a time limit given to the exact methods
+    only, is left out: the method names it).
+
+    E.g. ``creds`` when only the method varies, ``creds, options cost=baseline``
+    or ``routes, mission, partial obs.``: rows with the same label have the
+    same run setting (:data:`SETTING_KEYS`), so a plot drawn by this label
+    never pools settings.
+    """
+    if df.empty:
+        return pd.Series([], index=df.index, dtype=object)
+    # a setting fixed by the method (edf without a time limit, routes with one) needs no word
+    more = [k for k in varying(df, keys) if k != "method"
+            and bool((df.groupby("method")[k].nunique(dropna=False) > 1).any())]
+
+    def label(r: pd.Series) -> str:
+        return ", ".join([str(r["method"]), *(_setting_part(k, r[k]) for k in more)])
+
+    return df.apply(label, axis=1).astype(str)
+
+
 def summary(df: pd.DataFrame) -> pd.DataFrame:
-    """The per-(kind, group, observability, method) table; ``df`` from :func:`with_gaps`."""
+    """One row per instance group and run setting (:data:`RUN_KEYS`); ``df`` from :func:`with_gaps`."""
     recs = []
-    for key, g in df.groupby(GROUP_KEYS, sort=True, dropna=False):
+    df = _with_settings(df)
+    for key, g in df.groupby(RUN_KEYS, sort=True, dropna=False):
         good = g[g["ok"]]
-        rec: dict[str, Any] = dict(zip(GROUP_KEYS, key, strict=True))
+        rec: dict[str, Any] = dict(zip(RUN_KEYS, key, strict=True))
         rec["runs"] = len(g)
         rec["errors"] = int((g["status"] == "error").sum())
         rec["success_rate"] = 100.0 * float(g["ok"].mean())
@@ -93,6 +182,34 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
         rec.update(gap_stats(g))
         recs.append(rec)
     return pd.DataFrame(recs)
+
+
+def _with_settings(df: pd.DataFrame) -> pd.DataFrame:
+    """``df`` with every setting column (older frames without them: the defaults)."""
+    missing = [k for k in RUN_KEYS if k not in df.columns]
+    if not missing:
+        return df
+    df = df.copy()
+    for k in missing:
+        df[k] = {"time_limit": math.nan, "options": "", "objective": "area",
+                 "observability": "full", "instance_group": ""}.get(k, "")
+    return df
+
+
+def key_columns(summ: pd.DataFrame) -> list[str]:
+    """The key columns a table of ``summ`` shows: :data:`GROUP_KEYS`, then the other settings that vary."""
+    return GROUP_KEYS + [k for k in RUN_KEYS if k not in GROUP_KEYS and k in summ.columns
+                         and summ[k].nunique(dropna=False) > 1]
+
+
+def _key_frame(rows: pd.DataFrame, cols: list[str]) -> pd.DataFrame:
+    t = rows[cols].copy()
+    if "options" in t.columns:
+        t["options"] = t["options"].map(lambda x: x or "default")
+    if "time_limit" in t.columns:
+        t["time_limit"] = t["time_limit"].map(lambda x: "none" if x != x else f"{float(x):g}")
+        t = t.rename(columns={"time_limit": "time limit (s)"})
+    return t
 
 
 _STATUS_ORDER = ("optimal", "feasible", "time_limit", "infeasible", "error")
@@ -155,7 +272,8 @@ def optimality_lines(df: pd.DataFrame) -> list[str]:
     """
     lines = []
     solves = df[(df["kind"] == "solve") & (df["status"] != "error")]
-    for m, g in solves.groupby("method", sort=True):
+    solves = solves.assign(_setting=setting_labels(solves))
+    for m, g in solves.groupby("_setting", sort=True):
         gs = gap_stats(g)
         kind = str(g["method_kind"].iloc[0]) if "method_kind" in g.columns else ""
         n = len(g)
@@ -220,7 +338,9 @@ def pm(mean: float, std: float, digits: int = 2) -> str:
 
 def display_table(summ: pd.DataFrame) -> pd.DataFrame:
     """The compact table written to Markdown (mean ± std columns; gaps are in :func:`gap_tables`)."""
-    t = summ[GROUP_KEYS + ["runs", "errors", "statuses"]].copy()
+    t = _key_frame(summ, key_columns(summ))
+    for c in ("runs", "errors", "statuses"):
+        t[c] = summ[c]
     t["optimal %"] = summ["optimal_pct"]
     t["success_rate"] = summ["success_rate"]
     t["mitigated_pct"] = summ["mitigated_pct"]
@@ -258,7 +378,7 @@ def gap_tables(summ: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
         rows = summ[summ[f"gap_{k}_runs"] > 0]
         if rows.empty:
             continue
-        t = rows[GROUP_KEYS].copy()
+        t = _key_frame(rows, key_columns(summ))
         t["runs"] = rows["runs"]
         t[f"with {KIND_TEXT[k][0]}"] = rows[f"gap_{k}_runs"]
         if k == "opt":
@@ -278,7 +398,7 @@ def load(db: str | os.PathLike[str], references: ReferenceSet | None = None) -> 
     ``references`` are the reference entries the gaps use besides the
     store's own runs; default: the shipped ones (:func:`analysis.reference.shipped`).
     """
-    with ResultsStore(db, create=False) as st:
+    with ResultsStore(db, readonly=True) as st:
         df = st.dataframe()
     if df.empty:
         raise ValueError(f"{db}: the results store holds no runs")
@@ -300,7 +420,7 @@ def write_report(db: str | os.PathLike[str], out_dir: str | os.PathLike[str], *,
     from .verify import rescore
 
     df = load(db, references)
-    with ResultsStore(db, create=False) as st:
+    with ResultsStore(db, readonly=True) as st:
         checks = [("stored static plans re-scored by the evaluator", rescore(st))]
         if rerun > 0:
             checks.append((f"random stored runs rerun (sample of {rerun})", _rerun(st, rerun)))
@@ -380,6 +500,9 @@ def write_plots(df: pd.DataFrame, out: Path) -> dict[str, Path]:
     from .plots.plot_success_ratio import plot_success_ratio
 
     figs: dict[str, Path] = {}
+    # one series per run setting (method and whatever else varies), never pooled: static
+    # solves apart from missions, partial observability apart from full
+    df = df.assign(setting=setting_labels(df))
 
     def save(fig: Any, name: str) -> None:
         p = out / name
@@ -388,17 +511,17 @@ def write_plots(df: pd.DataFrame, out: Path) -> dict[str, Path]:
         figs[name] = p
 
     fig, ax = plt.subplots(figsize=(6, 4))
-    plot_success_ratio(df, ax=ax)
+    plot_success_ratio(df, ax=ax, by="setting")
     save(fig, "success_vs_ratio.png")
     fig, axes = plt.subplots(1, 3, figsize=(13, 4))
     for ax, col in zip(axes, ("completion_time", "quench_time", "fer"), strict=True):
-        plot_indices_box(df, col, ax=ax)
+        plot_indices_box(df, col, ax=ax, by="setting")
     save(fig, "indices_box.png")
     if (df["ref_kind"] != "none").any():
         fig, ax = plt.subplots(figsize=(7, 4.5))
-        plot_gap(df, ax=ax)
+        plot_gap(df, ax=ax, by="setting")
         save(fig, "gap_distribution.png")
     fig, ax = plt.subplots(figsize=(6, 4))
-    plot_runtime(df, ax=ax)
+    plot_runtime(df, ax=ax, by="setting")
     save(fig, "runtime_vs_size.png")
     return figs

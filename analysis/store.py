@@ -27,15 +27,20 @@ Robustness rules:
 
 The file carries a ``meta`` table with ``format = creds-results/1``; opening a
 file that is not a results store raises :class:`ValueError` (one line).
+Commands that only read a store open it with ``readonly=True`` (SQLite URI
+``mode=ro``): the file is never created nor written, an empty or foreign file
+is refused, and a store the user may not write (``chmod a-w``) can be read.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import math
 import os
 import sqlite3
+import urllib.parse
 from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -140,17 +145,28 @@ class ResultsStore:
         The SQLite file.
     create
         Create the file if it does not exist (else a missing file is an error).
+    readonly
+        Open the file for reading only (SQLite URI ``mode=ro``): it must exist
+        and be a results store; nothing is created or written (no schema, no
+        journal-mode change), so a read-only file works. The writing methods
+        then fail.
 
     Raises
     ------
     FileNotFoundError
-        ``create=False`` and the file does not exist.
+        ``create=False`` (or ``readonly``) and the file does not exist.
     ValueError
-        The file exists but is not a results store.
+        The file exists but is not a results store (an empty file included,
+        when ``readonly``).
     """
 
-    def __init__(self, path: str | os.PathLike[str], *, create: bool = True) -> None:
+    def __init__(self, path: str | os.PathLike[str], *, create: bool = True,
+                 readonly: bool = False) -> None:
         self.path = Path(path)
+        self.readonly = readonly
+        if readonly:
+            self._open_readonly()
+            return
         if not self.path.exists():
             if not create:
                 raise FileNotFoundError(f"{self.path}: no such results store")
@@ -169,6 +185,24 @@ class ResultsStore:
             self._con.execute("INSERT OR IGNORE INTO meta (key, value) VALUES ('format', ?)",
                               (STORE_FORMAT,))
         except sqlite3.DatabaseError as exc:
+            raise ValueError(f"{self.path}: not a results store ({exc})") from None
+
+    def _open_readonly(self) -> None:
+        """Connect with ``mode=ro`` and check the format marker (see ``readonly``)."""
+        if not self.path.exists():
+            raise FileNotFoundError(f"{self.path}: no such results store")
+        if self.path.is_dir():
+            raise ValueError(f"{self.path}: is a directory, not a results store")
+        if self.path.stat().st_size == 0:
+            raise ValueError(f"{self.path}: not a results store (an empty file)")
+        uri = f"file:{urllib.parse.quote(str(self.path.resolve()))}?mode=ro"
+        try:
+            self._con = sqlite3.connect(uri, uri=True, timeout=30.0, isolation_level=None)
+            self._check_format()
+            self._con.execute("SELECT COUNT(*) FROM runs").fetchone()
+        except sqlite3.DatabaseError as exc:
+            with contextlib.suppress(sqlite3.Error):
+                self._con.close()
             raise ValueError(f"{self.path}: not a results store ({exc})") from None
 
     def _check_format(self) -> None:

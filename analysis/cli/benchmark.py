@@ -196,24 +196,35 @@ def _drop_if_empty(store: ResultsStore, db: str, fresh: bool) -> None:
 
 
 def summary_rows(store: ResultsStore, keys: Sequence[str]) -> list[dict[str, Any]]:
-    """Per method of the campaign: runs, failed, optimal and the gap to a proven optimum.
+    """Per run setting of the campaign: runs, failed, optimal and the gap to a proven optimum.
 
-    ``gap`` is the mean relative gap (``(figure - optimum) / optimum``) over the
-    runs that have a proven optimum as reference (:mod:`analysis.gaps`; the
-    shipped best.csv files count) and mitigate as many fires; ``gap_n`` is the
-    number of such runs, ``missed`` the runs that mitigate fewer fires than it.
+    One row per run setting (:data:`analysis.report.SETTING_KEYS`: method,
+    options, objective, time limit, run kind, observability), never pooled;
+    ``setting`` names the parts that vary among the campaign's runs.
+    ``gap`` is the mean relative gap (``(figure - optimum) / optimum``) over
+    the runs that have a proven optimum as reference (:mod:`analysis.gaps`:
+    any run of the **whole store** that proved it, as ``creds report`` uses,
+    and the shipped best.csv files) and mitigate as many fires; ``gap_n`` is
+    the number of such runs, ``missed`` the runs that mitigate fewer fires.
     """
-    df = store.dataframe()
-    df = df[df["run_key"].isin(set(keys))]
+    from analysis.report import SETTING_KEYS, prepare, varying
+
+    df = prepare(store.dataframe())
     gap = _gaps(df)
+    wanted = df["run_key"].isin(set(keys))
+    df = df[wanted]
+    if gap is not None:
+        gap = gap[wanted]
+    more = varying(df, [k for k in SETTING_KEYS if k != "method"])
     out = []
-    for method, g in df.groupby("method", sort=False):
-        row: dict[str, Any] = {"method": method, "runs": len(g),
-                               "failed": int((g["status"] == "error").sum()),
+    for setting, g in df.groupby(["method", *more], sort=False, dropna=False):
+        vals = setting if isinstance(setting, tuple) else (setting,)
+        row: dict[str, Any] = {"method": vals[0], "setting": dict(zip(more, vals[1:], strict=True)),
+                               "runs": len(g), "failed": int((g["status"] == "error").sum()),
                                "optimal": int((g["status"] == "optimal").sum()),
                                "gap": None, "gap_n": 0, "missed": 0}
         if gap is not None:
-            gg = gap[gap["method"] == method]
+            gg = gap.loc[g.index]
             rel = gg["gap_opt_rel"].astype(float)
             ok = rel[(gg["gap_opt_missed"] == 0) & rel.notna()]
             row["gap"] = float(ok.mean()) if len(ok) else None
@@ -224,41 +235,49 @@ def summary_rows(store: ResultsStore, keys: Sequence[str]) -> list[dict[str, Any
 
 
 def _gaps(df: Any) -> Any:
-    """``df`` with the gap columns of :func:`analysis.gaps.with_gaps`, or ``None`` if unavailable."""
+    """``df`` (prepared) with the gap columns of :func:`analysis.gaps.with_gaps`, or ``None``."""
     try:
         from analysis.gaps import with_gaps
-        from analysis.report import prepare
+        from analysis.reference import available
 
-        try:
-            from analysis.reference import available
-
-            refs = available()
-        except ImportError:
-            refs = None
-        out = with_gaps(prepare(df), refs)
+        out = with_gaps(df, available())
         return out if {"gap_opt_rel", "gap_opt_missed"} <= set(out.columns) else None
     except Exception:  # noqa: BLE001 - the table still gives runs, failed and optimal
         return None
 
 
+def _setting_cell(key: str, value: Any) -> str:
+    if key == "options":
+        return str(value) or "default"
+    if key == "time_limit":
+        return "none" if value is None or value != value else f"{float(value):g}"
+    return str(value)
+
+
 def print_summary(store: ResultsStore, keys: Sequence[str]) -> None:
-    """Print the per-method table of the campaign on stderr."""
+    """Print the per-setting table of the campaign on stdout (it is the command's output)."""
     from rich.console import Console
     from rich.table import Table
 
+    rows = summary_rows(store, keys)
+    more = list(rows[0]["setting"]) if rows else []
+    heads = {"options": "options", "objective": "objective", "time_limit": "time limit (s)",
+             "kind": "kind", "observability": "observability"}
     table = Table(show_edge=False, title="campaign summary")
-    for c in ("method", "runs", "failed", "optimal", "gap to optimum"):
-        table.add_column(c, justify="left" if c == "method" else "right")
-    for r in summary_rows(store, keys):
+    for c in ("method", *(heads[k] for k in more), "runs", "failed", "optimal", "gap to optimum"):
+        table.add_column(c, justify="right" if c in ("runs", "failed", "optimal", "gap to optimum")
+                         else "left")
+    for r in rows:
         if r["gap"] is None:
             gap = "-"
         else:
             gap = f"{100.0 * r['gap']:.2f}% ({r['gap_n']} runs)"
         if r["missed"]:
             gap += f", {r['missed']} runs miss fires"
-        table.add_row(str(r["method"]), str(r["runs"]),
-                      f"[red]{r['failed']}[/red]" if r["failed"] else "0", str(r["optimal"]), gap)
-    Console(stderr=True, width=None if os.isatty(2) else 120).print(table)
+        table.add_row(str(r["method"]), *(_setting_cell(k, r["setting"][k]) for k in more),
+                      str(r["runs"]), f"[red]{r['failed']}[/red]" if r["failed"] else "0",
+                      str(r["optimal"]), gap)
+    Console(width=None if os.isatty(1) else 120).print(table)
 
 
 def print_failures(failures: list[tuple[str, str, str]], limit: int = 3) -> None:

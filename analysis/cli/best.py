@@ -19,7 +19,8 @@ found and the toolkit version) and the tightest proven bound. An entry is
 replaced only by a strictly better plan, or by an equal one proven optimal;
 a bound only by a tighter one. A stored plan better than an entry's proven
 optimum is a conflict: the entry is kept, the conflict printed and the exit
-status is 1. The file (CSV or .json) is created if missing.
+status is 1. An entry better than a stored proof (a run with status optimal)
+is contradicted: it is kept and a warning printed on stderr. The file (CSV or .json) is created if missing.
 Example: creds best --db results.db --reference best.csv""")
 @click.option("--db", required=True, type=click.Path(dir_okay=False), help="Results store file.")
 @click.option("--reference", "ref_file", required=True, type=click.Path(dir_okay=False),
@@ -33,20 +34,22 @@ def command(db: str, ref_file: str, out: str | None, dry_run: bool) -> None:
         raise click.BadParameter(f"{target.name}: a reference file ends in .csv or .json",
                                  param_hint="--out" if out else "--reference")
     refs = reference.read(ref_file) if Path(ref_file).exists() else reference.ReferenceSet()
-    with ResultsStore(db, create=False) as st:
+    with ResultsStore(db, readonly=True) as st:
         df = st.dataframe()
     if df.empty:
         raise ValueError(f"{db}: the results store holds no runs")
     summary = reference.update_from_store(refs, df)
     for c in summary.conflicts:
         click.echo(f"creds: conflict: {c}", err=True)
+    for c in summary.contradicted:  # the entry is kept; the user must decide which is wrong
+        click.echo(f"creds: warning: {c}", err=True)
     for what, names in (("new", summary.added), ("improved", summary.improved),
                         ("newly proven", summary.proven), ("tighter bound", summary.bound_tightened)):
         for n in names:
             click.echo(f"{what}: {n}")
     if not dry_run:
         reference.write(refs, target)
-    click.echo(f"{'would update' if dry_run else 'wrote'} {target}: {summary.line()}")
+    click.echo(f"{'would update' if dry_run else 'wrote'} {target}: {summary.line()}", err=True)
     if summary.conflicts:  # status 1: the store contradicts a proof (the entries were kept)
         raise click.ClickException(f"{len(summary.conflicts)} stored plans beat a proven optimum "
                                    "of the reference file; those entries were kept")

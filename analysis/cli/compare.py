@@ -12,7 +12,7 @@ import pandas as pd
 
 from analysis.campaign import build_tasks, expand_instances, run_task
 from analysis.gaps import with_gaps
-from analysis.reference import ReferenceSet, available
+from analysis.reference import ReferenceSet, available, contradictions
 from analysis.report import prepare
 from analysis.store import rows_frame
 
@@ -24,7 +24,7 @@ COLUMNS = ["instance", "method", "kind", "status", "mitigated", "n_fires", "succ
            "ref_source", "gap_missed", "gap_rel", "optimal",
            "gap_opt_missed", "gap_opt_rel", "opt_source",
            "gap_best_missed", "gap_best_rel", "best_source",
-           "gap_bound_missed", "gap_bound_rel", "bound_source", "error"]
+           "gap_bound_missed", "gap_bound_rel", "bound_source", "negative", "error"]
 
 #: Gap columns of the printed table: kind, header.
 GAP_COLUMNS = (("opt", "gap to optimum"), ("best", "to best-known (>=)"), ("bound", "to bound (<=)"))
@@ -44,8 +44,12 @@ def compare_rows(specs: list[str], methods: list[str], *, objective: str = "area
     ``gap_best_*`` a lower estimate of the gap to the optimum). ``ref``,
     ``ref_value``, ``gap_missed`` and ``gap_rel`` repeat the primary
     reference (optimum, else bound, else best-known), whose kind is ``ref``;
-    ``optimal`` says whether the plan ties a proven optimum. ``options`` maps a
-    method name to its options.
+    ``optimal`` says whether the plan ties a proven optimum, ``negative``
+    whether it beats a proven optimum or bound (beyond the tolerance
+    :data:`analysis.gaps.OPT_RTOL`: the reference is wrong). ``options`` maps
+    a method name to its options. The frame's ``attrs["contradictions"]``
+    lists the reference entries that an ``optimal`` run of this call
+    contradicts (:func:`analysis.reference.contradictions`).
     """
     tasks = build_tasks(expand_instances(specs, group="compare"), methods, [seed],
                         observability=[observability], objective=objective, time_limit=time_limit,
@@ -59,11 +63,28 @@ def compare_rows(specs: list[str], methods: list[str], *, objective: str = "area
         "makespan": df["makespan"], "quench_time": df["quench_time"], "fer": df["fer"],
         "runtime_s": df["runtime_s"], "ref": df["ref_kind"], "ref_value": df["ref_value"],
         "ref_source": df["ref_source"], "gap_missed": df["gap_missed"],
-        "gap_rel": df["gap_rel"], "optimal": df["at_optimum"], "error": df["error"]})
+        "gap_rel": df["gap_rel"], "optimal": df["at_optimum"], "negative": df["negative"],
+        "error": df["error"]})
     for k, _ in GAP_COLUMNS:
         for c in (f"gap_{k}_missed", f"gap_{k}_rel", f"{k}_source"):
             out[c] = df[c]
-    return out[COLUMNS]
+    out = out[COLUMNS]
+    out.attrs["contradictions"] = contradictions(refs, df)
+    return out
+
+
+def warnings_of(df: pd.DataFrame) -> list[str]:
+    """Lines for stderr: reference entries contradicted by a proof of this call, runs below a proof."""
+    lines = [f"creds: warning: {c}" for c in df.attrs.get("contradictions", [])]
+    for r in df[df["negative"].fillna(False).astype(bool)].itertuples():
+        k = "opt" if r.opt_source else "bound"
+        what = "proven optimum" if k == "opt" else "proven bound"
+        missed, rel = getattr(r, f"gap_{k}_missed"), getattr(r, f"gap_{k}_rel")
+        by = (f"{-int(missed)} more fires" if missed and missed < 0
+              else f"a gap of {100.0 * rel:+.2f}%")
+        lines.append(f"creds: warning: {r.method} on {r.instance} beats the {what} of "
+                     f"{getattr(r, f'{k}_source')} ({by}): that reference is wrong")
+    return lines
 
 
 def _gap_text(r: Any, k: str) -> str:
@@ -74,10 +95,11 @@ def _gap_text(r: Any, k: str) -> str:
     if missed and missed > 0:
         return f"+{int(missed)} missed"
     if missed and missed < 0:
-        return f"{int(missed)} missed"
+        return f"{int(missed)} missed" + (" (!)" if k in ("opt", "bound") else "")
     if k == "opt" and r.optimal:
         return "0 (optimal)"
-    return f"{100.0 * rel:+.2f}%" if math.isfinite(rel) else "-"
+    flag = " (!)" if r.negative and missed == 0 and k in ("opt", "bound") and rel < 0 else ""
+    return f"{100.0 * rel:+.2f}%{flag}" if math.isfinite(rel) else "-"
 
 
 def _num(x: Any, d: int = 1) -> str:
@@ -134,10 +156,21 @@ def command(instances: tuple[str, ...], methods: str, objective: str, time_limit
                       references=refs, options=opts)
     if as_csv:
         df.to_csv(sys.stdout, index=False)
-        return
-    if as_json:
+    elif as_json:
         print_json(json.loads(df.to_json(orient="records", double_precision=15)))
-        return
+    else:
+        _print_table(df, objective)
+    sys.stdout.flush()
+    for line in warnings_of(df):
+        click.echo(line, err=True)
+    failed = int((df["status"] == "error").sum())
+    if failed:  # after the table: the other methods' figures are still shown
+        click.echo(f"creds: {failed} of {len(df)} runs failed", err=True)
+        raise SystemExit(1)
+
+
+def _print_table(df: pd.DataFrame, objective: str) -> None:
+    """The human table on stdout (rich), with a note on the gaps and the failed runs' errors."""
     from rich.console import Console
     from rich.table import Table
 
@@ -160,5 +193,8 @@ def command(instances: tuple[str, ...], methods: str, objective: str, time_limit
         console.print(f"gap = ({objective} - reference) / reference where the fires mitigated tie"
                       + (f"; {' and '.join(extra)} of the gap to the optimum" if extra else "") + ".",
                       highlight=False)
+    if df["negative"].fillna(False).astype(bool).any():
+        console.print("(!) better than a proven optimum or bound: that reference is wrong "
+                      "(warnings on stderr).", highlight=False)
     for r in df[df["status"] == "error"].itertuples():
         console.print(f"[red]{r.method} on {r.instance}: {r.error}")

@@ -109,7 +109,7 @@ def command(kind: str, uavs: int, fires: int, seed: int, team: str, spread_rate:
             params.update(popup_fraction=popup_fraction, horizon=horizon)
     if count is not None and out_dir is not None:
         paths = generators.generate_set(out_dir, kind, count, seed, **params)
-        click.echo(f"wrote {len(paths)} instances and index.csv to {out_dir}")
+        click.echo(f"wrote {len(paths)} instances and index.csv to {out_dir}", err=True)
         return
     if kind == "paper":
         p = dict(params)

@@ -121,4 +121,4 @@ def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: in
         paths = write_outputs(dbp, out, name=name, command=cmd, run_info=info, notes=notes,
                               verify=verify)
     for p in paths.values():
-        click.echo(f"wrote {p}")
+        click.echo(f"wrote {p}", err=True)

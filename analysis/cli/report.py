@@ -13,6 +13,7 @@ import click
 
 from analysis.reference import available
 from analysis.report import write_report
+from analysis.store import ResultsStore
 
 from .common import prepare_folder, quiet_progress
 
@@ -43,6 +44,7 @@ library's best.csv files (by instance name and content hash) and any
 def command(db: str, out: str, no_plots: bool, by_size: bool, rerun: int,
             reference_files: tuple[str, ...]) -> None:
     refs = available(reference_files)
+    ResultsStore(db, readonly=True).close()  # a missing or foreign --db fails before any folder is made
     target = Path(out)
     prepare_folder(str(target.parent) if str(target.parent) else ".", "--out")
     if target.exists() and not target.is_dir():
@@ -52,7 +54,7 @@ def command(db: str, out: str, no_plots: bool, by_size: bool, rerun: int,
                              references=refs)
     for name, p in paths.items():
         p = target / Path(p).relative_to(tmp) if Path(p).is_relative_to(tmp) else p
-        click.echo(f"wrote {p}" if name else str(p))
+        click.echo(f"wrote {p}" if name else str(p), err=True)
 
 
 @contextlib.contextmanager

@@ -16,7 +16,8 @@ KIND_STYLE = {
 }
 
 
-def plot_gap(df: pd.DataFrame, ax: Axes | None = None, *, title: str | None = None) -> Axes:
+def plot_gap(df: pd.DataFrame, ax: Axes | None = None, *, by: str = "method",
+             title: str | None = None) -> Axes:
     """Box plot (with points) of the relative gap ``100 (figure - reference) / reference``.
 
     One box per method **and** kind of reference (proven optimum, best-known
@@ -26,6 +27,20 @@ def plot_gap(df: pd.DataFrame, ax: Axes | None = None, *, title: str | None = No
     relative gap; the number that miss extra fires is written under each box.
     ``df`` comes from :func:`analysis.gaps.with_gaps`.
 
+    Parameters
+    ----------
+    df
+        Runs with their gaps.
+    ax
+        Axes to draw on; a new figure's axes if omitted.
+    by
+        Column whose values get their own boxes (``method``, or the run
+        setting of :func:`analysis.report.setting_labels`, so that runs under
+        partial observability are never boxed with full-observability runs
+        against the same optimum).
+    title
+        Axes title.
+
     Returns
     -------
     Axes
@@ -33,7 +48,7 @@ def plot_gap(df: pd.DataFrame, ax: Axes | None = None, *, title: str | None = No
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4.5))
     data, labels, colours, kinds = [], [], [], []
-    for m, g in df.groupby("method", sort=True):
+    for m, g in df.groupby(by, sort=True):
         for k, (_, colour) in KIND_STYLE.items():
             sub = g[g[f"{k}_source"].fillna("") != ""]
             if sub.empty:

@@ -7,8 +7,20 @@ import pandas as pd
 from matplotlib.axes import Axes
 
 
-def plot_runtime(df: pd.DataFrame, ax: Axes | None = None, *, title: str | None = None) -> Axes:
+def plot_runtime(df: pd.DataFrame, ax: Axes | None = None, *, by: str = "method",
+                 title: str | None = None) -> Axes:
     """Scatter of run times with the median per size, against ``n_uavs * n_fires``.
+
+    Parameters
+    ----------
+    df
+        Stored runs.
+    ax
+        Axes to draw on; a new figure's axes if omitted.
+    by
+        Column whose values get one series each (``method``, or a run setting label).
+    title
+        Axes title.
 
     Returns
     -------
@@ -18,7 +30,7 @@ def plot_runtime(df: pd.DataFrame, ax: Axes | None = None, *, title: str | None 
         _, ax = plt.subplots(figsize=(6, 4))
     d = df[(df["status"] != "error") & df["runtime_s"].notna()]
     d = d.assign(size=d["n_uavs"] * d["n_fires"], rt=d["runtime_s"].clip(lower=1e-5))
-    for k, (m, g) in enumerate(d.groupby("method", sort=True)):
+    for k, (m, g) in enumerate(d.groupby(by, sort=True)):
         ax.plot(g["size"], g["rt"], ".", alpha=0.25, color=f"C{k}")
         med = g.groupby("size")["rt"].median()
         ax.plot(med.index, med.values, "-o", color=f"C{k}", label=str(m), ms=4)

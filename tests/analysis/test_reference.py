@@ -112,7 +112,7 @@ def test_creds_best_keeps_only_proven_or_better_values(tmp_path: Path,
     db1, ref_file = tmp_path / "a.db", tmp_path / "best.csv"
     _store(db1, [edf])
     assert main(["best", "--db", str(db1), "--reference", str(ref_file)]) == 0
-    assert "1 new" in capsys.readouterr().out
+    assert "1 new" in capsys.readouterr().err  # "wrote ...: N new" is a message (stderr)
     (ent,) = reference.read(ref_file).entries()
     assert (ent.name, ent.hash, ent.best_method, ent.proven) == (inst.name, inst.content_hash, "edf", False)
     assert ent.best_value == pytest.approx(edf["area"])
@@ -132,7 +132,7 @@ def test_creds_best_keeps_only_proven_or_better_values(tmp_path: Path,
     capsys.readouterr()
     # the worse heuristic again changes nothing
     assert main(["best", "--db", str(db1), "--reference", str(ref_file)]) == 0
-    assert "1 unchanged" in capsys.readouterr().out
+    assert "1 unchanged" in capsys.readouterr().err
     assert reference.read(ref_file).entries()[0].best_method == "enumerate"
 
 

@@ -18,7 +18,7 @@ from instances import generators, objectives
 
 def _time_limited(inst, like: dict) -> dict:  # type: ignore[no-untyped-def]
     """An exact run that stopped at its time limit: the plan of ``like``, a bound at half its area."""
-    task = make_task(inst, "enumerate", time_limit=1.0)
+    task = make_task(inst, "enumerate", time_limit=30.0, group="g")
     row = dict(like, run_key=task.key, method="enumerate", method_kind="exact", status="time_limit",
                params=task.params)
     row.update(bound={"mitigated": row["mitigated"], "area": 0.5 * row["area"]},
@@ -36,7 +36,8 @@ def mixed_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
         edf = run_task(make_task(inst, "edf", group="g"))
         rows.append(edf)
         if k < 2:
-            rows.append(run_task(make_task(inst, "enumerate", group="g")))
+            # the same time limit as the time-limited runs: one run setting (issue 21, item 1)
+            rows.append(run_task(make_task(inst, "enumerate", group="g", time_limit=30.0)))
         else:
             rows.append(_time_limited(inst, run_task(make_task(inst, "greedy", group="g"))))
     with ResultsStore(db) as st:
