@@ -177,10 +177,10 @@ def test_benchmark_failed_runs_exit_1_with_summary_and_messages(tmp_path: Path, 
 
     generators.generate_set(tmp_path / "s9", "uniform", 2, seed=3, n_uavs=2, n_fires=9)
     db = tmp_path / "b.db"
-    code, _, err = run_cli(["benchmark", str(tmp_path / "s9"), "--methods", "edf,enumerate",
-                            "--jobs", "1", "--db", str(db)], capsys)
+    code, out, err = run_cli(["benchmark", str(tmp_path / "s9"), "--methods", "edf,enumerate",
+                              "--jobs", "1", "--db", str(db)], capsys)
     assert code == 1
-    assert "campaign summary" in err and "optimal" in err
+    assert "campaign summary" in out and "optimal" in out  # the table is the output (issue 21)
     assert "2 runs failed" in err and "enumerate: 2 runs" in err and "at most 8" in err
 
 
@@ -517,7 +517,7 @@ def test_compare_and_benchmark_read_standard_input(tmp_path: Path) -> None:
     proc = subprocess.run([*CREDS, "benchmark", "-", "--methods", "edf", "--jobs", "1", "--db",
                            str(db)], input=text, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
-    assert "campaign summary" in proc.stderr
+    assert "campaign summary" in proc.stdout
 
 
 def test_instances_import_is_light() -> None:
