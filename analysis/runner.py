@@ -10,9 +10,17 @@
    as ``start_plans=[Plan, ...]`` (only if the caller passed none and the
    backend's signature names ``start_plans``). The backend takes the best of
    them as its first incumbent, so its plan is never lexicographically worse
-   than a heuristic's (and if it is, the wrapper returns the better start
-   plan under the backend's bound). Their time counts inside the time limit;
-   they may use at most :data:`HEURISTICS_SHARE` of it;
+   than a start plan's (and if it is, or the backend ignores them, the wrapper
+   returns the better start plan under the backend's bound, or the trivial
+   bound when it reports none; the fallback of a killed backend compares
+   every start plan too). Their time counts inside the time limit; they may
+   use at most :data:`HEURISTICS_SHARE` of it: they run in order and one is
+   not started once that share is spent (``info["runner"]["start_plans"]``
+   says ``skipped``). So the plan is never worse than any heuristic that ran,
+   which without a time limit is every one of them; at a short limit on a
+   large instance it is not (``routes`` with 2 s on
+   ``lib:scale/scale-50x500-s0`` runs ``greedy`` only, 333 fires, where
+   ``creds-exchange`` alone, in 1.2 s, mitigates 356);
 2. with a time limit ``L``, runs the backend in a forked child process
    (:func:`run_watched`) told the time that is left, and kills it if it is
    still running at ``L + KILL_SHARE * max(1 s, 5 % of L)`` after the call
@@ -332,7 +340,8 @@ def _not_worse(name: str, instance: Instance, res: Result, plans: Sequence[Plan]
     A backend that ignores ``start_plans`` may return a plan worse than a
     heuristic's. The bound of ``res`` stays valid for the better plan: it
     bounds every plan that mitigates at least ``res``'s count, and the better
-    plan mitigates at least as many.
+    plan mitigates at least as many. A backend that reports no bound gets
+    the trivial one (:func:`exact.common.finish`).
     """
     from exact.common import best_start, finish, local_routes, plan_key, prepare
 
@@ -406,7 +415,7 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
                 run["fallback"] = True
                 res = _fallback(name, instance, plans + seen[-1:], objective=objective, state=state,
                                 observed=observed, started=started, info={"runner": run})
-        if plans and res.bound is not None and "fallback" not in run:
+        if plans and "fallback" not in run:  # also a backend that reports no bound
             res = _not_worse(name, instance, res, plans, objective=objective, state=state,
                              observed=observed, started=started, run=run)
         info = dict(res.info or {})

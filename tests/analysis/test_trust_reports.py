@@ -378,3 +378,33 @@ def test_compare_exits_1_after_the_table_when_a_method_fails(tmp_path: Path, cap
     assert code == 1
     assert "edf" in out and "enumerate" in out  # the table is printed first, with both rows
     assert "creds: 1 of 2 runs failed" in err and "Traceback" not in err
+
+
+# -- item 5: an exact method is never worse than a heuristic that ran ------------------
+
+
+def test_a_backend_without_a_bound_still_returns_the_best_start_plan() -> None:
+    from analysis import registry
+    from analysis.runner import exact_method
+    from instances import Plan, Status
+    from instances.result import make_result
+
+    def lazy(instance: Any, *, objective: str = "area", time_limit: float | None = None,
+             seed: int = 0, state: Any = None, observed: Any = None) -> Any:
+        """An exact plug-in that ignores start plans and reports no bound."""
+        return make_result(instance, Plan.empty(instance.n_uavs), "lazy", Status.FEASIBLE,
+                           started=0.0, objective=objective, state=state)
+
+    inst = generators.uniform(2, 5, seed=3, name="five")
+    res = exact_method("lazy", lazy)(inst)
+    best = min((registry.get(h)(inst) for h in registry.START_HEURISTICS if registry.available(h)),
+               key=lambda r: (-r.figures["mitigated"], r.figures["area"]))
+    assert res.figures["mitigated"] == best.figures["mitigated"] > 0  # was the empty plan: 0 fires
+    assert res.figures["area"] == pytest.approx(best.figures["area"])
+    assert res.info["runner"]["replaced_by_start_plan"] and res.bound is not None
+
+
+def test_readme_states_when_an_exact_plan_can_be_worse_than_a_heuristic() -> None:
+    text = " ".join((Path(__file__).resolve().parents[2] / "README.md").read_text().split())
+    assert "never worse than that of any heuristic that ran" in text
+    assert "so their plan is never worse than those" not in text
