@@ -295,6 +295,8 @@ def _routes_ok(v: Any) -> bool:
             v = json.loads(v)
         except json.JSONDecodeError:
             return False
+    if v is None:  # no plan recorded
+        return True
 
     def ids(x: Any) -> bool:
         return isinstance(x, list) and all(isinstance(i, (str, int)) and not isinstance(i, bool)
