@@ -85,9 +85,11 @@ committed when the run ends. Interrupt at any time (Ctrl-C or kill) and rerun
 with --resume: stored runs are skipped, none is duplicated. Failed runs are
 stored with their error (--retry-failed reruns them). Every option is checked
 before the first run (method options, --export, --scheduler, the --db folder).
-The campaign ends with a table per method (runs, failed, optimal, gap to a
-proven optimum) and the failure messages grouped; the exit status is 1 when
-any run of the campaign failed, 130 when interrupted.
+The campaign ends with a table on stdout, one row per run setting (method,
+and options, objective, time limit, kind, observability where they vary):
+runs, failed, optimal, gap to a proven optimum (any proof in the store
+counts); the failure messages go to stderr, grouped. The exit status is 1
+when any run of the campaign failed, 130 when interrupted.
 
 \b
 Example:
