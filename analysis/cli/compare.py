@@ -116,6 +116,9 @@ in separate columns: a proven optimum (from a shipped instance's best.csv,
 a --reference file, or an exact method of this call that proved it); where
 there is none, a best-known value (a lower estimate of the gap) and a
 proven bound (an upper estimate). Column `ref` names the references used.
+A plan better than a proven optimum or bound is marked (!) and warned about
+on stderr, as is a reference entry that an optimal run of this call
+contradicts. The exit status is 1 when a method failed (after the table).
 Example: creds compare lib:tiny/tiny-2x4-u0.json --methods creds,baseline""")
 @click.argument("instances", nargs=-1, required=True, metavar="INSTANCE...")
 @click.option("--methods", "-m", default="creds,creds-exchange,baseline,routes", show_default=True,

@@ -21,10 +21,12 @@ from .common import prepare_folder, quiet_progress
 @click.command(help="""Write a report of the results store --db into --out DIR.
 
 \b
-report.md (Markdown tables), summary.csv (one row per kind, group,
-observability and method), runs.csv (one row per stored run, with its
-reference and gap) and PNG plots: success rate vs fires per UAV, box plots
-of the mission indices, gap distribution, runtime vs size.
+report.md (Markdown tables), summary.csv (one row per instance group and
+run setting: method, options, objective, time limit, kind, observability;
+never averaged across settings), runs.csv (one row per stored run, with its
+reference and gap) and PNG plots, one series per run setting: success rate
+vs fires per UAV, box plots of the mission indices, gap distribution,
+runtime vs size. The store is opened read-only and never changed.
 
 \b
 Gaps are (figure - reference) / reference, in separate tables for the three
