@@ -34,7 +34,6 @@ is refused, and a store the user may not write (``chmod a-w``) can be read.
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import json
 import math
@@ -188,22 +187,49 @@ class ResultsStore:
             raise ValueError(f"{self.path}: not a results store ({exc})") from None
 
     def _open_readonly(self) -> None:
-        """Connect with ``mode=ro`` and check the format marker (see ``readonly``)."""
+        """Connect with ``mode=ro`` and check the format marker (see ``readonly``).
+
+        A store in WAL mode needs its ``-shm`` file to be read; where it is
+        missing and cannot be created (a store the user may not write, in a
+        folder they may not write) and no ``-wal`` file holds commits, the
+        file is read as ``immutable`` (nothing can be writing it: a WAL writer
+        keeps its ``-wal`` file).
+        """
         if not self.path.exists():
             raise FileNotFoundError(f"{self.path}: no such results store")
         if self.path.is_dir():
             raise ValueError(f"{self.path}: is a directory, not a results store")
         if self.path.stat().st_size == 0:
             raise ValueError(f"{self.path}: not a results store (an empty file)")
-        uri = f"file:{urllib.parse.quote(str(self.path.resolve()))}?mode=ro"
-        try:
-            self._con = sqlite3.connect(uri, uri=True, timeout=30.0, isolation_level=None)
-            self._check_format()
-            self._con.execute("SELECT COUNT(*) FROM runs").fetchone()
-        except sqlite3.DatabaseError as exc:
-            with contextlib.suppress(sqlite3.Error):
+        wal = Path(f"{self.path}-wal")
+        last: sqlite3.Error | None = None
+        for immutable in (False, True):
+            if immutable and wal.exists() and wal.stat().st_size > 0:
+                break
+            uri = (f"file:{urllib.parse.quote(str(self.path.resolve()))}?mode=ro"
+                   + ("&immutable=1" if immutable else ""))
+            try:
+                self._con = sqlite3.connect(uri, uri=True, timeout=30.0, isolation_level=None)
+            except sqlite3.Error as exc:
+                last = exc
+                continue
+            try:
+                row = self._con.execute("SELECT value FROM meta WHERE key='format'").fetchone()
+                self._con.execute("SELECT COUNT(*) FROM runs").fetchone()
+            except sqlite3.OperationalError as exc:
                 self._con.close()
-            raise ValueError(f"{self.path}: not a results store ({exc})") from None
+                if "no such table" in str(exc):
+                    raise ValueError(f"{self.path}: not a results store (no {STORE_FORMAT} marker)") from None
+                last = exc  # e.g. "unable to open database file": the -shm file
+                continue
+            except sqlite3.DatabaseError as exc:
+                self._con.close()
+                raise ValueError(f"{self.path}: not a results store ({exc})") from None
+            if row is None or row[0] != STORE_FORMAT:
+                self._con.close()
+                raise ValueError(f"{self.path}: not a results store (no {STORE_FORMAT} marker)")
+            return
+        raise ValueError(f"{self.path}: cannot read the results store ({last})")
 
     def _check_format(self) -> None:
         try:

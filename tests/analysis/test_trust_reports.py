@@ -353,17 +353,22 @@ def test_read_only_store_connection_refuses_writes(small_set: Path, tmp_path: Pa
 
 @pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0,
                     reason="root writes read-only files anyway")
+@pytest.mark.parametrize("journal", ["DELETE", "WAL"])
 def test_a_read_only_store_file_can_be_reported(small_set: Path, tmp_path: Path,
-                                                capsys: pytest.CaptureFixture[str]) -> None:
-    db = _store(tmp_path / "s.db", _rows(small_set, ["edf"]))
+                                                capsys: pytest.CaptureFixture[str], journal: str) -> None:
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    db = _store(folder / "s.db", _rows(small_set, ["edf"]))
     con = sqlite3.connect(db)
-    con.execute("PRAGMA journal_mode=DELETE")
+    con.execute(f"PRAGMA journal_mode={journal}")
     con.close()
     db.chmod(0o444)
+    folder.chmod(0o555)  # no -shm file can be made beside a WAL store: read as immutable
     code, _, err = run_cli(["report", "--db", str(db), "--out", str(tmp_path / "r"), "--no-plots"], capsys)
     assert code == 0, err
     code, _, err = run_cli(["best", "--db", str(db), "--reference", str(tmp_path / "b.csv")], capsys)
     assert code == 0, err
+    folder.chmod(0o755)
 
 
 # -- item 14: compare exits 1 when a method fails ---------------------------------------
