@@ -208,6 +208,9 @@ def summary_rows(store: ResultsStore, keys: Sequence[str]) -> list[dict[str, Any
     any run of the **whole store** that proved it, as ``creds report`` uses,
     and the shipped best.csv files) and mitigate as many fires; ``gap_n`` is
     the number of such runs, ``missed`` the runs that mitigate fewer fires.
+    ``gap_best``/``gap_best_n``/``missed_best`` and ``gap_bound``/... are the
+    same against a best-known value (a lower estimate of the gap) and a
+    proven bound (an upper estimate), for the runs without a proven optimum.
     """
     from analysis.report import SETTING_KEYS, prepare, varying
 
@@ -225,13 +228,16 @@ def summary_rows(store: ResultsStore, keys: Sequence[str]) -> list[dict[str, Any
                                "runs": len(g), "failed": int((g["status"] == "error").sum()),
                                "optimal": int((g["status"] == "optimal").sum()),
                                "gap": None, "gap_n": 0, "missed": 0}
-        if gap is not None:
+        for k, suffix in (("opt", ""), ("best", "_best"), ("bound", "_bound")):
+            row[f"gap{suffix}"], row[f"gap{suffix}_n"], row[f"missed{suffix}"] = None, 0, 0
+            if gap is None or f"gap_{k}_rel" not in gap.columns:
+                continue
             gg = gap.loc[g.index]
-            rel = gg["gap_opt_rel"].astype(float)
-            ok = rel[(gg["gap_opt_missed"] == 0) & rel.notna()]
-            row["gap"] = float(ok.mean()) if len(ok) else None
-            row["gap_n"] = len(ok)
-            row["missed"] = int((gg["gap_opt_missed"] > 0).sum())
+            rel = gg[f"gap_{k}_rel"].astype(float)
+            ok = rel[(gg[f"gap_{k}_missed"] == 0) & rel.notna()]
+            row[f"gap{suffix}"] = float(ok.mean()) if len(ok) else None
+            row[f"gap{suffix}_n"] = len(ok)
+            row[f"missed{suffix}"] = int((gg[f"gap_{k}_missed"] > 0).sum())
         out.append(row)
     return out
 
@@ -256,6 +262,15 @@ def _setting_cell(key: str, value: Any) -> str:
     return str(value)
 
 
+def _gap_cell(r: dict[str, Any], suffix: str) -> str:
+    """``12.34% (5 runs), 2 runs miss fires`` for one kind of reference, ``-`` without one."""
+    mean, n, missed = r[f"gap{suffix}"], r[f"gap{suffix}_n"], r[f"missed{suffix}"]
+    text = "-" if mean is None else f"{100.0 * mean:.2f}% ({n} runs)"
+    if missed:
+        text += f", {missed} runs miss fires"
+    return text
+
+
 def print_summary(store: ResultsStore, keys: Sequence[str]) -> None:
     """Print the per-setting table of the campaign on stdout (it is the command's output)."""
     from rich.console import Console
@@ -265,20 +280,18 @@ def print_summary(store: ResultsStore, keys: Sequence[str]) -> None:
     more = list(rows[0]["setting"]) if rows else []
     heads = {"options": "options", "objective": "objective", "time_limit": "time limit (s)",
              "kind": "kind", "observability": "observability"}
+    # the estimates where there is no optimum, as in `creds report` (each kind in its column)
+    extra = [(sfx, head) for sfx, head in (("_best", "to best-known (>=)"), ("_bound", "to bound (<=)"))
+             if any(r[f"gap{sfx}_n"] or r[f"missed{sfx}"] for r in rows)]
+    gap_heads = ["gap to optimum", *(h for _, h in extra)]
     table = Table(show_edge=False, title="campaign summary")
-    for c in ("method", *(heads[k] for k in more), "runs", "failed", "optimal", "gap to optimum"):
-        table.add_column(c, justify="right" if c in ("runs", "failed", "optimal", "gap to optimum")
+    for c in ("method", *(heads[k] for k in more), "runs", "failed", "optimal", *gap_heads):
+        table.add_column(c, justify="right" if c in ("runs", "failed", "optimal", *gap_heads)
                          else "left")
     for r in rows:
-        if r["gap"] is None:
-            gap = "-"
-        else:
-            gap = f"{100.0 * r['gap']:.2f}% ({r['gap_n']} runs)"
-        if r["missed"]:
-            gap += f", {r['missed']} runs miss fires"
         table.add_row(str(r["method"]), *(_setting_cell(k, r["setting"][k]) for k in more),
                       str(r["runs"]), f"[red]{r['failed']}[/red]" if r["failed"] else "0",
-                      str(r["optimal"]), gap)
+                      str(r["optimal"]), *(_gap_cell(r, sfx) for sfx in ("", *(s for s, _ in extra))))
     Console(width=None if os.isatty(1) else 120).print(table)
 
 

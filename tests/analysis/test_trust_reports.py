@@ -163,6 +163,22 @@ def test_benchmark_summary_uses_optima_already_in_the_store(small_set: Path, tmp
     assert report.loc["edf", "gap_opt_runs"] == 3
 
 
+def test_benchmark_summary_shows_best_known_gaps_like_the_report(tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    db = tmp_path / "sc.db"
+    code, out, _ = run_cli(["benchmark", "lib:scale/scale-5x50-s0", "--methods", "edf,creds-exchange",
+                            "--jobs", "1", "--db", str(db)], capsys)
+    assert code == 0
+    assert "to best-known (>=)" in out  # was "-" under "gap to optimum" only
+    ex = next(ln for ln in out.splitlines() if ln.strip().startswith("creds-exchange"))
+    # lib:scale's best.csv holds creds-exchange's plan (refreshed for issue 21, item 5)
+    assert "0.00% (1 runs)" in ex, out
+    edf = next(ln for ln in out.splitlines() if ln.strip().startswith("edf"))
+    assert "runs miss fires" in edf
+    s = summary(load(db)).set_index("method")
+    assert s.loc["creds-exchange", "gap_best_runs"] == 1 and s.loc["edf", "gap_best_runs"] == 1
+
+
 def test_benchmark_summary_has_one_row_per_setting(small_set: Path, tmp_path: Path,
                                                    capsys: pytest.CaptureFixture[str]) -> None:
     code, out, _ = run_cli(["benchmark", str(small_set), "--methods", "edf", "--jobs", "1",
