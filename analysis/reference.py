@@ -53,6 +53,10 @@ COLUMNS = ("name", "hash", "objective", "n_uavs", "n_fires", "best_method", "bes
 
 _KNOWN = set(COLUMNS) | {"best_area", "bound_area"}
 
+#: Relative tolerance within which a reference entry agrees with a stored proof (that of the
+#: gaps, :data:`analysis.gaps.OPT_RTOL`): two exact solvers' optima differ by rounding only.
+PROOF_RTOL = 1e-6
+
 
 @dataclass(frozen=True)
 class Reference:
@@ -508,7 +512,7 @@ def contradictions(refs: ReferenceSet, df: pd.DataFrame) -> list[str]:
         ent = refs.get(str(r["instance_name"]), str(r["instance_hash"]), obj)
         if ent is None or not ent.has_best or ent.key in out:
             continue
-        c = objectives.compare(ent.best_figures(), r.to_dict(), obj)
+        c = objectives.compare(ent.best_figures(), r.to_dict(), obj, rtol=PROOF_RTOL)
         if c == 0 or (c > 0 and not ent.proven):
             continue  # agrees, or an unproven value the proof improves on (an update, not a contradiction)
         what = "proven optimum" if ent.proven else "best-known value"
@@ -603,7 +607,9 @@ def update_from_store(refs: ReferenceSet, df: pd.DataFrame) -> UpdateSummary:
             refs.add(cand)
             s.added.append(label)
             continue
-        if cand.proven and old.has_best and _better(old, cand) < 0:
+        if (cand.proven and old.has_best
+                and objectives.compare(old.best_figures(), cand.best_figures(), old.objective,
+                                       rtol=PROOF_RTOL) < 0):
             # the file holds a plan better than a stored proof: one of them is wrong
             s.contradicted.append(f"{old.origin or label}: {label}: the file's "
                                   f"{'proven optimum' if old.proven else 'best-known value'} "
