@@ -85,9 +85,11 @@ committed when the run ends. Interrupt at any time (Ctrl-C or kill) and rerun
 with --resume: stored runs are skipped, none is duplicated. Failed runs are
 stored with their error (--retry-failed reruns them). Every option is checked
 before the first run (method options, --export, --scheduler, the --db folder).
-The campaign ends with a table per method (runs, failed, optimal, gap to a
-proven optimum) and the failure messages grouped; the exit status is 1 when
-any run of the campaign failed, 130 when interrupted.
+The campaign ends with a table on stdout, one row per run setting (method,
+and options, objective, time limit, kind, observability where they vary):
+runs, failed, optimal, gap to a proven optimum (any proof in the store
+counts); the failure messages go to stderr, grouped. The exit status is 1
+when any run of the campaign failed, 130 when interrupted.
 
 \b
 Example:
@@ -196,69 +198,101 @@ def _drop_if_empty(store: ResultsStore, db: str, fresh: bool) -> None:
 
 
 def summary_rows(store: ResultsStore, keys: Sequence[str]) -> list[dict[str, Any]]:
-    """Per method of the campaign: runs, failed, optimal and the gap to a proven optimum.
+    """Per run setting of the campaign: runs, failed, optimal and the gap to a proven optimum.
 
-    ``gap`` is the mean relative gap (``(figure - optimum) / optimum``) over the
-    runs that have a proven optimum as reference (:mod:`analysis.gaps`; the
-    shipped best.csv files count) and mitigate as many fires; ``gap_n`` is the
-    number of such runs, ``missed`` the runs that mitigate fewer fires than it.
+    One row per run setting (:data:`analysis.report.SETTING_KEYS`: method,
+    options, objective, time limit, run kind, observability), never pooled;
+    ``setting`` names the parts that vary among the campaign's runs.
+    ``gap`` is the mean relative gap (``(figure - optimum) / optimum``) over
+    the runs that have a proven optimum as reference (:mod:`analysis.gaps`:
+    any run of the **whole store** that proved it, as ``creds report`` uses,
+    and the shipped best.csv files) and mitigate as many fires; ``gap_n`` is
+    the number of such runs, ``missed`` the runs that mitigate fewer fires.
+    ``gap_best``/``gap_best_n``/``missed_best`` and ``gap_bound``/... are the
+    same against a best-known value (a lower estimate of the gap) and a
+    proven bound (an upper estimate), for the runs without a proven optimum.
     """
-    df = store.dataframe()
-    df = df[df["run_key"].isin(set(keys))]
+    from analysis.report import SETTING_KEYS, prepare, varying
+
+    df = prepare(store.dataframe())
     gap = _gaps(df)
+    wanted = df["run_key"].isin(set(keys))
+    df = df[wanted]
+    if gap is not None:
+        gap = gap[wanted]
+    more = varying(df, [k for k in SETTING_KEYS if k != "method"])
     out = []
-    for method, g in df.groupby("method", sort=False):
-        row: dict[str, Any] = {"method": method, "runs": len(g),
-                               "failed": int((g["status"] == "error").sum()),
+    for setting, g in df.groupby(["method", *more], sort=False, dropna=False):
+        vals = setting if isinstance(setting, tuple) else (setting,)
+        row: dict[str, Any] = {"method": vals[0], "setting": dict(zip(more, vals[1:], strict=True)),
+                               "runs": len(g), "failed": int((g["status"] == "error").sum()),
                                "optimal": int((g["status"] == "optimal").sum()),
                                "gap": None, "gap_n": 0, "missed": 0}
-        if gap is not None:
-            gg = gap[gap["method"] == method]
-            rel = gg["gap_opt_rel"].astype(float)
-            ok = rel[(gg["gap_opt_missed"] == 0) & rel.notna()]
-            row["gap"] = float(ok.mean()) if len(ok) else None
-            row["gap_n"] = len(ok)
-            row["missed"] = int((gg["gap_opt_missed"] > 0).sum())
+        for k, suffix in (("opt", ""), ("best", "_best"), ("bound", "_bound")):
+            row[f"gap{suffix}"], row[f"gap{suffix}_n"], row[f"missed{suffix}"] = None, 0, 0
+            if gap is None or f"gap_{k}_rel" not in gap.columns:
+                continue
+            gg = gap.loc[g.index]
+            rel = gg[f"gap_{k}_rel"].astype(float)
+            ok = rel[(gg[f"gap_{k}_missed"] == 0) & rel.notna()]
+            row[f"gap{suffix}"] = float(ok.mean()) if len(ok) else None
+            row[f"gap{suffix}_n"] = len(ok)
+            row[f"missed{suffix}"] = int((gg[f"gap_{k}_missed"] > 0).sum())
         out.append(row)
     return out
 
 
 def _gaps(df: Any) -> Any:
-    """``df`` with the gap columns of :func:`analysis.gaps.with_gaps`, or ``None`` if unavailable."""
+    """``df`` (prepared) with the gap columns of :func:`analysis.gaps.with_gaps`, or ``None``."""
     try:
         from analysis.gaps import with_gaps
-        from analysis.report import prepare
+        from analysis.reference import available
 
-        try:
-            from analysis.reference import available
-
-            refs = available()
-        except ImportError:
-            refs = None
-        out = with_gaps(prepare(df), refs)
+        out = with_gaps(df, available())
         return out if {"gap_opt_rel", "gap_opt_missed"} <= set(out.columns) else None
     except Exception:  # noqa: BLE001 - the table still gives runs, failed and optimal
         return None
 
 
+def _setting_cell(key: str, value: Any) -> str:
+    if key == "options":
+        return str(value) or "default"
+    if key == "time_limit":
+        return "none" if value is None or value != value else f"{float(value):g}"
+    return str(value)
+
+
+def _gap_cell(r: dict[str, Any], suffix: str) -> str:
+    """``12.34% (5 runs), 2 runs miss fires`` for one kind of reference, ``-`` without one."""
+    mean, n, missed = r[f"gap{suffix}"], r[f"gap{suffix}_n"], r[f"missed{suffix}"]
+    text = "-" if mean is None else f"{100.0 * mean:.2f}% ({n} runs)"
+    if missed:
+        text += f", {missed} runs miss fires"
+    return text
+
+
 def print_summary(store: ResultsStore, keys: Sequence[str]) -> None:
-    """Print the per-method table of the campaign on stderr."""
+    """Print the per-setting table of the campaign on stdout (it is the command's output)."""
     from rich.console import Console
     from rich.table import Table
 
+    rows = summary_rows(store, keys)
+    more = list(rows[0]["setting"]) if rows else []
+    heads = {"options": "options", "objective": "objective", "time_limit": "time limit (s)",
+             "kind": "kind", "observability": "observability"}
+    # the estimates where there is no optimum, as in `creds report` (each kind in its column)
+    extra = [(sfx, head) for sfx, head in (("_best", "to best-known (>=)"), ("_bound", "to bound (<=)"))
+             if any(r[f"gap{sfx}_n"] or r[f"missed{sfx}"] for r in rows)]
+    gap_heads = ["gap to optimum", *(h for _, h in extra)]
     table = Table(show_edge=False, title="campaign summary")
-    for c in ("method", "runs", "failed", "optimal", "gap to optimum"):
-        table.add_column(c, justify="left" if c == "method" else "right")
-    for r in summary_rows(store, keys):
-        if r["gap"] is None:
-            gap = "-"
-        else:
-            gap = f"{100.0 * r['gap']:.2f}% ({r['gap_n']} runs)"
-        if r["missed"]:
-            gap += f", {r['missed']} runs miss fires"
-        table.add_row(str(r["method"]), str(r["runs"]),
-                      f"[red]{r['failed']}[/red]" if r["failed"] else "0", str(r["optimal"]), gap)
-    Console(stderr=True, width=None if os.isatty(2) else 120).print(table)
+    for c in ("method", *(heads[k] for k in more), "runs", "failed", "optimal", *gap_heads):
+        table.add_column(c, justify="right" if c in ("runs", "failed", "optimal", *gap_heads)
+                         else "left")
+    for r in rows:
+        table.add_row(str(r["method"]), *(_setting_cell(k, r["setting"][k]) for k in more),
+                      str(r["runs"]), f"[red]{r['failed']}[/red]" if r["failed"] else "0",
+                      str(r["optimal"]), *(_gap_cell(r, sfx) for sfx in ("", *(s for s, _ in extra))))
+    Console(width=None if os.isatty(1) else 120).print(table)
 
 
 def print_failures(failures: list[tuple[str, str, str]], limit: int = 3) -> None:
