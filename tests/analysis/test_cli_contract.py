@@ -274,7 +274,9 @@ def test_ctrl_c_during_start_up_exits_130_without_traceback() -> None:
 
     A SIGINT that arrives while CPython itself is still initialising (processing
     the site-packages ``.pth`` files, before any code of the toolkit runs) ends
-    the interpreter with CPython's own ``Fatal Python error: init_import_site``;
+    the interpreter with CPython's own ``Fatal Python error: init_import_site``,
+    and one that arrives before the first line of ``analysis.cli`` has run gives
+    CPython's default KeyboardInterrupt traceback with no frame of the toolkit;
     nothing of the toolkit can run that early. On a loaded machine that window
     can last longer than the first delays, so such a case is recognised and the
     test goes on to later delays until it has seen the toolkit's own handling.
@@ -288,6 +290,11 @@ def test_ctrl_c_during_start_up_exits_130_without_traceback() -> None:
         _, err = proc.communicate(timeout=60)
         if "Fatal Python error: init_import_site" in err:
             continue  # before the interpreter could run any code (docstring)
+        if "Traceback" in err and not any(f"{os.sep}{pkg}{os.sep}" in err
+                                          for pkg in ("analysis", "instances", "creds", "exact")):
+            # interrupted in the interpreter's own start (``-c``'s first statement, before the
+            # first line of analysis.cli ran): no code of the toolkit on the stack
+            continue
         assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
         # -SIGINT only if the signal came before the interpreter installed its handler
         assert proc.returncode in (0, 130, -signal.SIGINT), (proc.returncode, err)
