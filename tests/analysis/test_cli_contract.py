@@ -8,6 +8,7 @@ Each test reproduces one thing a user saw before the fix (and fails on that code
 from __future__ import annotations
 
 import json
+import os
 import signal
 import sqlite3
 import subprocess
