@@ -17,7 +17,14 @@ from analysis.report import prepare
 from analysis.store import rows_frame
 
 from .benchmark import parse_methods, parse_options
-from .common import OBJECTIVE_CHOICE, SECONDS, add_log_handler, check_method_options, print_json
+from .common import (
+    OBJECTIVE_CHOICE,
+    SECONDS,
+    SEED,
+    add_log_handler,
+    check_method_options,
+    print_json,
+)
 
 COLUMNS = ["instance", "method", "kind", "status", "mitigated", "n_fires", "success", "area",
            "sum_start", "makespan", "quench_time", "fer", "runtime_s", "ref", "ref_value",
@@ -126,7 +133,8 @@ Example: creds compare lib:tiny/tiny-2x4-u0.json --methods creds,baseline""")
 @click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True)
 @click.option("--time-limit", type=SECONDS, default=None,
               help="Time limit per solve (exact methods), seconds.")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=SEED, default=0, show_default=True,
+              help="Random seed (0 to 2^31 - 1).")
 @click.option("--observability", type=click.Choice(["full", "partial"]), default="full",
               show_default=True)
 @click.option("--reference", "reference_files", multiple=True, type=click.Path(dir_okay=False),
