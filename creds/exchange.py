@@ -109,7 +109,9 @@ from .costs import (
     insertion_costs_batch,
     schedule,
 )
-from .kernels import _PRUNE_WORK, _quench, _radius
+from .kernels import _PRUNE_WORK
+from .kernels import jit_quench as _quench  # the compiled physics: imports numba
+from .kernels import jit_radius as _radius
 from .planner import OPTIONS as CREDS_OPTIONS
 from .planner import plan_creds
 

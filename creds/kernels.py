@@ -34,11 +34,12 @@ recorded before the kernels existed.
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
+import os
+from collections.abc import Callable
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 import numpy.typing as npt
-from numba import njit
 
 from instances import physics
 
@@ -58,8 +59,19 @@ _BISECT = 56
 #: Candidates x path length above which the latest starts are computed.
 _PRUNE_WORK = 160
 
-_quench = njit(cache=True)(physics.quench_time_coef)
-_radius = njit(cache=True)(physics.radius_scalar)
+_F = TypeVar("_F", bound=Callable[..., Any])
+#: Every kernel's plain Python function, by the name the kernels call it (definition order).
+_PY: dict[str, Callable[..., Any]] = {}
+
+
+def _kernel(fn: _F, name: str | None = None) -> _F:
+    """Register ``fn`` as a kernel: plain Python until numba is loaded (see :func:`prepare`)."""
+    _PY[name or fn.__name__] = fn
+    return fn
+
+
+_quench = _kernel(physics.quench_time_coef, "_quench")
+_radius = _kernel(physics.radius_scalar, "_radius")
 
 
 class KProblem(NamedTuple):
@@ -134,7 +146,7 @@ def new_state(m: int, n: int, kmax: int) -> KState:
 
 
 # ----------------------------------------------------------------------------- costs
-@njit(cache=True)
+@_kernel
 def _terms(kind: int, ts: float, c: float, c_prev: float, r: float, rc: float
            ) -> tuple[float, float]:
     """The per-task terms of a built-in cost (``creds.costs``: DPMC, Baseline, AreaCost,
@@ -150,7 +162,7 @@ def _terms(kind: int, ts: float, c: float, c_prev: float, r: float, rc: float
     return ts, 0.0
 
 
-@njit(cache=True)
+@_kernel
 def _combine(kind: int, a0: float, a1: float) -> float:
     if kind == 0:
         return SQRT_PI * a0 * a1
@@ -159,7 +171,7 @@ def _combine(kind: int, a0: float, a1: float) -> float:
     return a0
 
 
-@njit(cache=True)
+@_kernel
 def path_schedule(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
                   prefix: FloatArray, start: FloatArray, comp: FloatArray) -> tuple[float, bool]:
     """Schedule ``path[:L]`` for UAV ``i``; fill ``before``, ``prefix``, ``start``, ``comp``.
@@ -209,7 +221,7 @@ def path_schedule(P: KProblem, i: int, path: IntArray, L: int, before: FloatArra
     return _combine(kind, acc0, acc1), True
 
 
-@njit(cache=True)
+@_kernel
 def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
               prefix: FloatArray, scost: float, skip: BoolArray, C: FloatArray,
               eta: IntArray) -> None:
@@ -352,7 +364,7 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
 
 
 # ----------------------------------------------------------------------------- REDS
-@njit(cache=True)
+@_kernel
 def refresh(P: KProblem, S: KState, i: int) -> None:
     """Re-schedule UAV ``i``'s path; its marginal costs become stale."""
     cost, _ = path_schedule(P, i, S.path[i], S.plen[i], S.before[i], S.prefix[i],
@@ -362,14 +374,14 @@ def refresh(P: KProblem, S: KState, i: int) -> None:
     S.blocked[i] = False
 
 
-@njit(cache=True)
+@_kernel
 def reset_schedules(P: KProblem, S: KState) -> None:
     """Schedule every UAV's (empty) path."""
     for i in range(S.plen.shape[0]):
         refresh(P, S, i)
 
 
-@njit(cache=True)
+@_kernel
 def _ensure_costs(P: KProblem, S: KState, i: int) -> None:
     """UAV ``i``'s marginal costs ``C``/``eta`` for its current path (recomputed if stale)."""
     if not S.cvalid[i]:
@@ -378,7 +390,7 @@ def _ensure_costs(P: KProblem, S: KState, i: int) -> None:
         S.cvalid[i] = True
 
 
-@njit(cache=True)
+@_kernel
 def _insert(P: KProblem, S: KState, i: int, k: int) -> int:
     """Insert UAV ``i``'s candidate ``k`` at its best path position ``eta``; returns the fire."""
     j = P.cand[i, k]
@@ -393,7 +405,7 @@ def _insert(P: KProblem, S: KState, i: int, k: int) -> int:
     return j
 
 
-@njit(cache=True)
+@_kernel
 def add_one(P: KProblem, S: KState, i: int, Y: FloatArray, Z: IntArray) -> int:
     """REDS' bid of UAV ``i``: add its best valid task; return it, or -1 (then ``blocked``).
 
@@ -426,7 +438,7 @@ def add_one(P: KProblem, S: KState, i: int, Y: FloatArray, Z: IntArray) -> int:
     return j
 
 
-@njit(cache=True)
+@_kernel
 def bundle_phase(P: KProblem, S: KState, Y: FloatArray, Z: IntArray, changed_rows: BoolArray,
                  single: bool, max_bundle: int) -> int:
     """Every UAV's bundle step (one task, or until none is valid); return the tasks added.
@@ -452,7 +464,7 @@ def bundle_phase(P: KProblem, S: KState, Y: FloatArray, Z: IntArray, changed_row
     return added
 
 
-@njit(cache=True)
+@_kernel
 def conflicts(S: KState, n: int) -> int:
     """Fires in more than one bundle."""
     count = np.zeros(n, dtype=np.int64)
@@ -466,7 +478,7 @@ def conflicts(S: KState, n: int) -> int:
     return out
 
 
-@njit(cache=True)
+@_kernel
 def release(P: KProblem, S: KState, i: int, Y: FloatArray, Z: IntArray,
             changed_rows: BoolArray) -> int:
     """Drop UAV ``i``'s first lost task and every task added after it; return how many.
@@ -503,7 +515,7 @@ def release(P: KProblem, S: KState, i: int, Y: FloatArray, Z: IntArray,
     return nb - cut
 
 
-@njit(cache=True)
+@_kernel
 def release_all(P: KProblem, S: KState, Y: FloatArray, Z: IntArray,
                 changed_rows: BoolArray) -> int:
     """:func:`release` for every UAV; the total dropped."""
@@ -513,7 +525,7 @@ def release_all(P: KProblem, S: KState, Y: FloatArray, Z: IntArray,
     return out
 
 
-@njit(cache=True)
+@_kernel
 def greedy(P: KProblem, S: KState) -> int:
     """Centralized sequential greedy insertion (:mod:`creds.greedy`); return the steps.
 
@@ -552,7 +564,7 @@ def greedy(P: KProblem, S: KState) -> int:
 
 
 # ----------------------------------------------------------------------------- consensus
-@njit(cache=True)
+@_kernel
 def _count_changed(Y: FloatArray, Z: IntArray, Ys: FloatArray, Zs: IntArray,
                    changed_rows: BoolArray) -> int:
     """(UAV, task) entries whose winner or bid differs from the round's start; per-row flags."""
@@ -568,7 +580,7 @@ def _count_changed(Y: FloatArray, Z: IntArray, Ys: FloatArray, Zs: IntArray,
     return total
 
 
-@njit(cache=True)
+@_kernel
 def paper_round(Y: FloatArray, Z: IntArray, Ys: FloatArray, Zs: IntArray, indptr: IntArray,
                 indices: IntArray, changed_rows: BoolArray) -> int:
     """One synchronous round of the paper's rules (Algorithm 2), in place.
@@ -605,7 +617,7 @@ def paper_round(Y: FloatArray, Z: IntArray, Ys: FloatArray, Zs: IntArray, indptr
     return _count_changed(Y, Z, Ys, Zs, changed_rows)
 
 
-@njit(cache=True)
+@_kernel
 def cbba_round(Y: FloatArray, Z: IntArray, S: FloatArray, Ys: FloatArray, Zs: IntArray,
                Ss: FloatArray, indptr: IntArray, indices: IntArray, rnd: float,
                changed_rows: BoolArray) -> int:
@@ -689,7 +701,7 @@ def cbba_round(Y: FloatArray, Z: IntArray, S: FloatArray, Ys: FloatArray, Zs: In
     return _count_changed(Y, Z, Ys, Zs, changed_rows)
 
 
-@njit(cache=True)
+@_kernel
 def team_stats(S: KState, Z: IntArray, prevZ: IntArray, comp: IntArray, n: int
                ) -> tuple[int, bool, bool]:
     """``(assigned, agree, changed)`` after a round; ``prevZ`` becomes ``Z``.
@@ -728,7 +740,7 @@ def team_stats(S: KState, Z: IntArray, prevZ: IntArray, comp: IntArray, n: int
     return assigned, agree, changed
 
 
-@njit(cache=True)
+@_kernel
 def iteration(P: KProblem, S: KState, Y: FloatArray, Z: IntArray, rows: BoolArray, single: bool,
               max_bundle: int, paper: bool, quiet: bool, Ys: FloatArray, Zs: IntArray,
               St: FloatArray, Ss: FloatArray, indptr: IntArray, indices: IntArray, rnd: float,
@@ -766,7 +778,7 @@ def iteration(P: KProblem, S: KState, Y: FloatArray, Z: IntArray, rows: BoolArra
     return msg_changed == 0 and released == 0
 
 
-@njit(cache=True)
+@_kernel
 def rounds(P: KProblem, S: KState, Y: FloatArray, Z: IntArray, rows: BoolArray, single: bool,
            max_bundle: int, paper: bool, quiet: bool, Ys: FloatArray, Zs: IntArray,
            St: FloatArray, Ss: FloatArray, indptr: IntArray, indices: IntArray,
@@ -795,7 +807,7 @@ def rounds(P: KProblem, S: KState, Y: FloatArray, Z: IntArray, rows: BoolArray, 
 
 
 # ----------------------------------------------------------------------------- missions
-@njit(cache=True)
+@_kernel
 def segment_positions(p0: FloatArray, p1: FloatArray, s0: FloatArray, s1: FloatArray, t: float,
                       out: FloatArray) -> None:
     """Positions at ``t`` of UAVs flying straight from ``p0`` (at ``s0``) to ``p1`` (at ``s1``).
@@ -813,7 +825,7 @@ def segment_positions(p0: FloatArray, p1: FloatArray, s0: FloatArray, s1: FloatA
         out[i, 1] = p0[i, 1] + (p1[i, 1] - p0[i, 1]) * f
 
 
-@njit(cache=True)
+@_kernel
 def open_unknown(known: BoolArray, status: npt.NDArray[np.int8], cand: BoolArray) -> int:
     """``cand[i, j]``: fire ``j`` is not out (``status != 2``) and UAV ``i`` does not know it; the count."""
     count = 0
@@ -826,7 +838,7 @@ def open_unknown(known: BoolArray, status: npt.NDArray[np.int8], cand: BoolArray
     return count
 
 
-@njit(cache=True)
+@_kernel
 def detection_times(pos: FloatArray, p0: FloatArray, p1: FloatArray, s0: FloatArray,
                     s1: FloatArray, fxy: FloatArray, rsen: FloatArray, t0: FloatArray,
                     cand: BoolArray, t: float, times: FloatArray) -> float:
@@ -886,7 +898,7 @@ def detection_times(pos: FloatArray, p0: FloatArray, p1: FloatArray, s0: FloatAr
     return tau
 
 
-@njit(cache=True)
+@_kernel
 def search_heat(pos: FloatArray, idx: IntArray, known: BoolArray, status: npt.NDArray[np.int8],
                 t0: FloatArray, fxy: FloatArray, r0: FloatArray, spread: FloatArray,
                 r_start: FloatArray, t: float, ambient: float, rise: float, length: float,
@@ -957,7 +969,7 @@ def search_heat(pos: FloatArray, idx: IntArray, known: BoolArray, status: npt.ND
     return n_exact, ncj
 
 
-@njit(cache=True)
+@_kernel
 def oms_levels(temp: FloatArray, uavs: IntArray, last_temp: FloatArray,
                prev_level: npt.NDArray[np.int8], remaining: FloatArray, threshold: float,
                level: npt.NDArray[np.int8], need: BoolArray) -> npt.NDArray[np.int64]:
@@ -987,7 +999,7 @@ def oms_levels(temp: FloatArray, uavs: IntArray, last_temp: FloatArray,
     return counts
 
 
-@njit(cache=True)
+@_kernel
 def oms_finish(pos: FloatArray, new: FloatArray, step: FloatArray, uavs: IntArray,
                level: npt.NDArray[np.int8], temp: FloatArray, heading: FloatArray,
                remaining: FloatArray, state_level: npt.NDArray[np.int8], last_temp: FloatArray,
@@ -1013,14 +1025,14 @@ def oms_finish(pos: FloatArray, new: FloatArray, step: FloatArray, uavs: IntArra
         last_temp[u] = temp[k]
 
 
-@njit(cache=True)
+@_kernel
 def _room(x: float, y: float, hx: float, hy: float, width: float, height: float) -> float:
     tx = (width - x) / hx if hx > 0 else (-x / hx if hx < 0 else math.inf)
     ty = (height - y) / hy if hy > 0 else (-y / hy if hy < 0 else math.inf)
     return max(min(tx, ty), 0.0)
 
 
-@njit(cache=True)
+@_kernel
 def boundary_room(pos: FloatArray, heading: FloatArray, width: float, height: float,
                   out: FloatArray) -> None:
     """:func:`creds.oms.distance_to_boundary`: from ``pos`` along unit ``heading`` to the border."""
@@ -1028,7 +1040,7 @@ def boundary_room(pos: FloatArray, heading: FloatArray, width: float, height: fl
         out[k] = _room(pos[k, 0], pos[k, 1], heading[k, 0], heading[k, 1], width, height)
 
 
-@njit(cache=True)
+@_kernel
 def _reflect(x: float, y: float, hx: float, hy: float, levy_min: float, width: float,
              height: float) -> tuple[float, float, float]:
     """A Lévy heading off a near wall, and its room to the border (:func:`creds.oms.new_flights`).
@@ -1051,7 +1063,7 @@ def _reflect(x: float, y: float, hx: float, hy: float, levy_min: float, width: f
     return hx, hy, room
 
 
-@njit(cache=True)
+@_kernel
 def flights_finish(pos: FloatArray, head: FloatArray, length: FloatArray, uavs: IntArray,
                    levy_min: float, width: float, height: float, heading: FloatArray,
                    remaining: FloatArray, level: npt.NDArray[np.int8]) -> None:
@@ -1070,7 +1082,7 @@ def flights_finish(pos: FloatArray, head: FloatArray, length: FloatArray, uavs: 
         level[u] = 0
 
 
-@njit(cache=True)
+@_kernel
 def levy_chain(x: float, y: float, hx: FloatArray, hy: FloatArray, length: FloatArray,
                levy_min: float, width: float, height: float, out: FloatArray) -> None:
     """Waypoints of consecutive Lévy flights from ``(x, y)`` (:func:`creds.oms.levy_walk`).
@@ -1090,7 +1102,7 @@ def levy_chain(x: float, y: float, hx: FloatArray, hy: FloatArray, length: Float
         out[k + 1, 1] = y
 
 
-@njit(cache=True)
+@_kernel
 def stepping(mode: npt.NDArray[np.int8], s1: FloatArray, t: float, search: int,
              idx: IntArray) -> int:
     """UAVs in mode ``search`` whose segment has ended by ``t`` go to ``idx[:k]``; returns ``k``."""
@@ -1102,7 +1114,7 @@ def stepping(mode: npt.NDArray[np.int8], s1: FloatArray, t: float, search: int,
     return k
 
 
-@njit(cache=True)
+@_kernel
 def next_times(status: npt.NDArray[np.int8], lost_at: FloatArray, s1: FloatArray,
                active: int) -> tuple[float, float]:
     """``(t_loss, t_seg)``: the earliest loss time of a fire in status ``active``, the earliest segment end."""
@@ -1117,7 +1129,7 @@ def next_times(status: npt.NDArray[np.int8], lost_at: FloatArray, s1: FloatArray
     return t_loss, t_seg
 
 
-@njit(cache=True)
+@_kernel
 def ended(s1: FloatArray, t: float, idx: IntArray) -> int:
     """UAVs whose segment has ended by ``t`` go to ``idx[:k]``; returns ``k``."""
     k = 0
@@ -1128,7 +1140,7 @@ def ended(s1: FloatArray, t: float, idx: IntArray) -> int:
     return k
 
 
-@njit(cache=True)
+@_kernel
 def set_segments(idx: IntArray, frm: FloatArray, to: FloatArray, t: float, t_end: float,
                  code: int, p0: FloatArray, p1: FloatArray, s0: FloatArray, s1: FloatArray,
                  mode: npt.NDArray[np.int8]) -> None:
@@ -1144,7 +1156,7 @@ def set_segments(idx: IntArray, frm: FloatArray, to: FloatArray, t: float, t_end
         mode[i] = code
 
 
-@njit(cache=True)
+@_kernel
 def field_gradient(pos: FloatArray, centres: FloatArray, radii: FloatArray, heat: FloatArray,
                    length: float, out: FloatArray) -> None:
     """:meth:`creds.oms.TemperatureField.gradient` from its masked heat matrix ``heat``.
@@ -1183,24 +1195,164 @@ def _tiny_problem() -> KProblem:
 
 #: Kernel groups of :func:`warm_up`, each loaded by the module that calls them.
 GROUPS = ("planner", "greedy", "costs", "consensus", "mission")
+#: Groups whose callers always want the compiled kernels (a mission steps its motion,
+#: sensing and OMS kernels thousands of times even on a small instance): asking for them
+#: loads numba in ``auto`` mode.
+_COMPILED_GROUPS = frozenset({"mission"})
+#: ``n_uavs * n_fires`` from which a plan loads numba (``auto`` mode; :func:`prepare`).
+#: Below it the kernels run as plain Python: the paper's 2 x 6 example plans in some
+#: 10 ms that way, where loading numba and the kernels costs 0.5-1 s per process (and
+#: compiling them, the first time on a machine, 15-20 s).
+PYTHON_WORK = 64
+MODES = ("auto", "python", "numba")
+#: The environment variable that sets the process's initial mode (default ``auto``).
+MODE_ENV = "CREDS_KERNELS"
+
+_JIT: dict[str, Any] = {}  # name -> numba dispatcher, once built (:func:`_build`)
+_wanted: set[str] = set()  # warm-up groups asked for so far
+_warmed: set[str] = set()  # warm-up groups loaded in compiled form
+_mode = "auto"
+_bound = "python"  # what the module's kernel names are bound to now
+
+
+def _build() -> dict[str, Any]:
+    """Import numba and wrap every kernel (``njit(cache=True)``); nothing is compiled yet.
+
+    Each dispatcher compiles a copy of the plain function whose globals name the other
+    dispatchers (numba resolves a kernel's callees when it compiles it), so the compiled
+    kernels never depend on what this module's names are bound to. The copy has the
+    same code, file, name and line, so numba's on-disk cache (keyed by them and the
+    source file's stamp) is the one the decorated functions used.
+    """
+    if _JIT:
+        return _JIT
+    import types
+
+    from numba import njit
+
+    jit_globals = dict(globals())
+    built: dict[str, Any] = {}
+    for name, fn in _PY.items():
+        if fn.__module__ != __name__:  # the physics, compiled from its own module
+            built[name] = njit(cache=True)(fn)
+            continue
+        copy = types.FunctionType(fn.__code__, jit_globals, fn.__name__, fn.__defaults__,
+                                  fn.__closure__)
+        copy.__qualname__ = fn.__qualname__
+        copy.__doc__ = fn.__doc__
+        copy.__module__ = fn.__module__
+        copy.__annotations__ = fn.__annotations__
+        built[name] = njit(cache=True)(copy)
+    jit_globals.update(built)
+    _JIT.update(built)
+    return _JIT
+
+
+def _bind(kind: str) -> None:
+    """Bind the module's kernel names to the plain functions or the compiled ones."""
+    global _bound
+    table = _build() if kind == "numba" else _PY
+    globals().update(table)
+    _bound = kind
+    if kind == "numba" and _wanted - _warmed:
+        _load(*sorted(_wanted - _warmed))
+
+
+def active() -> str:
+    """``"numba"`` when the kernel names call the compiled kernels now, else ``"python"``."""
+    return _bound
+
+
+def current_mode() -> str:
+    """The process's mode: ``"auto"``, ``"python"`` or ``"numba"`` (see :class:`mode`)."""
+    return _mode
+
+
+class mode:  # noqa: N801 - used like a function: kernels.mode("python")
+    """Set the process's kernel mode; as a context manager, restore the previous one on exit.
+
+    * ``"auto"`` (the default, or :data:`MODE_ENV`): plain Python until some planning
+      call's size reaches :data:`PYTHON_WORK` (:func:`prepare`) or a compiled group is
+      asked for (:func:`warm_up`); from then on, the compiled kernels;
+    * ``"python"``: the plain Python functions, numba never imported (slow on large
+      instances; the same results bit for bit: the kernels do only IEEE arithmetic and
+      the C library's ``log1p``/``exp``/``sqrt``, which CPython's :mod:`math` calls too);
+    * ``"numba"``: the compiled kernels now (numba imported, the kernels loaded from its
+      cache or compiled).
+    """
+
+    def __init__(self, name: str) -> None:
+        if name not in MODES:
+            raise ValueError(f"unknown kernel mode {name!r}; choose one of {', '.join(MODES)}")
+        self._previous = (_mode, _bound)
+        _set_mode(name)
+
+    def __enter__(self) -> mode:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        global _mode
+        prev_mode, prev_bound = self._previous
+        _mode = prev_mode
+        if prev_bound != _bound:
+            _bind(prev_bound)
+
+
+def _set_mode(name: str) -> None:
+    global _mode
+    _mode = name
+    if name == "numba":
+        _bind("numba")
+    elif name == "python":
+        _bind("python")
+
+
+def prepare(work: int) -> str:
+    """Choose the kernels for a call of size ``work`` (``n_uavs * n_fires``); return which.
+
+    In ``auto`` mode, a call of at least :data:`PYTHON_WORK` loads numba and the kernels
+    (once per process; every later call uses them); a smaller one runs the plain Python
+    functions unless numba is loaded already. Called by :func:`creds.costs.build_problem`
+    and, before its clock starts, by :func:`creds.planner.plan_creds`.
+    """
+    if _mode == "auto" and _bound == "python" and work >= PYTHON_WORK:
+        _bind("numba")
+    return _bound
 
 
 def warm_up(*groups: str) -> None:
     """Load (or, the first time on a machine, compile) kernels, with the types their callers use.
 
     Loading one kernel from numba's cache costs some 10 ms, so each module
-    loads only what it calls, at its import, and no call it makes pays for
+    asks only for what it calls, at its import, and no call it makes pays for
     it: ``planner`` (:func:`creds.planner.plan_creds`: :func:`reset_schedules`
     and :func:`rounds`, whose iterations hold the bundle phase, the consensus
     rounds and the release), ``greedy``, ``costs`` (:func:`path_schedule`,
     :func:`insertion`), ``consensus`` (the rounds on their own, for
     :func:`creds.consensus.consensus_round`) and ``mission`` (motion, sensing
     and the OMS steps). No argument: every group.
+
+    While the plain Python kernels are bound (``auto`` mode before any large call,
+    or ``python`` mode) the groups are remembered and loaded when numba is
+    (:func:`prepare`); in ``auto`` mode a group of :data:`_COMPILED_GROUPS` loads
+    numba now.
     """
     want = set(groups or GROUPS)
     unknown = want - set(GROUPS)
     if unknown:
         raise ValueError(f"unknown kernel groups {sorted(unknown)}; choose from {GROUPS}")
+    _wanted.update(want)
+    if _bound == "python":
+        if _mode == "auto" and want & _COMPILED_GROUPS:
+            _bind("numba")  # loads every group asked for so far
+        return
+    _load(*sorted(want))
+
+
+def _load(*groups: str) -> None:
+    """Run the compiled kernels of ``groups`` once on a tiny problem (load or compile them)."""
+    want = set(groups)
+    _warmed.update(want)
     P = _tiny_problem()
     m, n = P.d0.shape
     S = new_state(m, n, 2)
@@ -1285,3 +1437,17 @@ def as_kproblem(**arrays: Any) -> KProblem:
             # data) is another type to numba and would compile a second specialization
             out[name] = np.require(val, dtype=dt, requirements=("C", "W"))
     return KProblem(**out)
+
+
+def __getattr__(attr: str) -> Any:
+    # ``jit_quench``, ``jit_radius``: the compiled physics, for modules that compile kernels
+    # of their own calling it (:mod:`creds.exchange`); imports numba, binds nothing
+    if attr in ("jit_quench", "jit_radius"):
+        return _build()["_" + attr[4:]]
+    raise AttributeError(f"module {__name__!r} has no attribute {attr!r}")
+
+
+_start_mode = os.environ.get(MODE_ENV, "auto").strip().lower() or "auto"
+if _start_mode not in MODES:
+    raise ValueError(f"{MODE_ENV}={_start_mode!r}: choose one of {', '.join(MODES)}")
+_set_mode(_start_mode)
