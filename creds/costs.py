@@ -324,7 +324,7 @@ def build_problem(
         If ``observed`` does not have shape ``(m, n)``.
     """
     m, n = instance.n_uavs, instance.n_fires
-    kernels.prepare(m * n)  # plain Python kernels for a small call, numba's from a large one
+    kernels.prepare(m * n, count=True)  # plain Python kernels for small work, else numba's
     st = state if state is not None else MissionState.initial(instance)
     if state is not None:
         st.validate(instance)

@@ -1199,10 +1199,14 @@ GROUPS = ("planner", "greedy", "costs", "consensus", "mission")
 #: sensing and OMS kernels thousands of times even on a small instance): asking for them
 #: loads numba in ``auto`` mode.
 _COMPILED_GROUPS = frozenset({"mission"})
-#: ``n_uavs * n_fires`` from which a plan loads numba (``auto`` mode; :func:`prepare`).
-#: Below it the kernels run as plain Python: the paper's 2 x 6 example plans in some
-#: 10 ms that way, where loading numba and the kernels costs 0.5-1 s per process (and
-#: compiling them, the first time on a machine, 15-20 s).
+#: UAV-fire pairs (``n_uavs * n_fires``, summed over a process's planning calls, this
+#: one included) from which numba is loaded (``auto`` mode; :func:`prepare`). Below it
+#: the kernels run as plain Python: CREDS plans the paper's 2 x 6 example in about 1 ms
+#: that way (5 x 12 in 4 ms, 5 x 25 in 13 ms), where loading numba and the kernels costs
+#: 0.5-1 s per process (compiling them, the first time on a machine, 15-20 s). Summed,
+#: so that a process planning many small instances (a campaign) times all but its first
+#: few plans with the compiled kernels; a 5 x 25 plan (the paper's size, ``runtime_s``
+#: target 3 ms) is always compiled.
 PYTHON_WORK = 64
 MODES = ("auto", "python", "numba")
 #: The environment variable that sets the process's initial mode (default ``auto``).
@@ -1213,6 +1217,7 @@ _wanted: set[str] = set()  # warm-up groups asked for so far
 _warmed: set[str] = set()  # warm-up groups loaded in compiled form
 _mode = "auto"
 _bound = "python"  # what the module's kernel names are bound to now
+_work_done = 0  # UAV-fire pairs of the planning calls so far (prepare(count=True))
 
 
 def _build() -> dict[str, Any]:
@@ -1271,9 +1276,9 @@ def current_mode() -> str:
 class mode:  # noqa: N801 - used like a function: kernels.mode("python")
     """Set the process's kernel mode; as a context manager, restore the previous one on exit.
 
-    * ``"auto"`` (the default, or :data:`MODE_ENV`): plain Python until some planning
-      call's size reaches :data:`PYTHON_WORK` (:func:`prepare`) or a compiled group is
-      asked for (:func:`warm_up`); from then on, the compiled kernels;
+    * ``"auto"`` (the default, or :data:`MODE_ENV`): plain Python until the planning
+      calls' UAV-fire pairs reach :data:`PYTHON_WORK` (:func:`prepare`) or a compiled
+      group is asked for (:func:`warm_up`); from then on, the compiled kernels;
     * ``"python"``: the plain Python functions, numba never imported (slow on large
       instances; the same results bit for bit: the kernels do only IEEE arithmetic and
       the C library's ``log1p``/``exp``/``sqrt``, which CPython's :mod:`math` calls too);
@@ -1307,16 +1312,20 @@ def _set_mode(name: str) -> None:
         _bind("python")
 
 
-def prepare(work: int) -> str:
-    """Choose the kernels for a call of size ``work`` (``n_uavs * n_fires``); return which.
+def prepare(work: int, *, count: bool = False) -> str:
+    """Choose the kernels for a planning call of ``work`` UAV-fire pairs; return which.
 
-    In ``auto`` mode, a call of at least :data:`PYTHON_WORK` loads numba and the kernels
-    (once per process; every later call uses them); a smaller one runs the plain Python
-    functions unless numba is loaded already. Called by :func:`creds.costs.build_problem`
-    and, before its clock starts, by :func:`creds.planner.plan_creds`.
+    In ``auto`` mode, numba and the kernels are loaded (once per process; every later
+    call uses them) when the pairs planned so far plus ``work`` reach
+    :data:`PYTHON_WORK`; below that the plain Python functions run. ``count``: the
+    call is made now (:func:`creds.costs.build_problem`); without it only the choice is
+    made, as :func:`creds.planner.plan_creds` does before its clock starts.
     """
-    if _mode == "auto" and _bound == "python" and work >= PYTHON_WORK:
+    global _work_done
+    if _mode == "auto" and _bound == "python" and _work_done + work >= PYTHON_WORK:
         _bind("numba")
+    if count:
+        _work_done += work
     return _bound
 
 

@@ -142,6 +142,23 @@ print(json.dumps({"bound": kernels.active(), "numba": "numba" in sys.modules,
     assert got["runtime_s"] < 0.5  # numba's import and loading are not in the plan's time
 
 
+def test_many_small_plans_load_numba_once_their_pairs_add_up() -> None:
+    got = _fresh("""
+import json
+from creds import kernels
+from creds.planner import plan_creds
+from instances import generators
+inst = generators.paper(6, "heterogeneous", 0, n_uavs=2)  # 12 pairs
+bound = []
+for _ in range(7):
+    plan_creds(inst)
+    bound.append(kernels.active())
+print(json.dumps({"bound": bound, "limit": kernels.PYTHON_WORK}))
+""")
+    assert got["limit"] == 64
+    assert got["bound"] == ["python"] * 5 + ["numba"] * 2  # 5 x 12 < 64 <= 6 x 12
+
+
 def test_mission_kernels_are_compiled_in_auto_mode() -> None:
     got = _fresh("""
 import json
