@@ -143,14 +143,12 @@ def _discover() -> dict[str, MethodSpec]:
     global _specs
     if _specs is not None:
         return _specs
-    from importlib.metadata import entry_points
-
     builtin = {s.name: s for s in BUILTINS}
     declared: dict[str, MethodSpec] = {}
     plugins: dict[str, MethodSpec] = {}
-    for ep in sorted(entry_points(group=GROUP), key=lambda e: e.name):
+    for ep in sorted(_group_entry_points(), key=lambda e: e.name):
         dist = getattr(getattr(ep, "dist", None), "name", None) or "?"
-        if dist == DIST:
+        if _normalize(dist) == _normalize(DIST):
             try:
                 obj = ep.load()
             except Exception:  # noqa: BLE001 - the code list below stands in
@@ -179,6 +177,131 @@ def _discover() -> dict[str, MethodSpec]:
     specs.update(_extra)
     _specs = specs
     return specs
+
+
+class _Dist:
+    """The distribution of a :class:`_EntryPoint`: its ``Name`` (``METADATA``)."""
+
+    def __init__(self, folder: str) -> None:
+        self._folder = folder
+        self._name: str | None = None
+
+    @property
+    def name(self) -> str | None:
+        if self._name is None:
+            import os
+
+            for meta in ("METADATA", "PKG-INFO"):  # the first header lines hold the name
+                try:
+                    with open(os.path.join(self._folder, meta), encoding="utf-8") as fh:
+                        for line in fh:
+                            if not line.strip():
+                                break
+                            key, sep, val = line.partition(":")
+                            if sep and key.strip().lower() == "name":
+                                self._name = val.strip()
+                                return self._name
+                except OSError:
+                    continue
+        return self._name
+
+
+@dataclass(frozen=True)
+class _EntryPoint:
+    """What :func:`_discover` uses of an ``importlib.metadata.EntryPoint``."""
+
+    name: str
+    value: str
+    dist: _Dist
+
+    def load(self) -> Any:
+        """The named object, as ``importlib.metadata.EntryPoint.load`` finds it."""
+        import functools
+        import re
+
+        match = re.match(r"(?P<module>[\w.]+)\s*(:\s*(?P<attr>[\w.]+)\s*)?"
+                         r"((?P<extras>\[.*\])\s*)?$", self.value)
+        if match is None:
+            raise ValueError(f"malformed entry point value {self.value!r}")
+        module = importlib.import_module(match.group("module"))
+        attrs = filter(None, (match.group("attr") or "").split("."))
+        return functools.reduce(getattr, attrs, module)
+
+
+def _normalize(name: str) -> str:
+    """A distribution name as ``importlib.metadata`` compares them (PEP 503, ``_``)."""
+    import re
+
+    return re.sub(r"[-_.]+", "-", name).lower().replace("-", "_")
+
+
+def _group_entry_points() -> list[Any]:
+    """The entry points of :data:`GROUP` of the distributions on ``sys.path``.
+
+    What ``importlib.metadata.entry_points(group=GROUP)`` returns (the first
+    distribution of each name in path order; each one's entry points in file
+    order), read straight from the ``*.dist-info``/``*.egg-info`` folders: that
+    module's import and its reading of every distribution's ``METADATA`` cost
+    some 0.1 s of every ``creds`` command (whose help lists the method names).
+    Where ``sys.path`` holds something other than folders (a zip, an egg) or a
+    finder on ``sys.meta_path`` other than the standard one lists
+    distributions, ``importlib.metadata`` is asked instead.
+    """
+    import os
+    import sys
+    from importlib.machinery import PathFinder
+
+    def fallback() -> list[Any]:
+        from importlib.metadata import entry_points
+
+        return list(entry_points(group=GROUP))
+
+    for finder in sys.meta_path:
+        if (getattr(finder, "find_distributions", None) is not None
+                and finder is not PathFinder):
+            return fallback()
+    seen: set[str] = set()
+    out: list[Any] = []
+    for entry in sys.path:
+        root = entry or "."
+        try:
+            children = os.listdir(root)
+        except OSError:
+            if os.path.exists(root):
+                return fallback()  # a zip or another file on the path
+            continue
+        for child in children:
+            low = child.lower()
+            if low.endswith(".egg"):
+                return fallback()
+            stem, ext = os.path.splitext(child)
+            if ext.lower() not in (".dist-info", ".egg-info"):
+                continue
+            key = _normalize(stem.partition("-")[0])
+            if key in seen:
+                continue
+            seen.add(key)
+            folder = os.path.join(root, child)
+            try:
+                with open(os.path.join(folder, "entry_points.txt"), encoding="utf-8") as fh:
+                    text = fh.read()
+            except OSError:
+                continue
+            if GROUP not in text:
+                continue
+            dist = _Dist(folder)
+            section = None
+            for raw in text.splitlines():
+                line = raw.strip()
+                if not line or line.startswith("#"):
+                    continue
+                if line.startswith("[") and line.endswith("]"):
+                    section = line.strip("[]")
+                    continue
+                if section == GROUP:
+                    name, _, value = line.partition("=")
+                    out.append(_EntryPoint(name.strip(), value.strip(), dist))
+    return out
 
 
 def refresh() -> None:
