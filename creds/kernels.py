@@ -74,62 +74,42 @@ _quench = _kernel(physics.quench_time_coef, "_quench")
 _radius = _kernel(physics.radius_scalar, "_radius")
 
 
-class KProblem(NamedTuple):
-    """Static arrays of one planning call (relative times), for the kernels.
+# Functional NamedTuples: with real types, not the strings of postponed annotations, which
+# typing would compile one by one at import (20 ms of every process).
+KProblem = NamedTuple("KProblem", [  # noqa: UP014 (see above)
+    ("dist", FloatArray), ("ign", FloatArray), ("r0", FloatArray), ("s", FloatArray),
+    ("d0", FloatArray), ("dl", FloatArray), ("crit", FloatArray), ("coef", FloatArray),
+    ("rc", FloatArray), ("v", FloatArray), ("q", FloatArray), ("origin_time", FloatArray),
+    ("base", FloatArray), ("cand", IntArray), ("ncand", IntArray), ("kind", int),
+])
+KProblem.__doc__ = """Static arrays of one planning call (relative times), for the kernels.
 
-    Per fire: ``dist`` (n, n), ``ign``, ``r0``, ``s``. Per UAV and fire:
-    ``d0`` (distance from the UAV's origin), ``dl`` (deadline minus
-    ``FEAS_TOL``), ``crit`` (critical radius, physics), ``coef`` (``crit / s``,
-    0 where the fire does not spread), ``rc`` (the slack
-    radius of the DPMC term: ``crit``, or ``r0 + 1e6`` for a fire that does
-    not spread). Per UAV: ``v``, ``q``, ``origin_time``, ``base`` (the
-    locked task's terms, ``(m, 2)``). Candidates: ``cand`` ``(m, K)`` padded,
-    ``ncand``. ``kind``: a code of :data:`KINDS`.
-    """
-
-    dist: FloatArray
-    ign: FloatArray
-    r0: FloatArray
-    s: FloatArray
-    d0: FloatArray
-    dl: FloatArray
-    crit: FloatArray
-    coef: FloatArray
-    rc: FloatArray
-    v: FloatArray
-    q: FloatArray
-    origin_time: FloatArray
-    base: FloatArray
-    cand: IntArray
-    ncand: IntArray
-    kind: int
+Per fire: ``dist`` (n, n), ``ign``, ``r0``, ``s``. Per UAV and fire:
+``d0`` (distance from the UAV's origin), ``dl`` (deadline minus
+``FEAS_TOL``), ``crit`` (critical radius, physics), ``coef`` (``crit / s``,
+0 where the fire does not spread), ``rc`` (the slack
+radius of the DPMC term: ``crit``, or ``r0 + 1e6`` for a fire that does
+not spread). Per UAV: ``v``, ``q``, ``origin_time``, ``base`` (the
+locked task's terms, ``(m, 2)``). Candidates: ``cand`` ``(m, K)`` padded,
+``ncand``. ``kind``: a code of :data:`KINDS`.
+"""
 
 
-class KState(NamedTuple):
-    """The team's planning state: one row per UAV.
+KState = NamedTuple("KState", [  # noqa: UP014 (see above)
+    ("bundle", IntArray), ("blen", IntArray), ("path", IntArray), ("plen", IntArray),
+    ("inb", BoolArray), ("before", FloatArray), ("prefix", FloatArray), ("start", FloatArray),
+    ("comp", FloatArray), ("scost", FloatArray), ("C", FloatArray), ("eta", IntArray),
+    ("cvalid", BoolArray), ("blocked", BoolArray),
+])
+KState.__doc__ = """The team's planning state: one row per UAV.
 
-    ``bundle``/``blen`` (order of addition), ``path``/``plen`` (order of
-    execution), ``inb`` (fire in the bundle), the current path's schedule
-    (``before`` (m, n + 1), ``prefix`` (m, 2, n + 1), ``start``/``comp``
-    relative, ``scost``), the cached marginal costs ``C``/``eta`` (m, K) and
-    whether they are current (``cvalid``), and ``blocked`` (the last bid
-    attempt found no valid task).
-    """
-
-    bundle: IntArray
-    blen: IntArray
-    path: IntArray
-    plen: IntArray
-    inb: BoolArray
-    before: FloatArray
-    prefix: FloatArray
-    start: FloatArray
-    comp: FloatArray
-    scost: FloatArray
-    C: FloatArray
-    eta: IntArray
-    cvalid: BoolArray
-    blocked: BoolArray
+``bundle``/``blen`` (order of addition), ``path``/``plen`` (order of
+execution), ``inb`` (fire in the bundle), the current path's schedule
+(``before`` (m, n + 1), ``prefix`` (m, 2, n + 1), ``start``/``comp``
+relative, ``scost``), the cached marginal costs ``C``/``eta`` (m, K) and
+whether they are current (``cvalid``), and ``blocked`` (the last bid
+attempt found no valid task).
+"""
 
 
 def new_state(m: int, n: int, kmax: int) -> KState:
