@@ -5,7 +5,9 @@ scored by :func:`evaluate`, so comparisons never depend on a solver grading
 itself.
 """
 
-from . import generators, physics
+from typing import TYPE_CHECKING, Any
+
+from . import physics
 from .errors import InputError, InstanceError, SolutionError
 from .evaluate import FIGURES, Evaluation, evaluate
 from .instance import INSTANCE_FORMAT, Instance
@@ -33,6 +35,9 @@ from .objectives import (
 from .plan import Plan
 from .result import SOLUTION_FORMAT, Result, Status, json_safe, make_result, toolkit_version
 from .state import MissionState
+
+if TYPE_CHECKING:
+    from . import generators
 
 __all__ = [
     "CANONICAL",
@@ -71,3 +76,13 @@ __all__ = [
     "write_instance",
     "write_solution",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # ``instances.generators`` is imported when first used (solving a file or a library
+    # instance does not need it: some 15 ms of every command)
+    if name == "generators":
+        import importlib
+
+        return importlib.import_module(f"{__name__}.generators")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
