@@ -3,28 +3,46 @@
 Measures the wall-clock time of fresh processes of
 
 * ``creds --help`` (target: at most 0.3 s), and
-* ``creds solve lib:paper-example`` (default method ``creds``; target: at most 0.8 s),
+* ``creds solve lib:paper-example`` (default method ``creds``; target, issue 21: at most
+  0.5 s),
 
-each ``--runs`` times (default 7, at least 5), and reports the median, the
-minimum and the maximum. It also reads the ``runtime_s`` that a fresh
-``creds solve --json`` reports for a 5x25 paper instance
-(``lib:paper/paper-hetero-5x25-set0-run0``; target, issue 13: at most 3 ms):
-the planner's own time in a process that has just started, with whatever
-warm-up its compiled kernels need (loading them from the on-disk cache, at
-import) counted in the whole-process figure above instead. One untimed run of each warms the file cache first.
-The machine, its load average before and after and the number of runs are
-printed and written with the figures to ``benchmarks/results/startup.json``
-(or ``--out``), so a quoted figure always says under what load it was taken.
+each ``--runs`` times (default 9, at least 5), after one untimed run that warms
+the file cache, and reports the median, the minimum and the maximum, with the
+load average before and after each command's runs.
 
-It then times, in ``--runs`` fresh interpreters, the phases of such a
-process one after the other (numpy, numba's import, ``scipy.linalg``, which
-numba's initialisation imports, the kernels module, the first kernels loaded
-from the cache, the next ones) and, with ``--cold``, one ``creds solve`` with
-an empty numba cache (what the first command on a new machine pays).
+With ``--cold`` (at least 3 runs, ``--cold-runs``), ``creds solve
+lib:paper-example`` as the first command on a fresh machine: each run with an
+empty numba cache (a fresh ``NUMBA_CACHE_DIR``: the machine code numba caches
+next to the sources, ``__pycache__/*.nbi/*.nbc``, is not found, and the
+developer's own cache is left alone; target, issue 21: at most 3 s); then the
+same with no Python bytecode cache either (a fresh ``PYTHONPYCACHEPREFIX``:
+every module, numpy's and click's included, compiled from source: more than a
+fresh install pays, since pip byte-compiles the dependencies it installs).
+``--cold-numba`` also times one ``CREDS_KERNELS=numba`` solve with an empty
+numba cache: what the first large plan on a machine pays (it compiles the
+planner's kernels).
+
+It also reads the ``runtime_s`` that a fresh ``creds solve --json`` reports for
+a 5x25 paper instance (``lib:paper/paper-hetero-5x25-set0-run0``; target, issue
+13: at most 3 ms): the planner's own time in a process that has just started;
+numba's import and the loading of the compiled kernels happen before the
+plan's clock starts (:func:`creds.kernels.prepare`) and are counted in the
+whole-process figures instead.
+
+It then times, in ``--runs`` fresh interpreters, the phases of such processes
+one after the other: numpy, the kernels module (no numba), the planner module,
+a plan of ``lib:paper-example`` with the plain Python kernels, then numba's
+import and the compiled planner kernels loaded from the cache (what a large
+plan adds).
+
+The machine, the load averages and the number of runs are printed and written
+with the figures to ``benchmarks/results/startup.json`` (or ``--out``), so a
+quoted figure always says under what load it was taken.
 
 Usage::
 
-    .venv/bin/python benchmarks/startup.py [--runs 7] [--cold] [--out FILE]
+    .venv/bin/python benchmarks/startup.py [--runs 9] [--cold] [--cold-runs 3]
+        [--cold-numba] [--out FILE]
 
 The console script next to this interpreter (``creds`` in the same ``bin``
 folder) is used if present, else ``python -m``-style ``-c`` start-up of
@@ -44,14 +62,17 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 
 #: The commands measured, with the issue's targets (seconds, whole process, quiet 2-core machine).
 CASES = (
     ("help", ["--help"], 0.3),
-    ("solve paper-example", ["solve", "lib:paper-example"], 0.8),
+    ("solve paper-example", ["solve", "lib:paper-example"], 0.5),
 )
+#: The issue's target for the first ``creds solve lib:paper-example`` on a fresh machine (s).
+COLD_TARGET_S = 3.0
 
 
 #: A 5x25 instance of the shipped paper library and the issue's target for its runtime_s.
@@ -70,28 +91,32 @@ def creds_command() -> list[str]:
     return [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
 
 
-def time_once(cmd: list[str]) -> float:
+def time_once(cmd: list[str], env: dict[str, str] | None = None) -> float:
     """Wall-clock seconds of one process running ``cmd`` to completion (output discarded)."""
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                          check=False)
+                          check=False, env=env)
     elapsed = time.perf_counter() - t0
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr.strip()}")
     return elapsed
 
 
-#: Phases of a process that plans with the compiled kernels, timed one after the other in a
-#: fresh interpreter: what the whole-process figure of ``creds solve`` is made of.
+#: Phases of processes that plan, timed one after the other in a fresh interpreter: what
+#: the whole-process figure of ``creds solve`` is made of, then what a large plan adds.
 _PHASES = r"""
 import json, sys, time
 out = {}
 t = time.perf_counter(); import numpy; out["numpy"] = time.perf_counter() - t
+t = time.perf_counter(); import creds.kernels as k; out["creds.kernels and instances (no numba)"] = time.perf_counter() - t
+t = time.perf_counter(); import creds.planner; out["creds.planner module"] = time.perf_counter() - t
+from instances import read_instance
+from instances.library import path
+inst = read_instance(path("paper-example"))
+t = time.perf_counter(); creds.planner.solve_creds(inst); out["plan paper-example, Python kernels"] = time.perf_counter() - t
+assert "numba" not in sys.modules
 t = time.perf_counter(); import numba; out["numba import"] = time.perf_counter() - t
-t = time.perf_counter(); import scipy.linalg; out["scipy.linalg (numba imports it)"] = time.perf_counter() - t
-t = time.perf_counter(); import creds.kernels as k; out["creds.kernels module"] = time.perf_counter() - t
-t = time.perf_counter(); k.warm_up("planner"); out["first kernels: numba init + planner group"] = time.perf_counter() - t
-t = time.perf_counter(); k.warm_up("mission"); out["next kernels: mission group"] = time.perf_counter() - t
+t = time.perf_counter(); k.mode("numba"); out["compiled planner kernels (numba init + cache)"] = time.perf_counter() - t
 json.dump(out, sys.stdout)
 """
 
@@ -107,16 +132,21 @@ def phases(runs: int) -> dict[str, float]:
     return {k: statistics.median(v) for k, v in got.items()}
 
 
-def cold_compile(base: list[str]) -> float:
-    """Seconds of ``creds solve lib:paper-example`` with an empty numba cache (a new machine)."""
+def cold_run(base: list[str], *, bytecode: bool = True, kernels: str | None = None) -> float:
+    """Seconds of ``creds solve lib:paper-example`` with an empty numba cache (a new machine).
+
+    ``bytecode=False``: no Python bytecode cache either; ``kernels``: ``CREDS_KERNELS``.
+    """
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
-        env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
-        t0 = time.perf_counter()
-        subprocess.run([*base, "solve", "lib:paper-example"], stdout=subprocess.DEVNULL,
-                       check=True, env=env)
-        return time.perf_counter() - t0
+        env = dict(os.environ, NUMBA_CACHE_DIR=os.path.join(tmp, "numba"))
+        env.pop("CREDS_KERNELS", None)
+        if kernels:
+            env["CREDS_KERNELS"] = kernels
+        if not bytecode:
+            env["PYTHONPYCACHEPREFIX"] = os.path.join(tmp, "pyc")
+        return time_once([*base, "solve", "lib:paper-example"], env=env)
 
 
 def load_average() -> list[float] | None:
@@ -127,17 +157,29 @@ def load_average() -> list[float] | None:
         return None
 
 
+def _summary(times: list[float]) -> dict[str, Any]:
+    return {"runs": len(times), "median_s": round(statistics.median(times), 4),
+            "min_s": round(min(times), 4), "max_s": round(max(times), 4),
+            "times_s": [round(t, 4) for t in times]}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--runs", type=int, default=7, help="fresh processes per command (>= 5)")
+    ap.add_argument("--runs", type=int, default=9, help="fresh processes per command (>= 5)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "startup.json"),
                     help="JSON result file")
     ap.add_argument("--cold", action="store_true",
-                    help="also time one creds solve with an empty kernel cache (compiles)")
+                    help="also time creds solve with an empty numba cache (a fresh machine)")
+    ap.add_argument("--cold-runs", type=int, default=3, help="runs of each cold case (>= 3)")
+    ap.add_argument("--cold-numba", action="store_true",
+                    help="also one CREDS_KERNELS=numba solve with an empty cache (compiles)")
     args = ap.parse_args(argv)
     if args.runs < 5:
         ap.error("--runs must be at least 5")
+    if args.cold_runs < 3:
+        ap.error("--cold-runs must be at least 3")
     base = creds_command()
+    os.environ.pop("CREDS_KERNELS", None)  # the default (auto) mode is what is measured
     load_before = load_average()
     machine = {"machine": platform.machine(), "processor": platform.processor() or None,
                "cpus": os.cpu_count(), "system": platform.system(),
@@ -145,19 +187,19 @@ def main(argv: list[str] | None = None) -> int:
     print(f"machine: {machine['machine']} {machine['processor'] or ''} cpus={machine['cpus']} "
           f"{machine['system']} python={machine['python']}")
     print(f"load average before: {load_before}; runs per command: {args.runs}")
-    rows = []
+    rows: list[dict[str, Any]] = []
     for label, extra, target in CASES:
         cmd = [*base, *extra]
         time_once(cmd)  # warm the file cache; not counted
+        load = load_average()
         times = [time_once(cmd) for _ in range(args.runs)]
         med = statistics.median(times)
-        row = {"command": "creds " + " ".join(extra), "runs": args.runs,
-               "median_s": round(med, 4), "min_s": round(min(times), 4),
-               "max_s": round(max(times), 4), "times_s": [round(t, 4) for t in times],
-               "target_s": target, "meets_target": med <= target}
+        row = {"command": "creds " + " ".join(extra), **_summary(times), "target_s": target,
+               "meets_target": med <= target, "load_before": load, "load_after": load_average()}
         rows.append(row)
         print(f"{label:<22} median {med:6.3f} s  min {min(times):6.3f}  max {max(times):6.3f}  "
-              f"target <= {target} s: {'met' if med <= target else 'NOT met'}", flush=True)
+              f"target <= {target} s: {'met' if med <= target else 'NOT met'}  "
+              f"(load {load} -> {row['load_after']})", flush=True)
     cmd = [*base, "solve", RUNTIME_INSTANCE, "--json"]
     time_once(cmd)
     rts = []
@@ -167,19 +209,36 @@ def main(argv: list[str] | None = None) -> int:
     med = statistics.median(rts)
     rows.append({"command": "creds " + " ".join(cmd[len(base):]), "runs": args.runs,
                  "runtime_s_median": med, "runtime_s_max": max(rts),
-                 "target_s": RUNTIME_TARGET_S, "meets_target": med <= RUNTIME_TARGET_S})
+                 "target_s": RUNTIME_TARGET_S, "meets_target": med <= RUNTIME_TARGET_S,
+                 "load_after": load_average()})
     print(f"{'runtime_s 5x25 (fresh)':<22} median {1e3 * med:6.2f} ms  max {1e3 * max(rts):6.2f}"
           f"  target <= {1e3 * RUNTIME_TARGET_S:g} ms: "
           f"{'met' if med <= RUNTIME_TARGET_S else 'NOT met'}", flush=True)
     ph = phases(args.runs)
     for k, v in ph.items():
-        print(f"  phase {k:<42} median {1e3 * v:7.1f} ms", flush=True)
+        print(f"  phase {k:<46} median {1e3 * v:7.1f} ms", flush=True)
     rows.append({"phases_median_s": ph, "runs": args.runs})
     if args.cold:
-        cold = cold_compile(base)
-        rows.append({"command": "creds solve lib:paper-example (empty numba cache)",
-                     "runs": 1, "seconds": round(cold, 2)})
-        print(f"{'solve, empty cache':<22} {cold:6.1f} s (compiles the kernels it needs)")
+        for label, kw in (("empty numba cache", {}),
+                          ("empty numba and bytecode caches", {"bytecode": False})):
+            load = load_average()
+            times = [cold_run(base, **kw) for _ in range(args.cold_runs)]
+            med = statistics.median(times)
+            rows.append({"command": f"creds solve lib:paper-example ({label})", **_summary(times),
+                         "target_s": COLD_TARGET_S, "meets_target": med <= COLD_TARGET_S,
+                         "load_before": load, "load_after": load_average()})
+            print(f"first run, {label}: median {med:6.3f} s  min {min(times):6.3f}  "
+                  f"max {max(times):6.3f}  target <= {COLD_TARGET_S} s: "
+                  f"{'met' if med <= COLD_TARGET_S else 'NOT met'}  (load {load} -> "
+                  f"{rows[-1]['load_after']})", flush=True)
+    if args.cold_numba:
+        load = load_average()
+        t = cold_run(base, kernels="numba")
+        rows.append({"command": "CREDS_KERNELS=numba creds solve lib:paper-example "
+                                "(empty numba cache: compiles the planner's kernels)",
+                     "runs": 1, "seconds": round(t, 2), "load_before": load,
+                     "load_after": load_average()})
+        print(f"compiled kernels, empty numba cache: {t:6.1f} s (load {load})", flush=True)
     load_after = load_average()
     print(f"load average after: {load_after}")
     out = Path(args.out)
