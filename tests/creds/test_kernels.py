@@ -8,6 +8,7 @@ evaluator, Algorithm 2 written out, brute-force geometry for sensing.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -20,6 +21,14 @@ from creds import kernels
 from creds.consensus import NONE
 from creds.costs import DPMC, build_problem, get_cost, schedule
 from instances import MissionState, Plan, evaluate, generators, physics
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _compiled() -> Iterator[None]:
+    """These tests hold the compiled kernels to the references (whatever the size of their
+    problems; ``tests/creds/test_python_path.py`` holds the plain Python path to the same)."""
+    with kernels.mode("numba"):
+        yield
 
 
 @settings(max_examples=200, deadline=None)

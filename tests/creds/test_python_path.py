@@ -11,6 +11,7 @@ through each path and compared exactly with ``tests/data/golden.json.gz``.
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -19,6 +20,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from creds import kernels
 from tests import golden_cases
@@ -85,6 +88,20 @@ def test_the_paths_agree_on_the_raw_kernel_outputs() -> None:
         runs.append((run.plan.routes, run.info, steps,
                      [a.tobytes() for a in (S.C, S.eta, S.start, S.comp, S.scost, S.prefix)]))
     assert runs[0] == runs[1]
+
+
+@settings(max_examples=300, deadline=None)
+@given(r=st.floats(0.0, 400.0), q=st.floats(0.5, 60.0),
+       s=st.sampled_from([0.0, 1e-4, 0.01, 0.075, 0.3, 2.0]), dt=st.floats(-50.0, 5e3))
+def test_the_compiled_physics_is_the_plain_one_bit_for_bit(r: float, q: float, s: float,
+                                                             dt: float) -> None:
+    jit = kernels._build()
+    rc = q / (2.0 * math.pi * s) if s > 0 else math.inf
+    coef = rc / s if s > 0 else 0.0
+    for name, args in (("_quench", (r, rc, coef, q, s)), ("_radius", (r, s, 0.0, dt))):
+        a, b = jit[name](*args), kernels._PY[name](*args)
+        assert math.copysign(1.0, a) == math.copysign(1.0, b)
+        assert a == b or (math.isinf(a) and math.isinf(b))
 
 
 def test_mode_restores_and_refuses_unknown_names() -> None:
