@@ -17,11 +17,29 @@ What is compiled here, and where its rules are documented:
 Every kernel works on the arrays of a :class:`KProblem` (static data of one
 planning call, times relative to the planning clock) and, for the planner, a
 :class:`KState` (the team's bundles, paths, schedules and cached marginal
-costs). Kernels are compiled with ``cache=True``: the first use on a machine
-compiles them (a few seconds) and writes the machine code next to this file
-(or to ``NUMBA_CACHE_DIR``); every later process loads it from there.
-:func:`warm_up` loads them all; :mod:`creds.planner` calls it at import, so a
-planning call never pays for it.
+costs).
+
+Two paths, the same bits. Every kernel is a plain Python function first
+(registered by ``@_kernel``). A process starts with those bound to the
+module's names and numba not imported; :func:`prepare` (called by
+:func:`creds.costs.build_problem` and, before its clock starts, by
+:func:`creds.planner.plan_creds`) loads numba once the process's planning
+calls reach :data:`PYTHON_WORK` UAV-fire pairs, and binds the compiled
+kernels from then on (:class:`mode` and ``CREDS_KERNELS`` choose a path
+explicitly; missions always load numba, :func:`warm_up`). So a small plan
+(``creds solve lib:paper-example``) never imports numba, and the first
+command on a machine compiles nothing. The results are identical: the
+kernels do only IEEE arithmetic in a fixed order, comparisons, and the C
+library's ``log1p``/``sqrt``/``exp``, which CPython's :mod:`math` calls too
+(never numpy's SIMD functions, whose last bit differs); numba compiles
+without fast-math. ``tests/creds/test_python_path.py`` runs the small golden
+cases through both paths.
+
+Compiled kernels use ``cache=True``: the first use on a machine compiles them
+(15-35 s for the planner's) and writes the machine code next to this file (or
+to ``NUMBA_CACHE_DIR``); every later process loads it from there (some 0.5 s
+with numba's import). :func:`warm_up` names the kernels a module calls; they
+are loaded with numba, so a planning call never pays for it.
 
 The Python modules keep the interfaces (:func:`creds.costs.schedule`,
 :func:`creds.costs.insertion_costs`, :func:`creds.consensus.consensus_round`,
