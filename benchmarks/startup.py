@@ -8,7 +8,8 @@ Measures the wall-clock time of fresh processes of
 
 each ``--runs`` times (default 9, at least 5), after one untimed run that warms
 the file cache, and reports the median, the minimum and the maximum, with the
-load average before and after each command's runs.
+load average before and after each command's runs; and, as references under the
+same load, ``python -c pass`` and ``python -c "import numpy"``.
 
 With ``--cold`` (at least 3 runs, ``--cold-runs``), ``creds solve
 lib:paper-example`` as the first command on a fresh machine: each run with an
@@ -200,6 +201,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{label:<22} median {med:6.3f} s  min {min(times):6.3f}  max {max(times):6.3f}  "
               f"target <= {target} s: {'met' if med <= target else 'NOT met'}  "
               f"(load {load} -> {row['load_after']})", flush=True)
+    # references under the same load: the interpreter alone, and numpy's import (which any
+    # plan needs); a quoted figure can be read as a multiple of these
+    for label, code in (("python -c pass", "pass"), ("python -c 'import numpy'", "import numpy")):
+        cmd = [sys.executable, "-c", code]
+        time_once(cmd)
+        times = [time_once(cmd) for _ in range(args.runs)]
+        rows.append({"command": label, **_summary(times), "reference": True})
+        print(f"{label:<26} median {statistics.median(times):6.3f} s  (reference)", flush=True)
     cmd = [*base, "solve", RUNTIME_INSTANCE, "--json"]
     time_once(cmd)
     rts = []
