@@ -1193,10 +1193,13 @@ def _tiny_problem() -> KProblem:
 
 #: Kernel groups of :func:`warm_up`, each loaded by the module that calls them.
 GROUPS = ("planner", "greedy", "costs", "consensus", "mission")
-#: Groups whose callers always want the compiled kernels (a mission steps its motion,
-#: sensing and OMS kernels thousands of times even on a small instance): asking for them
-#: loads numba in ``auto`` mode.
-_COMPILED_GROUPS = frozenset({"mission"})
+#: Groups whose callers always want the compiled kernels: asking for them loads numba in
+#: ``auto`` mode. A mission steps its motion, sensing and OMS kernels thousands of times
+#: even on a small instance; :mod:`creds.greedy` and :mod:`creds.cbba` start their
+#: ``runtime_s`` clock before :func:`creds.costs.build_problem` would load numba, so they
+#: load it at their import, as before (only ``creds``/``baseline`` plans, whose clock
+#: starts after :func:`prepare`, take the plain Python path).
+_COMPILED_GROUPS = frozenset({"mission", "greedy", "consensus"})
 #: UAV-fire pairs (``n_uavs * n_fires``, summed over a process's planning calls, this
 #: one included) from which numba is loaded (``auto`` mode; :func:`prepare`). Below it
 #: the kernels run as plain Python: CREDS plans the paper's 2 x 6 example in about 1 ms
@@ -1341,8 +1344,8 @@ def warm_up(*groups: str) -> None:
 
     While the plain Python kernels are bound (``auto`` mode before any large call,
     or ``python`` mode) the groups are remembered and loaded when numba is
-    (:func:`prepare`); in ``auto`` mode a group of :data:`_COMPILED_GROUPS` loads
-    numba now.
+    (:func:`prepare`); in ``auto`` mode a group of :data:`_COMPILED_GROUPS`
+    (``mission``, ``greedy``, ``consensus``) loads numba now.
     """
     want = set(groups or GROUPS)
     unknown = want - set(GROUPS)

@@ -176,14 +176,21 @@ print(json.dumps({"bound": bound, "limit": kernels.PYTHON_WORK}))
     assert got["bound"] == ["python"] * 5 + ["numba"] * 2  # 5 x 12 < 64 <= 6 x 12
 
 
-def test_mission_kernels_are_compiled_in_auto_mode() -> None:
-    got = _fresh("""
+@pytest.mark.parametrize("module", ["creds.mission", "creds.greedy", "creds.cbba"])
+def test_missions_greedy_and_cbba_load_numba_at_import(module: str) -> None:
+    """Their clocks start before build_problem: numba's loading must not be in runtime_s."""
+    got = _fresh(f"""
 import json
 from creds import kernels
-import creds.mission
-print(json.dumps({"bound": kernels.active()}))
+import {module}
+from analysis import registry
+from instances import generators
+bound = kernels.active()
+res = registry.get("greedy")(generators.paper(25, "heterogeneous", 0))
+print(json.dumps({{"bound": bound, "runtime_s": res.runtime_s}}))
 """)
     assert got["bound"] == "numba"
+    assert got["runtime_s"] < 0.5
 
 
 def test_bad_mode_in_the_environment_is_refused() -> None:
