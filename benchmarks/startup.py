@@ -11,14 +11,18 @@ the file cache, and reports the median, the minimum and the maximum, with the
 load average before and after each command's runs; and, as references under the
 same load, ``python -c pass`` and ``python -c "import numpy"``.
 
+The warm runs read and write Python's bytecode cache as a user's machine does
+(``PYTHONDONTWRITEBYTECODE`` is unset for them if the caller set it).
+
 With ``--cold`` (at least 3 runs, ``--cold-runs``), ``creds solve
 lib:paper-example`` as the first command on a fresh machine: each run with an
 empty numba cache (a fresh ``NUMBA_CACHE_DIR``: the machine code numba caches
 next to the sources, ``__pycache__/*.nbi/*.nbc``, is not found, and the
-developer's own cache is left alone; target, issue 21: at most 3 s); then the
-same with no Python bytecode cache either (a fresh ``PYTHONPYCACHEPREFIX``:
-every module, numpy's and click's included, compiled from source: more than a
-fresh install pays, since pip byte-compiles the dependencies it installs).
+developer's own cache is left alone) and the toolkit's own modules compiled
+from source (their ``.pyc`` deleted, none written), as on a fresh clone whose
+dependencies pip installed and byte-compiled (target, issue 21: at most 3 s);
+then the same with no bytecode at all (a fresh ``PYTHONPYCACHEPREFIX``: numpy
+and click compiled from source too: more than a fresh install pays).
 ``--cold-numba`` also times one ``CREDS_KERNELS=numba`` solve with an empty
 numba cache: what the first large plan on a machine pays (it compiles the
 planner's kernels).
@@ -133,15 +137,36 @@ def phases(runs: int) -> dict[str, float]:
     return {k: statistics.median(v) for k, v in got.items()}
 
 
-def cold_run(base: list[str], *, bytecode: bool = True, kernels: str | None = None) -> float:
-    """Seconds of ``creds solve lib:paper-example`` with an empty numba cache (a new machine).
+#: The toolkit's own packages: their bytecode is absent on a fresh clone (``pip install -e``
+#: byte-compiles the dependencies it installs, not the source tree).
+PACKAGES = ("analysis", "creds", "exact", "instances")
 
-    ``bytecode=False``: no Python bytecode cache either; ``kernels``: ``CREDS_KERNELS``.
+
+def remove_toolkit_bytecode() -> int:
+    """Delete the toolkit's ``__pycache__/*.pyc`` (numba's ``.nbi``/``.nbc`` stay); how many."""
+    count = 0
+    for pkg in PACKAGES:
+        for pyc in (ROOT / pkg).rglob("__pycache__/*.pyc"):
+            pyc.unlink()
+            count += 1
+    return count
+
+
+def cold_run(base: list[str], *, bytecode: bool = True, kernels: str | None = None) -> float:
+    """Seconds of ``creds solve lib:paper-example`` as the first command on a fresh machine.
+
+    An empty numba cache (a fresh ``NUMBA_CACHE_DIR``), no bytecode of the toolkit's own
+    modules (deleted, and none written: they are compiled from source, as on a fresh
+    clone), the dependencies' bytecode as pip installed it. ``bytecode=False``: no
+    bytecode at all (a fresh ``PYTHONPYCACHEPREFIX``: numpy, click... compiled from
+    source too, more than a fresh install pays); ``kernels``: ``CREDS_KERNELS``.
     """
     import tempfile
 
+    remove_toolkit_bytecode()
     with tempfile.TemporaryDirectory() as tmp:
-        env = dict(os.environ, NUMBA_CACHE_DIR=os.path.join(tmp, "numba"))
+        env = dict(os.environ, NUMBA_CACHE_DIR=os.path.join(tmp, "numba"),
+                   PYTHONDONTWRITEBYTECODE="1")
         env.pop("CREDS_KERNELS", None)
         if kernels:
             env["CREDS_KERNELS"] = kernels
@@ -181,13 +206,18 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--cold-runs must be at least 3")
     base = creds_command()
     os.environ.pop("CREDS_KERNELS", None)  # the default (auto) mode is what is measured
+    # warm runs as on a user's machine: Python writes and reads its bytecode cache (a
+    # calling environment with PYTHONDONTWRITEBYTECODE, as some sandboxes set, would make
+    # every process compile the toolkit's modules from source: the cold case below)
+    caller_no_bytecode = os.environ.pop("PYTHONDONTWRITEBYTECODE", None) is not None
     load_before = load_average()
     machine = {"machine": platform.machine(), "processor": platform.processor() or None,
                "cpus": os.cpu_count(), "system": platform.system(),
                "python": platform.python_version()}
     print(f"machine: {machine['machine']} {machine['processor'] or ''} cpus={machine['cpus']} "
           f"{machine['system']} python={machine['python']}")
-    print(f"load average before: {load_before}; runs per command: {args.runs}")
+    print(f"load average before: {load_before}; runs per command: {args.runs}"
+          + ("; PYTHONDONTWRITEBYTECODE unset for the warm runs" if caller_no_bytecode else ""))
     rows: list[dict[str, Any]] = []
     for label, extra, target in CASES:
         cmd = [*base, *extra]
@@ -228,8 +258,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  phase {k:<46} median {1e3 * v:7.1f} ms", flush=True)
     rows.append({"phases_median_s": ph, "runs": args.runs})
     if args.cold:
-        for label, kw in (("empty numba cache", {}),
-                          ("empty numba and bytecode caches", {"bytecode": False})):
+        for label, kw in (("empty numba cache, toolkit compiled from source", {}),
+                          ("empty numba cache, no bytecode at all", {"bytecode": False})):
             load = load_average()
             times = [cold_run(base, **kw) for _ in range(args.cold_runs)]
             med = statistics.median(times)
@@ -254,7 +284,8 @@ def main(argv: list[str] | None = None) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     doc = {"script": "benchmarks/startup.py", "when": _dt.datetime.now(_dt.timezone.utc)
            .isoformat(timespec="seconds"), "machine": machine, "load_before": load_before,
-           "load_after": load_after, "launcher": Path(base[0]).name, "rows": rows}
+           "load_after": load_after, "launcher": Path(base[0]).name,
+           "caller_had_PYTHONDONTWRITEBYTECODE": caller_no_bytecode, "rows": rows}
     out.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {out.relative_to(ROOT) if out.is_relative_to(ROOT) else out}")
     return 0
