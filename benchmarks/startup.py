@@ -8,8 +8,10 @@ Measures the wall-clock time of fresh processes of
 
 each ``--runs`` times (default 9, at least 5), after one untimed run that warms
 the file cache, and reports the median, the minimum and the maximum, with the
-load average before and after each command's runs; and, as references under the
-same load, ``python -c pass`` and ``python -c "import numpy"``.
+load average before and after each command's runs, and the processes' CPU time
+(user + system: on a loaded machine the wall-clock time includes waiting for a
+core, the CPU time hardly does); and, as references under the same load,
+``python -c pass`` and ``python -c "import numpy"``.
 
 The warm runs read and write Python's bytecode cache as a user's machine does
 (``PYTHONDONTWRITEBYTECODE`` is unset for them if the caller set it).
@@ -59,6 +61,7 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import json
+import math
 import os
 import platform
 import shutil
@@ -96,15 +99,43 @@ def creds_command() -> list[str]:
     return [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
 
 
+#: CPU seconds (user + system) of each process :func:`time_once` ran, in order: on a loaded
+#: machine the wall-clock time includes waiting for a core, the CPU time hardly does.
+CPU_TIMES: list[float] = []
+
+
+def _children_cpu() -> float:
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not on POSIX
+        return math.nan
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
 def time_once(cmd: list[str], env: dict[str, str] | None = None) -> float:
-    """Wall-clock seconds of one process running ``cmd`` to completion (output discarded)."""
+    """Wall-clock seconds of one process running ``cmd`` to completion (output discarded).
+
+    Its CPU time goes to :data:`CPU_TIMES`.
+    """
+    c0 = _children_cpu()
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                           check=False, env=env)
     elapsed = time.perf_counter() - t0
+    CPU_TIMES.append(_children_cpu() - c0)
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr.strip()}")
     return elapsed
+
+
+def timed_runs(runs: int, fn: Any) -> tuple[list[float], list[float]]:
+    """``runs`` calls of ``fn()`` (each runs one process): wall-clock and CPU seconds."""
+    walls, cpus = [], []
+    for _ in range(runs):
+        walls.append(fn())
+        cpus.append(CPU_TIMES[-1])
+    return walls, cpus
 
 
 #: Phases of processes that plan, timed one after the other in a fresh interpreter: what
@@ -183,10 +214,14 @@ def load_average() -> list[float] | None:
         return None
 
 
-def _summary(times: list[float]) -> dict[str, Any]:
-    return {"runs": len(times), "median_s": round(statistics.median(times), 4),
-            "min_s": round(min(times), 4), "max_s": round(max(times), 4),
-            "times_s": [round(t, 4) for t in times]}
+def _summary(times: list[float], cpus: list[float] | None = None) -> dict[str, Any]:
+    out = {"runs": len(times), "median_s": round(statistics.median(times), 4),
+           "min_s": round(min(times), 4), "max_s": round(max(times), 4),
+           "times_s": [round(t, 4) for t in times]}
+    if cpus:
+        out["cpu_median_s"] = round(statistics.median(cpus), 4)
+        out["cpu_s"] = [round(t, 4) for t in cpus]
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -223,22 +258,24 @@ def main(argv: list[str] | None = None) -> int:
         cmd = [*base, *extra]
         time_once(cmd)  # warm the file cache; not counted
         load = load_average()
-        times = [time_once(cmd) for _ in range(args.runs)]
+        times, cpus = timed_runs(args.runs, lambda c=cmd: time_once(c))
         med = statistics.median(times)
-        row = {"command": "creds " + " ".join(extra), **_summary(times), "target_s": target,
+        row = {"command": "creds " + " ".join(extra), **_summary(times, cpus), "target_s": target,
                "meets_target": med <= target, "load_before": load, "load_after": load_average()}
         rows.append(row)
         print(f"{label:<22} median {med:6.3f} s  min {min(times):6.3f}  max {max(times):6.3f}  "
               f"target <= {target} s: {'met' if med <= target else 'NOT met'}  "
-              f"(load {load} -> {row['load_after']})", flush=True)
+              f"(load {load} -> {row['load_after']}; CPU median {row['cpu_median_s']:.3f} s)",
+              flush=True)
     # references under the same load: the interpreter alone, and numpy's import (which any
     # plan needs); a quoted figure can be read as a multiple of these
     for label, code in (("python -c pass", "pass"), ("python -c 'import numpy'", "import numpy")):
         cmd = [sys.executable, "-c", code]
         time_once(cmd)
-        times = [time_once(cmd) for _ in range(args.runs)]
-        rows.append({"command": label, **_summary(times), "reference": True})
-        print(f"{label:<26} median {statistics.median(times):6.3f} s  (reference)", flush=True)
+        times, cpus = timed_runs(args.runs, lambda c=cmd: time_once(c))
+        rows.append({"command": label, **_summary(times, cpus), "reference": True})
+        print(f"{label:<26} median {statistics.median(times):6.3f} s  (reference; CPU median "
+              f"{statistics.median(cpus):.3f} s)", flush=True)
     cmd = [*base, "solve", RUNTIME_INSTANCE, "--json"]
     time_once(cmd)
     rts = []
@@ -261,15 +298,17 @@ def main(argv: list[str] | None = None) -> int:
         for label, kw in (("empty numba cache, toolkit compiled from source", {}),
                           ("empty numba cache, no bytecode at all", {"bytecode": False})):
             load = load_average()
-            times = [cold_run(base, **kw) for _ in range(args.cold_runs)]
+            times, cpus = timed_runs(args.cold_runs, lambda k=kw: cold_run(base, **k))
             med = statistics.median(times)
-            rows.append({"command": f"creds solve lib:paper-example ({label})", **_summary(times),
+            rows.append({"command": f"creds solve lib:paper-example ({label})",
+                         **_summary(times, cpus),
                          "target_s": COLD_TARGET_S, "meets_target": med <= COLD_TARGET_S,
                          "load_before": load, "load_after": load_average()})
             print(f"first run, {label}: median {med:6.3f} s  min {min(times):6.3f}  "
                   f"max {max(times):6.3f}  target <= {COLD_TARGET_S} s: "
                   f"{'met' if med <= COLD_TARGET_S else 'NOT met'}  (load {load} -> "
-                  f"{rows[-1]['load_after']})", flush=True)
+                  f"{rows[-1]['load_after']}; CPU median {rows[-1]['cpu_median_s']:.3f} s)",
+                  flush=True)
     if args.cold_numba:
         load = load_average()
         t = cold_run(base, kernels="numba")
