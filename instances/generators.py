@@ -253,7 +253,10 @@ def paper(
                    "radius": list(radius), "speed": sp.tolist(), "quench_rate": qr.tolist()},
     }
     tag = "homo" if team == "homogeneous" else "hetero"
-    if speed is not None or quench_rate is not None:
+    if (speed is not None or quench_rate is not None or spread_rate != PAPER_SPREAD_RATE
+            or sensing_radius != 300.0 or tuple(radius) != (5.0, 15.0)
+            or (width, height) != (1000.0, 1000.0)):
+        # not the paper's settings: never named like a shipped (or the study's) instance
         tag = "custom"
     return _build(
         f"paper-{tag}-{n_uavs}x{n_fires}-set{set_seed}-run{run}", width, height, uav_xy, sp, qr,
