@@ -37,7 +37,9 @@ rerunning the command only runs what is missing.""")
               help="Results store [default: OUT/paper.db].")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
               help="Local worker processes [default: number of CPUs].")
-@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT", help="Dask scheduler.")
+@click.option("--scheduler", default=None, metavar="tcp://HOST:PORT",
+              help="Run on this Dask distributed scheduler instead of local processes (it must "
+                   "answer within 10 s and have a worker within 10 s more).")
 @click.option("--spread-rate", type=FiniteFloat(min=0, min_open=True), default=None,
               help=f"Fire spread rate, m/s [default: PAPER_SPREAD_RATE = {generators.PAPER_SPREAD_RATE:g}].")
 @click.option("--name", default="paper.md", show_default=True, help="File name of the page.")
@@ -104,6 +106,10 @@ def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: in
                              f"{', '.join(registry.names('exact'))}")
         cmd += f" --exact {exact} --exact-time-limit {exact_time_limit:g}"
     info = None
+    if scheduler is not None and not no_run:
+        from analysis.campaign import check_scheduler
+
+        check_scheduler(scheduler)  # before the folder and the store exist: none left behind
     if not no_run:
         Path(out).mkdir(parents=True, exist_ok=True)
         info = run_study(dbp, runs=runs, scal_runs=scal, jobs=jobs or os.cpu_count() or 1,
