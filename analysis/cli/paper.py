@@ -31,7 +31,7 @@ rerunning the command only runs what is missing.""")
 @click.option("--runs", type=click.IntRange(min=1), default=100, show_default=True,
               help="Monte-Carlo runs per case.")
 @click.option("--scal-runs", type=click.IntRange(min=0), default=None,
-              help="Runs per point of the scalability figure [default: --runs // 2]; 0 skips it.")
+              help="Runs per point of the scalability figure [default: half of --runs, rounded down]; 0 skips it.")
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False), help="Output folder.")
 @click.option("--db", default=None, type=click.Path(dir_okay=False),
               help="Results store [default: OUT/paper.db].")
@@ -59,14 +59,17 @@ rerunning the command only runs what is missing.""")
                    "creds-exchange and the CBBA peer beside them (paired against CREDS); any "
                    "registered heuristic.")
 @click.option("--range-runs", type=click.IntRange(min=0), default=None,
-              help="Runs per case of PO with range-limited sharing [default: --runs // 2].")
+              help="Runs per case of PO with range-limited sharing "
+                   "[default: half of --runs, rounded down, at least 1].")
 @click.option("--ablation-runs", type=click.IntRange(min=0), default=None,
-              help="Runs per case of the DPMC ablations [default: 3 --runs // 10].")
+              help="Runs per case of the DPMC ablations "
+                   "[default: 3/10 of --runs, rounded down, at least 1].")
 @click.option("--sweep-runs", type=click.IntRange(min=0), default=None,
               help="Runs per case and fire-centre set of the spread-rate sweep and calibration "
-                   "[default: 2 --runs // 10].")
+                   "[default: 2/10 of --runs, rounded down, at least 1].")
 @click.option("--belief-runs", type=click.IntRange(min=0), default=None,
-              help="Runs per point of the wrong-spread-rate study [default: 3 --runs // 10].")
+              help="Runs per point of the wrong-spread-rate study "
+                   "[default: 3/10 of --runs, rounded down, at least 1].")
 def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: int | None,
             scheduler: str | None, spread_rate: float | None, name: str, notes: str | None,
             no_run: bool, verify: int, progress: bool | None, exact: str | None,

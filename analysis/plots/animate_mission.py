@@ -17,6 +17,12 @@ from creds.oms import LEVEL_NAMES
 from instances import Instance
 
 
+#: Most frames an animation may have (``--frames``): 1,000 s of GIF at 10 fps; beyond, the
+#: frame index alone would take gigabytes (``--frames 100000000``) and the trace, one
+#: instant per search step, rarely has that many instants anyway.
+MAX_FRAMES = 10_000
+
+
 def animate_mission(instance: Instance, result: MissionResult, path: str | Path | None = None, *,
                     ax: Axes | None = None, frames: int = 120, fps: int = 10, dpi: int = 80,
                     tail: float = 120.0) -> FuncAnimation:
@@ -39,7 +45,8 @@ def animate_mission(instance: Instance, result: MissionResult, path: str | Path 
     ax
         Axes to draw on; a new figure's axes if omitted.
     frames
-        Number of frames, spread evenly over the trace.
+        Number of frames, spread evenly over the trace (at most :data:`MAX_FRAMES`;
+        a trace with fewer instants gives one frame per instant).
     fps
         Frames per second of the GIF.
     dpi
@@ -52,6 +59,9 @@ def animate_mission(instance: Instance, result: MissionResult, path: str | Path 
     FuncAnimation
         The animation (already saved if ``path`` was given).
     """
+    if not 2 <= int(frames) <= MAX_FRAMES:
+        raise ValueError(f"--frames: {frames} frames is outside 2..{MAX_FRAMES:,} (an animation "
+                         f"of the mission's trace has at most {MAX_FRAMES:,} frames)")
     tr = result.trace
     if tr is None:
         raise ValueError("the mission has no trace: simulate with record_trace=True")
