@@ -16,7 +16,6 @@ from creds.mission import MODE_NAMES, SEARCH, MissionResult
 from creds.oms import LEVEL_NAMES
 from instances import Instance
 
-
 #: Most frames an animation may have (``--frames``): 1,000 s of GIF at 10 fps; beyond, the
 #: frame index alone would take gigabytes (``--frames 100000000``) and the trace, one
 #: instant per search step, rarely has that many instants anyway.
