@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.axes import Axes
 from matplotlib.patches import Circle
+from matplotlib.transforms import offset_copy
 
 from analysis.plots._frame import draw_area_frame
+from analysis.plots._labels import LabelPlacer, short
 from creds.mission import MODE_NAMES, SEARCH, MissionResult
 from creds.oms import LEVEL_NAMES
 from instances import Instance
@@ -65,20 +68,35 @@ def animate_mission(instance: Instance, result: MissionResult, path: str | Path 
     if tr is None:
         raise ValueError("the mission has no trace: simulate with record_trace=True")
     if ax is None:
-        _, ax = plt.subplots(figsize=(6, 6))
+        fig0, ax = plt.subplots(figsize=(6, 6))
+        fig0.subplots_adjust(left=0.11, right=0.97, bottom=0.08, top=0.94)
     fig = ax.figure
     colors = plt.get_cmap("tab10")
     m, n = instance.n_uavs, instance.n_fires
     idx = np.unique(np.linspace(0, len(tr.times) - 1, max(2, frames)).round().astype(int))
     draw_area_frame(ax, instance)
-    ax.set_title(f"{instance.name}: {result.planner}, {result.observability} observability", fontsize=9)
+    ax.set_title(f"{short(instance.name, 36)}: {short(result.planner, 16)}, "
+                 f"{result.observability} observability", fontsize=9)
+    placer = LabelPlacer(ax, 7)
+    for x, y in instance.fire_xy.tolist():
+        placer.block(x, y, 3.0)
     fire_patches = []
     for j in range(n):
         x, y = instance.fire_xy[j]
         c = Circle((x, y), instance.radius[j], color="tab:red", alpha=0.7, lw=0)
         ax.add_patch(c)
         fire_patches.append(c)
-        ax.annotate(instance.fire_ids[j], (x, y), xytext=(4, 4), textcoords="offset points", fontsize=7)
+        text = short(instance.fire_ids[j])
+        off = placer.place(x, y, text)  # inside the axes, overlapping no other id
+        if off is not None:
+            ax.annotate(text, (x, y), xytext=off, textcoords="offset points", fontsize=7,
+                        ha="left" if off[0] >= 0 else "right")
+    # UAV tags move with the UAV: beside it in points (not metres, whatever the area's size),
+    # on its left in the right part of the area and above it near the bottom, so that they
+    # stay inside the frame
+    page: Any = fig
+    tag_at = {(sx, sy): offset_copy(ax.transData, fig=page, x=6 * sx, y=(8 if sy > 0 else -14),
+                                    units="points") for sx in (1, -1) for sy in (1, -1)}
     sense, dots, tracks, routes, tags = [], [], [], [], []
     for i in range(m):
         col = colors(i % 10)
@@ -89,7 +107,7 @@ def animate_mission(instance: Instance, result: MissionResult, path: str | Path 
         (d,) = ax.plot([], [], marker="o", color=col, ms=7, mec="k", mew=0.6, ls="none")
         (tk,) = ax.plot([], [], color=col, lw=1.0)
         (rt,) = ax.plot([], [], color=col, lw=0.8, ls="--", alpha=0.8)
-        tg = ax.text(0, 0, "", fontsize=7, color=col)
+        tg = ax.text(0, 0, "", fontsize=7, color=col, clip_on=True)
         dots.append(d)
         tracks.append(tk)
         routes.append(rt)
@@ -131,8 +149,12 @@ def animate_mission(instance: Instance, result: MissionResult, path: str | Path 
             label = MODE_NAMES[mode]
             if mode == SEARCH and tr.levels[k, i] >= 0:
                 label += f" ({LEVEL_NAMES[tr.levels[k, i]]})"
-            tags[i].set_position((p[0] + 8, p[1] - 22))
-            tags[i].set_text(f"{instance.uav_ids[i]} {label}")
+            sx = -1 if p[0] > 0.6 * instance.width else 1
+            sy = 1 if p[1] < 0.1 * instance.height else -1
+            tags[i].set_transform(tag_at[(sx, sy)])
+            tags[i].set_horizontalalignment("left" if sx > 0 else "right")
+            tags[i].set_position((p[0], p[1]))
+            tags[i].set_text(f"{short(instance.uav_ids[i])} {label}")
             xs, ys = [p[0]], [p[1]]
             if plan is not None:
                 for j in plan[i]:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import matplotlib.pyplot as plt
 import pandas as pd
 from matplotlib.axes import Axes
@@ -36,6 +38,11 @@ def plot_indices_box(df: pd.DataFrame, index: str = "fer", ax: Axes | None = Non
     """
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 4))
+    fig: Any = ax.figure
+    if fig.get_layout_engine() is None:
+        # panels side by side (the report's three): room for each panel's y label beside its
+        # tick labels, none drawn over the neighbour's
+        fig.set_layout_engine("constrained")
     d = df[df["status"] != "error"]
     if successful_only:
         d = d[d["success"].fillna(False).astype(bool)]
