@@ -12,10 +12,19 @@ too, since replanning missions score plans that way.
 Targets (issue 13, quiet 2-core machine): a 25-fire plan in at most 50 us, a
 500-fire plan in at most 2 ms (median).
 
+With ``--cli N``, the whole ``creds evaluate`` command is timed instead, as
+fresh processes (issue 21: 80 s for the human table of 100,000 fires, 6 s
+with ``--json``): a uniform instance of 100 UAVs and N fires and a solution
+routing 4 fires per UAV are written to a temporary folder, then ``creds
+evaluate INSTANCE SOLUTION`` (the human table, stdout to a file) and the same
+with ``--json`` are each run ``--runs`` times; reported: median, minimum and
+maximum wall time per variant.
+
 Usage::
 
     .venv/bin/python benchmarks/evaluate_speed.py [--sizes 5x25,50x500] [--instances 5]
         [--repeats 40] [--json FILE]
+    .venv/bin/python benchmarks/evaluate_speed.py --cli 100000 [--runs 5] [--json FILE]
 """
 
 from __future__ import annotations
@@ -68,16 +77,85 @@ def measure(m: int, n: int, instances: int, repeats: int) -> dict[str, Any]:
             "meets_target": None if target is None else med <= target}
 
 
+def measure_cli(n_fires: int, runs: int, folder: Path) -> list[dict[str, Any]]:
+    """Wall time of ``creds evaluate`` (human table and ``--json``) as fresh processes.
+
+    Parameters
+    ----------
+    n_fires
+        Fires of the instance (100 UAVs, each routed to 4 fires).
+    runs
+        Processes per variant.
+    folder
+        Where the instance, the solution and the outputs are written.
+
+    Returns
+    -------
+    list of dict
+        One row per variant: its name, runs, median, min and max seconds and
+        the size of its standard output.
+    """
+    import subprocess
+
+    from instances import generators, write_instance
+
+    inst = generators.uniform(100, n_fires, 1)
+    ipath = write_instance(inst, folder / "big.json")
+    per = min(4, n_fires // inst.n_uavs)
+    routes = {u: list(inst.fire_ids[k * per:(k + 1) * per]) for k, u in enumerate(inst.uav_ids)}
+    spath = folder / "big.sol.json"
+    spath.write_text(json.dumps({"format": "creds-solution/1", "instance": inst.name,
+                                 "instance_hash": inst.content_hash, "routes": routes}),
+                     encoding="utf-8")
+    creds = str(Path(sys.executable).with_name("creds"))
+    rows = []
+    for name, extra in (("human table", []), ("--json", ["--json"])):
+        times: list[float] = []
+        size = 0
+        for _ in range(runs):
+            with open(folder / "out.txt", "wb") as out:
+                t = time.perf_counter()
+                proc = subprocess.run([creds, "evaluate", str(ipath), str(spath), *extra],
+                                      stdout=out, stderr=subprocess.PIPE, check=False)
+                times.append(time.perf_counter() - t)
+            if proc.returncode != 0:
+                raise RuntimeError(f"creds evaluate failed: {proc.stderr.decode()[-500:]}")
+            size = (folder / "out.txt").stat().st_size
+        rows.append({"variant": name, "n_fires": n_fires, "runs": runs,
+                     "median_s": statistics.median(times), "min_s": min(times),
+                     "max_s": max(times), "stdout_bytes": size})
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sizes", default="5x25,50x500")
     ap.add_argument("--instances", type=int, default=5)
     ap.add_argument("--repeats", type=int, default=40)
+    ap.add_argument("--cli", type=int, default=None, metavar="N",
+                    help="Time the whole `creds evaluate` command on N fires instead.")
+    ap.add_argument("--runs", type=int, default=5, help="With --cli: processes per variant.")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     load = os.getloadavg()
     print(f"machine: {platform.machine()} cpus={os.cpu_count()} "
           f"python={platform.python_version()} load={[round(x, 2) for x in load]}")
+    if args.cli is not None:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            rows = measure_cli(args.cli, args.runs, Path(tmp))
+        for r in rows:
+            print(f"creds evaluate, {r['n_fires']:,} fires, {r['variant']:<11} runs {r['runs']}  "
+                  f"median {r['median_s']:7.2f} s  min {r['min_s']:7.2f}  max {r['max_s']:7.2f}"
+                  f"  stdout {r['stdout_bytes']:,} bytes", flush=True)
+        after = os.getloadavg()
+        print(f"load average after: {[round(x, 2) for x in after]}")
+        if args.json:
+            Path(args.json).write_text(json.dumps({"load": load, "load_after": after,
+                                                   "rows": rows}, indent=1) + "\n",
+                                       encoding="utf-8")
+        return 0
     rows = []
     for size in args.sizes.split(","):
         m, n = (int(x) for x in size.split("x"))

@@ -18,9 +18,24 @@ def _f(x: float | None, digits: int = 1) -> str:
     return f"{x:.{digits}f}"
 
 
+#: Largest schedule drawn as a rich table; a larger one is formatted column by column
+#: (:func:`_print_plain`), since rich lays a table out at about 0.8 ms a row (80 s for
+#: 100,000 fires). Same columns and rows, nothing left out.
+RICH_MAX_ROWS = 1000
+
+
 def print_schedule(instance: Instance, ev: Evaluation, console: Console | None = None) -> None:
-    """Print the routes, the per-fire schedule and the figures."""
+    """Print the routes, the per-fire schedule and the figures.
+
+    Up to :data:`RICH_MAX_ROWS` fires the schedule is a rich table; beyond, the
+    same table is formatted directly (every fire, one line each), in well
+    under a second for 100,000 fires.
+    """
     console = console or Console()
+    if instance.n_fires > RICH_MAX_ROWS:
+        _print_plain(instance, ev, console)
+        _print_figures(instance, ev, console)
+        return
     for uid, route in ev.plan.to_ids(instance).items():
         console.print(f"  {uid}: {' -> '.join(route) if route else '(empty)'}")
     table = Table(title=None, show_edge=False)
@@ -31,6 +46,51 @@ def print_schedule(instance: Instance, ev: Evaluation, console: Console | None =
         table.add_row(row["id"], row["uav"] or "-", _f(row["start"]), _f(row["completion"]),
                       _f(row["area_start"]), _f(row["quench_time"]), state)
     console.print(table)
+    _print_figures(instance, ev, console)
+
+
+_COLUMNS = ("fire", "uav", "start (s)", "end (s)", "area@start (m2)", "quench (s)", "state")
+
+
+def _fmt_column(values: Any) -> list[str]:
+    """``values`` (floats) with one decimal; ``-`` where not finite."""
+    import numpy as np
+
+    arr = np.asarray(values, dtype=float)
+    ok = np.isfinite(arr)
+    out = ["-"] * len(arr)
+    for k, x in zip(np.flatnonzero(ok).tolist(), arr[ok].tolist(), strict=True):
+        out[k] = f"{x:.1f}"
+    return out
+
+
+def _print_plain(instance: Instance, ev: Evaluation, console: Console) -> None:
+    """Routes and schedule as plain aligned text, column by column (large instances)."""
+    import numpy as np
+
+    out = console.file
+    for uid, route in ev.plan.to_ids(instance).items():
+        out.write(f"  {uid}: {' -> '.join(route) if route else '(empty)'}\n")
+    uav_of = np.asarray(ev.fire_uav, dtype=int)
+    uids = list(instance.uav_ids)
+    state = np.where(np.asarray(ev.fire_done, dtype=bool), "done",
+                     np.where(np.asarray(ev.fire_missed, dtype=bool), "MISSED", "ok")).tolist()
+    cols = [list(instance.fire_ids), [uids[i] if i >= 0 else "-" for i in uav_of.tolist()],
+            _fmt_column(ev.fire_start), _fmt_column(ev.fire_completion),
+            _fmt_column(ev.fire_area_start), _fmt_column(ev.fire_quench_time), state]
+    widths = [max(len(h), max((len(v) for v in c), default=0)) for h, c in zip(_COLUMNS, cols,
+                                                                              strict=True)]
+    head = " ┃ ".join(h.ljust(w) if k == 0 else h.rjust(w)
+                      for k, (h, w) in enumerate(zip(_COLUMNS, widths, strict=True)))
+    lines = [f" {head} ", "╇".join("━" * (w + 2) for w in widths)]
+    just = [str.ljust] + [str.rjust] * (len(cols) - 1)
+    padded = [[j(v, w) for v in c] for c, w, j in zip(cols, widths, just, strict=True)]
+    lines += [" " + " │ ".join(row) + " " for row in zip(*padded, strict=True)]
+    out.write("\n".join(lines) + "\n")
+    out.flush()
+
+
+def _print_figures(instance: Instance, ev: Evaluation, console: Console) -> None:
     fig = ev.figures()
     console.print(
         f"mitigated {fig['mitigated']}/{instance.n_fires}  success {fig['success']}  "
