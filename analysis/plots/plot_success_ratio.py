@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import matplotlib.pyplot as plt
 import pandas as pd
 from matplotlib.axes import Axes
@@ -9,6 +11,8 @@ from matplotlib.axes import Axes
 #: Markers and line styles of the series, in order.
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
 STYLES = ("-", "--", ":", "-.")
+#: Sideways display offset between neighbouring series (points).
+OFFSET_PT = 4.0
 
 
 def plot_success_ratio(df: pd.DataFrame, ax: Axes | None = None, *, by: str = "method",
@@ -24,8 +28,8 @@ def plot_success_ratio(df: pd.DataFrame, ax: Axes | None = None, *, by: str = "m
         Axes to draw on; a new figure's axes if omitted.
     by
         Column whose values get one line each. Each line has its own marker
-        and is offset sideways by a little (1.2 % of the ratio range per line),
-        so that lines with equal rates stay visible.
+        and is drawn :data:`OFFSET_PT` points beside the previous one, so that
+        lines with equal rates stay visible (the data are not moved).
     failure
         Plot ``100 - success rate`` (the seed's scalability figure).
     title
@@ -40,20 +44,22 @@ def plot_success_ratio(df: pd.DataFrame, ax: Axes | None = None, *, by: str = "m
     d = df.assign(ratio=df["n_fires"] / df["n_uavs"],
                   ok=df["success"].fillna(False).astype(bool) & (df["status"] != "error"))
     groups = list(d.groupby(by, sort=True))
-    ratios = sorted(set(d["ratio"].dropna().tolist()))
     # series that agree would hide each other (creds behind routes): each gets its own
-    # marker, line style and a small sideways offset, the first drawn on top and largest
-    span = (ratios[-1] - ratios[0]) if len(ratios) > 1 else 1.0
-    step = 0.012 * span if len(groups) > 1 else 0.0
+    # marker and line style, the first drawn on top, and is drawn a few points sideways
+    # (a display offset: the data, and the axis, stay exact)
+    from matplotlib.transforms import ScaledTranslation
+
+    fig: Any = ax.figure
     for k, (label, g) in enumerate(groups):
         rate = 100.0 * g.groupby("ratio")["ok"].mean()
         y = 100.0 - rate if failure else rate
-        dx = (k - (len(groups) - 1) / 2.0) * step
-        ax.plot(rate.index + dx, y.values, marker=MARKERS[k % len(MARKERS)],
+        dx = (k - (len(groups) - 1) / 2.0) * OFFSET_PT / 72.0
+        ax.plot(rate.index, y.values, marker=MARKERS[k % len(MARKERS)],
                 ls=STYLES[(k // len(MARKERS)) % len(STYLES)], ms=max(8.0 - 0.8 * k, 4.0),
                 mfc="none" if k % 2 else None, mew=1.4, lw=1.4, alpha=0.9,
-                zorder=3 + len(groups) - k, label=str(label))
-    ax.set_xlabel("fires per UAV" + (" (series offset sideways to stay visible)" if step else ""))
+                zorder=3 + len(groups) - k, label=str(label),
+                transform=ax.transData + ScaledTranslation(dx, 0.0, fig.dpi_scale_trans))
+    ax.set_xlabel("fires per UAV")
     ax.set_ylabel("failure (%)" if failure else "success rate (%)")
     ax.set_ylim(-3, 103)
     ax.grid(alpha=0.3)

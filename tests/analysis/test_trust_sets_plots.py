@@ -90,7 +90,10 @@ def test_success_vs_ratio_keeps_equal_series_visible() -> None:
     a, b = ax.get_lines()[:2]
     assert np.array_equal(a.get_ydata(), b.get_ydata())  # equal rates...
     assert a.get_marker() != b.get_marker()  # ...told apart by their markers
-    assert not np.allclose(a.get_xdata(), b.get_xdata())  # and side by side
+    assert np.array_equal(a.get_xdata(), b.get_xdata())  # the data stay exact...
+    xy = np.column_stack([a.get_xdata(), a.get_ydata()]).astype(float)
+    pa, pb = a.get_transform().transform(xy), b.get_transform().transform(xy)
+    assert np.all(np.abs(pa[:, 0] - pb[:, 0]) >= 3)  # ...drawn side by side (pixels)
     assert a.get_zorder() > b.get_zorder()  # the first (creds) on top
     plt.close(ax.figure)
 
