@@ -54,11 +54,12 @@ def plot_success_ratio(df: pd.DataFrame, ax: Axes | None = None, *, by: str = "m
         rate = 100.0 * g.groupby("ratio")["ok"].mean()
         y = 100.0 - rate if failure else rate
         dx = (k - (len(groups) - 1) / 2.0) * OFFSET_PT / 72.0
-        ax.plot(rate.index, y.values, marker=MARKERS[k % len(MARKERS)],
-                ls=STYLES[(k // len(MARKERS)) % len(STYLES)], ms=max(8.0 - 0.8 * k, 4.0),
-                mfc="none" if k % 2 else None, mew=1.4, lw=1.4, alpha=0.9,
-                zorder=3 + len(groups) - k, label=str(label),
-                transform=ax.transData + ScaledTranslation(dx, 0.0, fig.dpi_scale_trans))
+        (line,) = ax.plot(rate.index, y.values, marker=MARKERS[k % len(MARKERS)],
+                          ls=STYLES[(k // len(MARKERS)) % len(STYLES)],
+                          ms=max(8.0 - 0.8 * k, 4.0), mfc="none" if k % 2 else None, mew=1.4,
+                          lw=1.4, alpha=0.9, zorder=3 + len(groups) - k, label=str(label))
+        # set after plotting: the axes' limits come from the data, as for any line
+        line.set_transform(ax.transData + ScaledTranslation(dx, 0.0, fig.dpi_scale_trans))
     ax.set_xlabel("fires per UAV")
     ax.set_ylabel("failure (%)" if failure else "success rate (%)")
     ax.set_ylim(-3, 103)

@@ -95,6 +95,10 @@ def test_success_vs_ratio_keeps_equal_series_visible() -> None:
     pa, pb = a.get_transform().transform(xy), b.get_transform().transform(xy)
     assert np.all(np.abs(pa[:, 0] - pb[:, 0]) >= 3)  # ...drawn side by side (pixels)
     assert a.get_zorder() > b.get_zorder()  # the first (creds) on top
+    lo, hi = ax.get_xlim()
+    assert lo < 2.0 and hi > 4.0  # the axes hold the data (ratios 2, 3, 4)
+    ylo, yhi = ax.get_ylim()
+    assert ylo <= 0 and yhi >= 75
     plt.close(ax.figure)
 
 
