@@ -71,7 +71,7 @@ def check_set_folder(out_dir: str, *, force: bool) -> list[Path]:
     """
     import csv
 
-    d = Path(out_dir)
+    d = Path(out_dir).absolute()
     if d.exists() and not d.is_dir():
         raise click.BadParameter(f"{out_dir}: exists and is not a folder", param_hint="--out-dir")
     parent = d.absolute().parent
@@ -118,7 +118,7 @@ def write_set(out_dir: str, owned: Sequence[Path], kind: str, count: int, seed: 
     int
         The number of instances written.
     """
-    d = Path(out_dir)
+    d = Path(out_dir).absolute()
     tmp = d.absolute().parent / f".{d.name}.partial-{os.getpid()}"
     if tmp.exists():
         shutil.rmtree(tmp)
