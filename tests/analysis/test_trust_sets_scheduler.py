@@ -141,3 +141,27 @@ def test_paper_with_an_http_server_leaves_no_store(http_port: int, tmp_path: Pat
     assert code == 2
     one_line_error(err, "Dask scheduler")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_ctrl_c_while_checking_exits_at_once(http_port: int, tmp_path: Path) -> None:
+    """Ctrl-C during the check: status 130 and one line at once (no client left to wait 20 s)."""
+    import signal
+
+    proc = subprocess.Popen([*CREDS, "benchmark", EXAMPLE, "-m", "edf", "--db",
+                             str(tmp_path / "b.db"), "--scheduler",
+                             f"tcp://127.0.0.1:{http_port}"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            cwd=tmp_path)
+    try:
+        time.sleep(6.0)  # start-up, then inside the check (it waits up to 10 s)
+        assert proc.poll() is None
+        t0 = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+        assert time.perf_counter() - t0 < 5
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130 and err.strip() == "creds: interrupted", err
+    assert list(tmp_path.iterdir()) == []
