@@ -276,8 +276,9 @@ def paper(
     if (speed is not None or quench_rate is not None or spread_rate != PAPER_SPREAD_RATE
             or sensing_radius != 300.0 or tuple(radius) != (5.0, 15.0)
             or (width, height) != (1000.0, 1000.0)):
-        # not the paper's settings: never named like a shipped (or the study's) instance
-        tag = "custom"
+        # not the paper's settings: never named like a shipped (or the study's) instance; the
+        # team stays in the name, so the two teams' instances of one set and run differ
+        tag = f"{tag}-custom"
     layout = ""
     if clusters is not None:
         params = dict(meta["params"])  # type: ignore[call-overload]
