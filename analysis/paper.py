@@ -563,7 +563,7 @@ def claims(tabs: dict[str, pd.DataFrame], paired: pd.DataFrame | None = None) ->
             [(f"{r.team}-{r.n_fires}: {r.convergence_ours:.0f}%", r.convergence_ours == 100.0)
              for r in cv[cv.method == "creds"].itertuples()],
             "convergence rate = % of FO runs converged within the 3m cap (deadlock removal does "
-            "not count), per team and fire count")
+            "not count), per team and fire count (all four centre sets)")
         pairs = []
         for (t, n), g in cv.groupby(["team", "n_fires"], sort=False):
             b = g[g.method == "baseline"]["iterations_ours"]
@@ -1011,7 +1011,8 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
                                                   values="converged_pct").reset_index()
             cvs.columns = [str(x) if not isinstance(x, float) else f"ratio {x:g}" for x in cvs.columns]
             lines += ["Convergence (%) of CREDS in the same scalability missions (one planner call "
-                      "each; converged within the 3m cap, deadlock removal not counted):", "",
+                      "each; converged within the cap max(3m, 3 ceil(n/m)), which grows with "
+                      "the fires per UAV (`scalability_cap`); deadlock removal not counted):", "",
                       to_markdown(cvs, 0), ""]
     lines += _belief_section(df, outp, paths, spread)
     lines += _messages_section(df, outp, paths)
@@ -1526,6 +1527,11 @@ def _ceiling_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> li
     from .ceiling import ceiling_table
 
     st = _split_group(df).rename(columns={"nf": "n_fires_cell"})
+    # the missions on the very instances the exact method solved (the main cells run on
+    # several centre sets; the ceiling on the first one only)
+    solved = set(df.loc[df["instance_group"].astype(str).str.contains(r"-exact-\d+$"),
+                        "instance_hash"])
+    st = st[st["instance_hash"].isin(solved)]
     missions = pd.DataFrame({"team": st["team"], "obs": st["obs"], "n_fires": st["n_fires_cell"],
                              "method": st["method"], "success": st["success"].astype(float)})
     tab = ceiling_table(df, missions)
@@ -1547,7 +1553,7 @@ def _ceiling_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> li
             "exact median s"]
     cols = [c for c in cols if c in tab.columns]
     return ["## The optimal ceiling (FO static optimum)", "",
-            f"Every FO study instance solved exactly by `{methods}` "
+            f"Every FO study instance of centre set 0 solved exactly by `{methods}` "
             f"(time limit {', '.join(f'{t:g}' for t in limits)} s per instance; `analysis/ceiling.py`). "
             "Under FO a mission is one plan made at t = 0, so the static optimum is the best any "
             "planner can do: `optimal success %` counts instances where a plan saving every fire "
