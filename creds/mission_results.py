@@ -258,9 +258,6 @@ class MissionResult:
              "completion": _num(self.fire_completion[j]), "lost": bool(self.fire_lost[j])}
             for j, fid in enumerate(instance.fire_ids)
         ]
-        from .loss_anatomy import loss_anatomy
-
-        doc["losses"] = loss_anatomy(self, instance)  # why each lost fire was lost
         doc["replans"] = [r.to_dict(instance) for r in self.replans]
         doc["events"] = [
             {"time": float(t), "kind": k,

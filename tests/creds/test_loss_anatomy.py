@@ -111,3 +111,20 @@ def test_a_successful_mission_has_no_losses_and_shares_sum_to_100() -> None:
     s = shares(["dropped", "dropped", "queued", "never_detected"])
     assert s["dropped"] == 50.0 and sum(s.values()) == pytest.approx(100.0)
     assert set(s) == set(REASONS)
+
+
+def test_simulate_json_reports_the_losses() -> None:
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    p = subprocess.run([sys.executable, "-c", "from analysis.cli import run; run()", "simulate",
+                        "lib:paper/paper-hetero-5x25-set0-run3", "--json", "--no-trace"],
+                       capture_output=True, text=True, cwd=root, timeout=300)
+    assert p.returncode == 0, p.stderr[-500:]
+    doc = json.loads(p.stdout)
+    assert doc["success"] is False and doc["losses"]
+    assert {r["reason"] for r in doc["losses"]} <= set(REASONS)
+    assert doc["losses"][0]["fire"] == doc["failed_fire"]
