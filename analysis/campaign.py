@@ -132,10 +132,29 @@ def build_tasks(instances: Iterable[tuple[Instance, str]], methods: Sequence[str
                                                objective=objective, time_limit=time_limit,
                                                observability=obs,
                                                options=(options or {}).get(m), mission=mission))
-    keys = [t.key for t in tasks]
-    if len(set(keys)) != len(keys):
-        raise ValueError("the campaign names the same run twice (duplicate instance content?)")
+    _refuse_duplicates(tasks)
     return tasks
+
+
+def _refuse_duplicates(tasks: Sequence[Task]) -> None:
+    """Refuse a campaign that names one run twice, naming the two instances (``ValueError``).
+
+    Two runs are the same run when their instances have the same content (the
+    key holds the content hash, not the name): a set with two files of
+    identical content would store one result for both.
+    """
+    seen: dict[str, Task] = {}
+    for t in tasks:
+        first = seen.setdefault(t.key, t)
+        if first is not t:
+            if first.instance_name != t.instance_name or first.group != t.group:
+                raise ValueError(
+                    f"instances {first.instance_name!r} ({first.group or 'no group'}) and "
+                    f"{t.instance_name!r} ({t.group or 'no group'}) have the same content: a "
+                    "campaign stores one run per content, method, setting and seed; remove one "
+                    "of the two files")
+            raise ValueError(f"the campaign names the run of {t.instance_name!r} with {t.method} "
+                             "twice (same instance, method, setting and seed)")
 
 
 # -- instances from the command line -------------------------------------------------
@@ -484,8 +503,7 @@ def run_campaign(tasks: Sequence[Task], store: ResultsStore, *, jobs: int = 1,
     on_row
         Called with each row after it is committed.
     """
-    if len({t.key for t in tasks}) != len(tasks):
-        raise ValueError("the campaign names the same run twice (duplicate instance content?)")
+    _refuse_duplicates(tasks)
     todo = pending(tasks, store, resume=resume)
     summary = CampaignSummary(total=len(tasks), skipped=len(tasks) - len(todo))
     t0 = time.perf_counter()

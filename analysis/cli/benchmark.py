@@ -121,12 +121,13 @@ Example:
 @click.option("--retry-failed", is_flag=True, help="With --resume, delete and rerun failed runs.")
 @click.option("--export", "export", default=None, type=click.Path(dir_okay=False),
               help="Afterwards, export the whole store to this .parquet or .csv file.")
+@click.option("--force", is_flag=True, help="Let --export replace an existing file.")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar on stderr [default: when stderr is a terminal].")
 def command(instances: tuple[str, ...], methods: str, db: str, time_limit: float | None,
             jobs: int | None, scheduler: str | None, seeds: str, kind: str, observability: str,
             objective: str, option: tuple[str, ...], group: str | None, resume: bool, retry_failed: bool,
-            export: str | None, progress: bool | None) -> None:
+            export: str | None, force: bool, progress: bool | None) -> None:
     names = parse_methods(methods)
     seed_list = parse_seeds(seeds)
     opts = parse_options(option)
@@ -136,7 +137,7 @@ def command(instances: tuple[str, ...], methods: str, db: str, time_limit: float
                                  param_hint="--option")
     if retry_failed and not resume:
         raise click.BadParameter("--retry-failed needs --resume", param_hint="--retry-failed")
-    check_export(export)
+    check_export(export, force=force)
     insts = expand_instances(instances, group)
     tasks = build_tasks(insts, names, seed_list, kinds=_both(kind, KINDS),
                         observability=_both(observability, OBSERVABILITY),
@@ -175,11 +176,12 @@ def command(instances: tuple[str, ...], methods: str, db: str, time_limit: float
         raise SystemExit(1)
 
 
-def check_export(path: str | None) -> None:
-    """Refuse an --export file of an unknown format (or parquet without pyarrow) up front."""
+def check_export(path: str | None, *, force: bool = False) -> None:
+    """Refuse an --export file of an unknown format (or parquet without pyarrow), or an
+    existing file without ``--force``, up front."""
     if path is None:
         return
-    p = prepare_output(path, "--export", suffixes=EXPORT_SUFFIXES)
+    p = prepare_output(path, "--export", force=force, suffixes=EXPORT_SUFFIXES)
     if p is not None and p.suffix.lower() == ".parquet" and importlib.util.find_spec("pyarrow") is None:
         raise click.BadParameter(f"{path}: writing parquet needs pyarrow; export to .csv",
                                  param_hint="--export")

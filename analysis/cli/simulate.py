@@ -52,7 +52,7 @@ from .common import (
                    "file only with --force).")
 @click.option("--animate", type=click.Path(dir_okay=False), default=None,
               help="Write an animation of the mission (GIF, via Pillow).")
-@click.option("--frames", type=click.IntRange(min=2), default=120, show_default=True,
+@click.option("--frames", type=click.IntRange(min=2, max=10_000), default=120, show_default=True,
               help="Frames of the animation.")
 @click.option("--fps", type=click.IntRange(min=1), default=10, show_default=True,
               help="Frames per second of the animation.")
