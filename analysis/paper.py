@@ -507,11 +507,42 @@ def claims(tabs: dict[str, pd.DataFrame], paired: pd.DataFrame | None = None) ->
             [(f"{t}-{o}-{n}: {rate(t, o, n, 'creds'):.0f}%", rate(t, o, n, "creds") == 100.0)
              for t in TEAMS for o in OBS for n in (15, 20) if rate(t, o, n, "creds") == rate(t, o, n, "creds")],
             succ_how + "; holds in a case when it is 100%")
+        def mcnemar(t: str, o: str, n: int) -> str:
+            if paired is None or not len(paired) or "p McNemar" not in paired:
+                return ""
+            r = paired[(paired["a"] == "baseline") & (paired["b"] == "creds")
+                       & (paired["team"] == t) & (paired["obs"] == o) & (paired["n_fires"] == n)]
+            if not len(r):
+                return ""
+            r0 = r.iloc[0]
+            return (f" (paired: {int(r0['c (b only)'])} missions CREDS only, "
+                    f"{int(r0['b (a only)'])} baseline only, McNemar p {float(r0['p McNemar']):.3f})")
+
         add("CREDS >= baseline success at 25 fires",
-            [(f"{t}-{o}-25: {rate(t, o, 25, 'creds'):.0f}% vs {rate(t, o, 25, 'baseline'):.0f}%",
+            [(f"{t}-{o}-25: {rate(t, o, 25, 'creds'):.0f}% vs {rate(t, o, 25, 'baseline'):.0f}%"
+              + mcnemar(t, o, 25),
               rate(t, o, 25, "creds") >= rate(t, o, 25, "baseline"))
              for t in TEAMS for o in OBS if rate(t, o, 25, "creds") == rate(t, o, 25, "creds")],
-            succ_how + "; CREDS's against the baseline's in the same case")
+            succ_how + "; CREDS's against the baseline's in the same case, with the paired "
+            "exact McNemar test on the same missions")
+        if paired is not None and len(paired) and "p McNemar Holm" in paired:
+            sig = []
+            for t in TEAMS:
+                for o in OBS:
+                    r = paired[(paired["a"] == "baseline") & (paired["b"] == "creds")
+                               & (paired["team"] == t) & (paired["obs"] == o)
+                               & (paired["n_fires"] == 25)]
+                    if len(r):
+                        r0 = r.iloc[0]
+                        q, bo, co = (float(r0["p McNemar Holm"]), int(r0["b (a only)"]),
+                                     int(r0["c (b only)"]))
+                        sig.append((f"{t}-{o}-25: {co} CREDS only vs {bo} baseline only, "
+                                    f"McNemar p {float(r0['p McNemar']):.3f}, Holm {q:.3f}",
+                                    co > bo and q < 0.05))
+            add("CREDS saves more missions than the baseline at 25 fires (paired, significant)",
+                sig, "the same missions (instance and seed) flown by both: discordant pairs and "
+                "the exact McNemar test, Holm-adjusted over the cells of the paired table; holds "
+                "when CREDS has more missions of its own and the adjusted p is below 0.05")
         add("heterogeneous >= homogeneous team for CREDS at 25 fires",
             [(f"{o}-25: {rate('heterogeneous', o, 25, 'creds'):.0f}% vs {rate('homogeneous', o, 25, 'creds'):.0f}%",
               rate("heterogeneous", o, 25, "creds") >= rate("homogeneous", o, 25, "creds"))
@@ -1103,6 +1134,13 @@ def paired_stats(df: pd.DataFrame, ref: str = "creds") -> pd.DataFrame:
     out = pd.DataFrame(rows)
     if out.empty:
         return out
+    # Holm's adjustment over the cells of one method and test (the family the page reads)
+    for col in ("p McNemar", "p completion (Wilcoxon)", "p FER (Wilcoxon)"):
+        if col in out:
+            adj = pd.Series(np.nan, index=out.index)
+            for _, g in out.groupby("a"):
+                adj.loc[g.index] = holm(g[col].astype(float).tolist())
+            out[f"{col} Holm"] = adj
     out["_o"] = out["obs"].map({o: i for i, o in enumerate(OBS_ORDER)})
     return out.sort_values(["_o", "a", "team", "n_fires"]).drop(columns="_o").reset_index(drop=True)
 
@@ -1472,8 +1510,10 @@ def _paired_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> lis
             "Indices over the `both ok` missions (both succeeded): median of the paired difference "
             "method - CREDS and the two-sided Wilcoxon signed-rank p-value "
             "(`analysis.stats.wilcoxon_paired`). Up to 18 cells (obs x team x fires) and 3 tests "
-            "per method: read the p-values with that multiplicity in mind (a Bonferroni threshold "
-            "over the 18 cells of one method and test is 0.05/18 = 0.0028).", "", to_markdown(show, 3), ""]
+            "per method: each `... Holm` column is the p-value adjusted by Holm's step-down over "
+            "the cells of that method and test (`analysis.stats.holm`); a difference is called "
+            "significant on this page only when its Holm-adjusted p is below 0.05.", "",
+            to_markdown(show, 3), ""]
 
 
 def _ablation_section(df: pd.DataFrame, outp: Path, paths: dict[str, Path]) -> list[str]:

@@ -106,7 +106,8 @@ SETS: dict[str, tuple[Callable[[], list[Instance]], tuple[str, ...], tuple[str, 
     "tiny": (tiny, HEURISTICS, EXACT, "Tiny instances, 2-3 UAVs x 4-6 fires, every optimum certified by enumeration"),
     "paper": (paper, HEURISTICS, ("routes", "cpsat"), f"The CREDS paper's Monte-Carlo settings, spread rate {generators.PAPER_SPREAD_RATE:g} m/s (PAPER_SPREAD_RATE at build time)"),
     "paper-large": (paper_large, HEURISTICS, ("routes",), f"The paper's settings at twice the size: 10 UAVs x 50 fires in a {1000 * math.sqrt(2):.0f} m square (the paper's density), both teams, spread rate {generators.PAPER_SPREAD_RATE:g} m/s; best known values from the heuristics and `routes` (branch-and-price)"),
-    "scale": (scale, ("edf", "greedy", "creds"), (), "Scale set, 5x50 up to 50x500 (UAVs x fires), best known values from heuristics only"),
+    "scale": (scale, ("edf", "creds", "baseline", "greedy", "creds-exchange", "cbba"), (),
+              "Scale set, 5x50 up to 50x500 (UAVs x fires), best known values from heuristics only"),
 }
 
 

@@ -21,6 +21,10 @@ Readings
     than the current plan with the new fires inserted where they fit
     (cheapest feasible insertion, by a UAV that knows them), the latter is
     flown. A commitment rule, not stated by the seed.
+``bids``
+    Own detections, and every fire some UAV has bid on (``sharing="bids"``):
+    the consensus messages carry the winning bids, so a fire on any UAV's
+    route is known to the whole team from that replan on.
 ``graph``
     Every detection reaches the whole team at once (``sharing="graph"``):
     an upper reference for what sharing knowledge could give.
@@ -52,7 +56,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-READINGS = ("di", "keep", "graph")
+READINGS = ("di", "keep", "bids", "graph")
 METHODS = ("creds", "baseline")
 TEAMS = ("homogeneous", "heterogeneous")
 
@@ -130,7 +134,7 @@ def run_one(args: tuple[str, str, str, int, int, int]) -> dict[str, Any]:
     fn: Any = registry.get(method)
     if reading == "keep":
         fn = KeepPlanner(fn)
-    sharing = "graph" if reading == "graph" else "none"
+    sharing = reading if reading in ("graph", "bids") else "none"
     out = mission.simulate(inst, fn, "partial", k, sharing=sharing, record_trace=False,
                            planner_options=method_options(method, inst.n_uavs))
     losses = [] if out.success else loss_anatomy(out, inst)

@@ -42,7 +42,9 @@ Model
   what ``creds paper`` runs), ``"graph"`` floods each detection at once over
   the communication graph (links between UAVs closer than ``comm_range``;
   ``None``: a complete graph), ``"hops"`` relays detections one link per
-  ``hop_dt`` tick over the range-limited graph.
+  ``hop_dt`` tick over the range-limited graph, ``"bids"`` makes every fire
+  some UAV's route holds known to the whole team (the consensus messages
+  carry the bids).
 * **Conflicts.** A UAV that arrives at a fire another UAV has started (two
   components of a disconnected graph can plan the same fire) goes on with
   its route (a ``taken`` event).
@@ -271,6 +273,7 @@ class _Sim(SearchLoop, Sensing, Sharing):
         runtime = time.perf_counter() - started
         routes = res.plan.routes
         self._check(routes, locked, observed, done)
+        self.learn_bids(t, routes)
         info = res.info or {}
         iters = next((int(info[k]) for k in _INFO_ITER_KEYS if info.get(k) is not None), None)
         conv = info.get("converged")

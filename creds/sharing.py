@@ -24,6 +24,15 @@ metres at ``t`` (``None``: every pair, a complete graph), as
     missing link; a UAV out of everybody's range learns nothing until a link
     forms. Ticks run only while some active fire is known to some UAVs and
     not to others.
+``sharing="bids"``
+    A reading of the paper's consensus: a UAV knows its own detections
+    (``D_i``) and every fire some UAV has bid on. The consensus messages
+    carry each UAV's winning bids, so once a replan has put a fire on some
+    UAV's route the whole team (the planner's communication graph, complete
+    here) knows it from then on (a ``receive`` event at the replan); a fire
+    nobody could fit on a route stays known to its detectors only. Such a
+    fire, dropped from one route by a later replan, can then go to another
+    UAV.
 """
 
 from __future__ import annotations
@@ -39,7 +48,7 @@ from .mission_results import ACTIVE
 FloatArray = npt.NDArray[np.float64]
 
 #: Detection-sharing modes of :func:`creds.mission.simulate`.
-SHARING = ("graph", "none", "hops")
+SHARING = ("graph", "none", "hops", "bids")
 
 
 def links(positions: FloatArray, comm_range: float | None) -> npt.NDArray[np.bool_]:
@@ -88,6 +97,16 @@ class Sharing:
 
     if TYPE_CHECKING:  # provided by the other mixins of the event loop
         def positions(self, t: float) -> FloatArray: ...  # creds.search_loop.SearchLoop
+
+    def learn_bids(self, t: float, routes: tuple[tuple[int, ...], ...]) -> None:
+        """``sharing="bids"``: every UAV learns, at ``t``, each fire a UAV's route now holds."""
+        if self.sharing != "bids":
+            return
+        planned = sorted({j for r in routes for j in r})
+        for j in planned:
+            for i in np.flatnonzero(~self.known[:, j]).tolist():
+                self.known[i, j] = True
+                self.events.append((t, "receive", i, j))
 
     def share(self, t: float, i: int, j: int) -> None:
         """UAV ``i`` detected fire ``j`` at ``t``: it knows ``j``, and so does its component under ``graph``."""

@@ -107,7 +107,8 @@ Example:
               help="Local worker processes [default: number of CPUs]; 1 runs in this process.")
 @click.option("--scheduler", default=None, metavar="tcp://HOST:PORT",
               help="Run on this Dask distributed scheduler instead of local processes "
-                   "(it must answer within 10 s).")
+                   "(it must answer as a Dask scheduler within 10 s and have a worker "
+                   "within 10 s more).")
 @click.option("--seeds", default="0", show_default=True, help="Seeds: 0,1,2 or 0-9.")
 @click.option("--kind", type=click.Choice([*KINDS, "both"]), default="solve", show_default=True,
               help="Static solves, simulated missions (creds.mission), or both.")

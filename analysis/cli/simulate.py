@@ -33,7 +33,7 @@ from .common import (
 @click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True,
               help="Objective handed to the planner.")
 @click.option("--sharing", type=click.Choice(SHARING), default="none", show_default=True,
-              help="Detections under partial observability: none = each UAV knows what it sensed itself (the paper's D_i), graph = flooded at once over the communication graph, hops = relayed one link per tick.")
+              help="Detections under partial observability: none = each UAV knows what it sensed itself (the paper's D_i), graph = flooded at once over the communication graph, hops = relayed one link per tick, bids = also every fire some UAV's route holds (the consensus carries the bids).")
 @click.option("--comm-range", type=FiniteFloat(min=0), default=None,
               help="Communication range (m) for sharing; default: every pair linked.")
 @click.option("--horizon", type=SECONDS, default=7200.0,
