@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -120,3 +121,29 @@ def test_claims_logic_on_synthetic_tables() -> None:
              "the heterogeneous team (25 fires)")
     assert got[gains] == "0/3"
     assert got["the homogeneous baseline does better under PO than under FO at 20 fires"] == "0/1"
+
+
+def test_scenario_zscores_by_hand() -> None:
+    paper_cell = {"success_rate": 90, "completion_time_min": {"mean": 5.0, "std": 2.0,
+                                                              "includes_failures": False},
+                  "quench_time_min": {"mean": 9.0, "std": 1.0, "includes_failures": True}}
+    ours = paper.cell_figures([True] * 90 + [False] * 10, [5.0, 7.0] * 45, [1.0] * 90)
+    z = paper.scenario_zscores(ours, paper_cell)
+    assert z["success"] == pytest.approx(0.0)
+    # completion: mean 6, sd of [5, 7]*45 (ddof 1), n 90; se = sqrt(sd^2/90 + 4/100)
+    sd = float(np.std([5.0, 7.0] * 45, ddof=1))
+    assert z["completion"] == pytest.approx((6.0 - 5.0) / math.sqrt(sd**2 / 90 + 4.0 / 100))
+    assert "quench" not in z  # the paper's mean includes failures: not comparable
+    # success 80 of 100 against 90 of 100: pooled p = 0.85
+    low = paper.cell_figures([True] * 80 + [False] * 20, [5.0] * 80, [1.0] * 80)
+    se = math.sqrt(0.85 * 0.15 / 100 + 0.85 * 0.15 / 100)
+    assert paper.scenario_zscores(low, paper_cell)["success"] == pytest.approx(-0.1 / se)
+
+
+def test_scenario_tasks_leave_the_preset_to_the_main_study() -> None:
+    tasks = paper.scenario_tasks(1)
+    groups = {t.group for t in tasks}
+    assert not any(g.startswith(f"scen-r{paper.generators.PAPER_SPREAD_RATE:g}-uniform-")
+                   for g in groups)
+    assert len(tasks) == (len(paper.SCENARIO_RATES) * len(paper.SCENARIO_LAYOUTS) - 1) * 12
+    assert len({t.key for t in tasks}) == len(tasks)

@@ -16,7 +16,8 @@ from analysis import paper
 def test_grid_parts_and_their_settings() -> None:
     tasks, counts = paper.grid(4, 1)
     assert counts == {"main": 4, "peers PO": 2, "shared PO": 1, "range": 2, "ablation": 1,
-                      "sweep": 1, "belief": 1, "scalability": 1, "centre sets": 4}
+                      "sweep": 1, "belief": 1, "scalability": 1, "centre sets": 4,
+                      "scenario": 1}
     assert len({t.key for t in tasks}) == len(tasks)
     by_group = Counter(t.group.split("-")[0] for t in tasks)
     assert {"homogeneous", "heterogeneous", "abl", "sweep", "belief", "scal"} <= set(by_group)
