@@ -282,6 +282,12 @@ def run_task(task: Task) -> dict[str, Any]:
         "seed": task.seed, "objective": task.params.get("objective"),
         "host": socket.gethostname(), "toolkit_version": _version(),
     }
+    from creds import kernels
+
+    if kernels.current_mode() == "auto" and kernels.active() != "numba":
+        # every run of a campaign is timed on the compiled kernels (the lazy Python path
+        # would time a process's first small plans apart from the rest); before the clock
+        kernels.mode("numba")
     t0 = time.perf_counter()
     try:
         from analysis import registry

@@ -192,3 +192,27 @@ def test_mission_campaign_rows(tmp_path: Path) -> None:
             static = by[(h, "solve", "full")]
             assert r["routes"] == {k: v for k, v in static["routes"].items()}
             assert r["area"] == pytest.approx(static["area"], rel=1e-9)
+
+
+def test_campaign_runs_are_timed_on_the_compiled_kernels() -> None:
+    """A campaign run switches a lazy process to the compiled kernels before its clock, so
+    that a process's first small plans are not timed on the plain Python path."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = """
+import json
+from creds import kernels
+from analysis.campaign import make_task, run_task
+from instances import library
+before = kernels.active()
+row = run_task(make_task(library.load("paper-example"), "creds"))
+print(json.dumps({"before": before, "after": kernels.active(), "status": row["status"]}))
+"""
+    env = {k: v for k, v in __import__("os").environ.items() if k != "CREDS_KERNELS"}
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       cwd=Path(__file__).resolve().parents[2], env=env, timeout=600)
+    got = json.loads(p.stdout.strip().splitlines()[-1])
+    assert got == {"before": "python", "after": "numba", "status": "feasible"}, p.stderr[-500:]
