@@ -123,7 +123,7 @@ def test_key_independent_of_order_and_name(tmp_path: Path) -> None:
     tasks = build_tasks([(inst, "g")], ["edf"], [0, 1, 2])
     rev = build_tasks([(inst, "g")], ["edf"], [2, 1, 0])
     assert sorted(t.key for t in tasks) == sorted(t.key for t in rev)
-    with pytest.raises(ValueError, match="twice"):
+    with pytest.raises(ValueError, match="same content"):  # names both instances
         build_tasks([(inst, "g"), (renamed, "g")], ["edf"], [0])
     with pytest.raises(KeyError):
         build_tasks([(inst, "g")], ["nope"], [0])

@@ -39,5 +39,6 @@ def test_frames_above_the_cap_are_refused(tmp_path: Path, capsys) -> None:
                               str(gif), "--frames", "100000000"], capsys)
     assert code == 2
     assert err.count("\n") == 1 and err.startswith("creds: error: ") and "--frames" in err
-    assert f"{MAX_FRAMES:,}" in err and "Traceback" not in err
+    # refused up front by the option's range (click writes the cap without separators)
+    assert (f"{MAX_FRAMES:,}" in err or f"{MAX_FRAMES}" in err) and "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
