@@ -107,31 +107,23 @@ def run_all(tasks: list[tuple[Any, ...]], jobs: int, cache: Path | None) -> dict
 
 
 def cell_figures(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """One cell's figures (:func:`analysis.paper.cell_figures`, the study's rule) and FER."""
+    from analysis.paper import cell_figures as figures
+
     ok = [r for r in rows if r["success"]]
-    out: dict[str, Any] = {"n": len(rows), "k": len(ok),
-                           "success": 100.0 * len(ok) / len(rows) if rows else math.nan}
-    for f in ("completion", "quench", "fer"):
-        v = np.array([r[f] for r in ok], dtype=float)
-        out[f] = (float(v.mean()) if v.size else math.nan,
+    out = figures([r["success"] for r in rows], [r["completion"] for r in ok],
+                  [r["quench"] for r in ok])
+    v = np.array([r["fer"] for r in ok], dtype=float)
+    out["fer"] = (float(v.mean()) if v.size else math.nan,
                   float(v.std(ddof=1)) if v.size > 1 else math.nan, int(v.size))
     return out
 
 
 def zscores(ours: dict[str, Any], paper: dict[str, Any]) -> dict[str, float]:
-    """z of each comparable figure of one cell (see the module docstring)."""
-    z: dict[str, float] = {}
-    p_ours, p_pub = ours["success"] / 100.0, paper["success_rate"] / 100.0
-    pool = (ours["k"] + paper["success_rate"]) / (ours["n"] + 100.0)
-    var = max(pool * (1 - pool), 0.25 / (ours["n"] + 100.0))
-    z["success"] = (p_ours - p_pub) / math.sqrt(var / ours["n"] + var / 100.0)
-    for f, pk in (("completion", "completion_time_min"), ("quench", "quench_time_min")):
-        pub = paper.get(pk) or {}
-        mean, sd, n = ours[f]
-        if pub.get("includes_failures") or pub.get("mean") is None or n < 3:
-            continue
-        se = math.sqrt(sd ** 2 / n + float(pub["std"]) ** 2 / 100.0)
-        z[f] = (mean - float(pub["mean"])) / se
-    return z
+    """z of each comparable figure of one cell: :func:`analysis.paper.scenario_zscores`."""
+    from analysis.paper import scenario_zscores
+
+    return scenario_zscores(ours, paper)
 
 
 def main(argv: list[str] | None = None) -> int:
