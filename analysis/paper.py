@@ -209,6 +209,62 @@ def ablation_tasks(runs: int, *, spread_rate: float | None = None, set_seed: int
     return tasks
 
 
+#: Variants of the baseline for two of the seed's claims about deadlocks (FO, set 0): no
+#: deadlock removal (``w2 = 0``: the assignment held at the cap is kept) and a cap of 9m.
+DEADLOCK_VARIANTS: dict[str, dict[str, Any]] = {"noremoval": {"w2": 0}, "cap9m": {"max_iter": 45}}
+DEADLOCK_FIRES = (20, 25)
+
+
+def deadlock_tasks(runs: int, *, spread_rate: float | None = None) -> list[Task]:
+    """Baseline FO missions of the deadlock claims; group ``dl-<variant>-<team>-<n_fires>``.
+
+    The same instances and seeds as the main study's set-0 FO runs ``k < runs``, so each
+    variant is compared with the paper's settings on the same missions (paired).
+    """
+    sr = generators.PAPER_SPREAD_RATE if spread_rate is None else spread_rate
+    tasks = []
+    for team in TEAMS:
+        for n in DEADLOCK_FIRES:
+            for k in range(runs):
+                inst = generators.paper(n, team, run=k, set_seed=0, spread_rate=sr)
+                for name, extra in DEADLOCK_VARIANTS.items():
+                    opts = dict(paper_options(inst.n_uavs), **extra)
+                    tasks.append(make_task(inst, "baseline", kind="mission", seed=k,
+                                           group=f"dl-{name}-{team}-{n}", observability="full",
+                                           options=opts, mission=MISSION["FO"]))
+    return tasks
+
+
+def deadlock_claims(df: pd.DataFrame) -> list[dict[str, Any]]:
+    """Per (variant, team, fires): the baseline's success and convergence with the variant
+    against the paper's settings on the same missions (exact McNemar on success)."""
+    from .stats import mcnemar_paired
+
+    d = df[df["kind"] == "mission"]
+    groups = d["instance_group"].astype(str)
+    names = d["instance_name"].astype(str) if "instance_name" in d else pd.Series("", index=d.index)
+    out = []
+    for name in DEADLOCK_VARIANTS:
+        for team in TEAMS:
+            for n in DEADLOCK_FIRES:
+                var = d[groups == f"dl-{name}-{team}-{n}"]
+                ref = d[(groups == f"{team}-FO-{n}") & (d["method"] == "baseline")
+                        & names.str.contains("-set0-")]
+                w = var.merge(ref, on=["instance_hash", "seed"], suffixes=("_v", "_p"))
+                if w.empty:
+                    continue
+                t = mcnemar_paired(w["ok_p"].astype(bool), w["ok_v"].astype(bool))
+                out.append({"variant": name, "team": team, "n_fires": n, "pairs": len(w),
+                            "success paper settings %": 100.0 * float(w["ok_p"].astype(bool).mean()),
+                            "success variant %": 100.0 * float(w["ok_v"].astype(bool).mean()),
+                            "converged paper settings %": 100.0 * float(
+                                w["converged_p"].astype("boolean").astype(float).mean()),
+                            "converged variant %": 100.0 * float(
+                                w["converged_v"].astype("boolean").astype(float).mean()),
+                            "paper only": t.b, "variant only": t.c, "p McNemar": t.p_value})
+    return out
+
+
 def sweep_tasks(runs: int, *, rates: Sequence[float] = SWEEP_RATES,
                 sets: Sequence[int] = CAL_SETS, methods: Sequence[str] = SWEEP_METHODS,
                 fires: Sequence[int] = FIRES) -> list[Task]:
@@ -348,7 +404,8 @@ def grid(runs: int, scal_runs: int, *, range_runs: int | None = None,
               "ablation": max(3 * runs // 10, 1) if ablation_runs is None else ablation_runs,
               "sweep": max(2 * runs // 10, 1) if sweep_runs is None else sweep_runs,
               "belief": max(3 * runs // 10, 1) if belief_runs is None else belief_runs,
-              "scalability": scal_runs, "scenario": max(2 * runs // 10, 1)}
+              "scalability": scal_runs, "scenario": max(2 * runs // 10, 1),
+              "deadlock": max(3 * runs // 10, 1)}
     tasks = study_tasks(runs, spread_rate=spread_rate, methods=methods,
                         range_runs=counts["range"], peer_runs=counts["peers PO"],
                         shared_runs=counts["shared PO"])
@@ -368,6 +425,8 @@ def grid(runs: int, scal_runs: int, *, range_runs: int | None = None,
         tasks += belief_tasks(counts["belief"], spread_rate=spread_rate, methods=sweep_m)
     if scal_runs > 0:
         tasks += scalability_tasks(scal_runs, spread_rate=spread_rate)
+    if "baseline" in methods:
+        tasks += deadlock_tasks(counts["deadlock"], spread_rate=spread_rate)
     if spread_rate is None or spread_rate == generators.PAPER_SPREAD_RATE:
         # the fit reads the main study's set-0 FO missions for the preset point
         tasks += scenario_tasks(counts["scenario"], methods=[m for m in methods if m in METHODS])
@@ -628,7 +687,8 @@ def tables(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
             "convergence": _order(pd.DataFrame(conv)), "scalability": scal}
 
 
-def claims(tabs: dict[str, pd.DataFrame], paired: pd.DataFrame | None = None) -> pd.DataFrame:
+def claims(tabs: dict[str, pd.DataFrame], paired: pd.DataFrame | None = None,
+           deadlock: Sequence[dict[str, Any]] = ()) -> pd.DataFrame:
     """The paper's qualitative claims, checked on our tables (claim, holds, detail).
 
     ``paired`` (:func:`paired_stats`) makes the FER claim a paired test on the
@@ -769,6 +829,27 @@ def claims(tabs: dict[str, pd.DataFrame], paired: pd.DataFrame | None = None) ->
             "mean consensus iterations over the converged FO runs of each method (I_avg of "
             "docs/planner.md; runs stopped at the cap are left out), baseline / CREDS - 1, per "
             "team and fire count")
+    dl_how = ("the baseline's FO missions of centre set 0 flown with the paper's settings (cap "
+              "3m, deadlock removal with w2 = m) and with the variant, on the same instances and "
+              "seeds: success and the exact McNemar test on the discordant missions")
+    rem = [r for r in deadlock if r["variant"] == "noremoval"]
+    if rem:
+        add("deadlock removal raises the baseline's success", [
+            (f"{r['team']}-FO-{r['n_fires']}: {r['success paper settings %']:.0f}% with, "
+             f"{r['success variant %']:.0f}% without ({r['paper only']} / {r['variant only']} "
+             f"missions saved only with / without, p {r['p McNemar']:.3f})",
+             r["success paper settings %"] >= r["success variant %"]) for r in rem],
+            dl_how + "; without removal (w2 = 0) the assignment held at the cap is flown; "
+            "holds when success with removal is at least that without")
+    cap = [r for r in deadlock if r["variant"] == "cap9m"]
+    if cap:
+        add("a cap above 3m has a negligible effect on the baseline", [
+            (f"{r['team']}-FO-{r['n_fires']}: success {r['success paper settings %']:.0f}% at 3m, "
+             f"{r['success variant %']:.0f}% at 9m (p {r['p McNemar']:.3f}); converged "
+             f"{r['converged paper settings %']:.0f}% vs {r['converged variant %']:.0f}%",
+             r["p McNemar"] >= 0.05) for r in cap],
+            dl_how + "; cap 9m = 45; holds when the success difference is not significant "
+            "(McNemar p >= 0.05)")
     ind = tabs.get("indices", pd.DataFrame())
     if paired is not None and len(paired) and "FER a-b median" in paired:
         pf = paired[(paired["a"] == "baseline") & (paired["b"] == "creds")
@@ -1119,7 +1200,7 @@ def write_outputs(db: str | os.PathLike[str], out: str | os.PathLike[str], *,
               "over the **successful** missions; the paper's values marked `*` include failed "
               "missions, whose indices the paper sets to 'a very high value', so they cannot be "
               "compared with ours.", ""]
-    cl = claims(tabs, paired_stats(df))
+    cl = claims(tabs, paired_stats(df), deadlock_claims(df))
     if len(cl):
         cl.to_csv(outp / "paper_claims.csv", index=False)
         paths["paper_claims.csv"] = outp / "paper_claims.csv"

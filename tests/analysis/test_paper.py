@@ -147,3 +147,27 @@ def test_scenario_tasks_leave_the_preset_to_the_main_study() -> None:
                    for g in groups)
     assert len(tasks) == (len(paper.SCENARIO_RATES) * len(paper.SCENARIO_LAYOUTS) - 1) * 12
     assert len({t.key for t in tasks}) == len(tasks)
+
+
+def test_deadlock_claims_pair_the_variant_with_the_paper_settings() -> None:
+    rows = []
+    for k in range(4):
+        common = {"kind": "mission", "instance_hash": f"h{k}", "seed": k,
+                  "instance_name": f"paper-homo-5x20-set0-run{k}"}
+        rows.append({**common, "instance_group": "homogeneous-FO-20", "method": "baseline",
+                     "ok": k != 3, "converged": True})
+        rows.append({**common, "instance_group": "dl-noremoval-homogeneous-20",
+                     "method": "baseline", "ok": k < 2, "converged": False})
+    # another set's run of the same group is not a pair
+    rows.append({"kind": "mission", "instance_hash": "h9", "seed": 0, "ok": False,
+                 "instance_name": "paper-homo-5x20-set2-run0", "converged": True,
+                 "instance_group": "homogeneous-FO-20", "method": "baseline"})
+    (got,) = paper.deadlock_claims(pd.DataFrame(rows))
+    assert got["pairs"] == 4 and got["variant"] == "noremoval"
+    assert got["success paper settings %"] == 75.0 and got["success variant %"] == 50.0
+    assert got["paper only"] == 1 and got["variant only"] == 0  # run 2 saved only with removal
+    assert got["converged paper settings %"] == 100.0 and got["converged variant %"] == 0.0
+    cl = paper.claims({"success": pd.DataFrame(), "convergence": pd.DataFrame(),
+                       "scalability": pd.DataFrame()}, None, [got])
+    assert dict(zip(cl["claim (paper)"], cl["holds here"], strict=True))[
+        "deadlock removal raises the baseline's success"] == "1/1"

@@ -17,7 +17,7 @@ def test_grid_parts_and_their_settings() -> None:
     tasks, counts = paper.grid(4, 1)
     assert counts == {"main": 4, "peers PO": 2, "shared PO": 1, "range": 2, "ablation": 1,
                       "sweep": 1, "belief": 1, "scalability": 1, "centre sets": 4,
-                      "scenario": 1}
+                      "scenario": 1, "deadlock": 1}
     assert len({t.key for t in tasks}) == len(tasks)
     by_group = Counter(t.group.split("-")[0] for t in tasks)
     assert {"homogeneous", "heterogeneous", "abl", "sweep", "belief", "scal"} <= set(by_group)
@@ -36,6 +36,11 @@ def test_grid_parts_and_their_settings() -> None:
             assert "sharing" not in mi and t.params["observability"] == "full"
         if t.method == "cbba":
             assert "max_iter" not in op
+        elif t.group.startswith("dl-"):
+            # the deadlock claims' baseline variants: the paper's options and the variant's
+            variant = t.group.split("-")[1]
+            assert t.method == "baseline"
+            assert op == {"max_iter": 15, **paper.DEADLOCK_VARIANTS[variant]}
         elif t.group.startswith("scal-"):
             # the cap grows with the fires per UAV (paper.scalability_cap)
             assert op["max_iter"] == paper.scalability_cap(t.n_uavs, t.n_fires)
