@@ -12,16 +12,10 @@ from typing import Any
 
 import pytest
 
-from analysis.cli import main
+from .cli_helpers import run_cli
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
-
-
-def run_cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(args)
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def base_doc() -> dict[str, Any]:

@@ -20,21 +20,11 @@ from typing import Any
 
 import pytest
 
-from analysis.cli import main
+from .cli_helpers import one_error_line, run_cli
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 EXAMPLE = str(DATA / "paper-example.json")
 CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
-
-
-def run_cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(args)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_error_line(err: str) -> bool:
-    return err.count("\n") == 1 and err.startswith("creds: error: ") and "Traceback" not in err
 
 
 def example_doc() -> dict[str, Any]:

@@ -22,8 +22,9 @@ from pathlib import Path
 import pytest
 
 from analysis import registry
-from analysis.cli import main
 from instances.library import load
+
+from .cli_helpers import run_cli
 
 PLUGIN = textwrap.dedent('''
     """A toy method: every fire to the first UAV, by earliest deadline."""
@@ -71,12 +72,6 @@ def site(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
     registry.refresh()
     yield root
     registry.refresh()
-
-
-def run_cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(args)
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_builtins_come_from_the_entry_point_group() -> None:

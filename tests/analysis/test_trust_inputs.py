@@ -19,12 +19,10 @@ from analysis.cli import main
 from instances import Instance, InstanceError, Plan, evaluate
 from instances.instance import RANGES
 
+from .cli_helpers import one_error_line
+
 DATA = Path(__file__).resolve().parents[1] / "data"
 EXAMPLE = str(DATA / "paper-example.json")
-
-
-def one_error_line(err: str) -> bool:
-    return err.count("\n") == 1 and err.startswith("creds: error: ") and "Traceback" not in err
 
 
 def example_doc() -> dict[str, Any]:

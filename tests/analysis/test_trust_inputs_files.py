@@ -13,12 +13,10 @@ from pathlib import Path
 from analysis.cli import main
 from instances import library
 
+from .cli_helpers import one_error_line
+
 DATA = Path(__file__).resolve().parents[1] / "data"
 EXAMPLE = DATA / "paper-example.json"
-
-
-def one_error_line(err: str) -> bool:
-    return err.count("\n") == 1 and err.startswith("creds: error: ") and "Traceback" not in err
 
 
 def test_solve_never_writes_over_its_instance(tmp_path: Path, capsys) -> None:

@@ -14,13 +14,11 @@ import pytest
 
 from analysis.cli import main
 
+from .cli_helpers import one_error_line
+
 DATA = Path(__file__).resolve().parents[1] / "data"
 EXAMPLE = str(DATA / "paper-example.json")
 CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
-
-
-def one_error_line(err: str) -> bool:
-    return err.count("\n") == 1 and err.startswith("creds: error: ") and "Traceback" not in err
 
 
 def test_a_library_set_is_named_as_a_set_with_the_hint(capsys) -> None:

@@ -18,12 +18,10 @@ from analysis import registry
 from analysis.cli import main
 from analysis.cli.common import _probe_instance
 
+from .cli_helpers import one_error_line
+
 DATA = Path(__file__).resolve().parents[1] / "data"
 EXAMPLE = str(DATA / "paper-example.json")
-
-
-def one_error_line(err: str) -> bool:
-    return err.count("\n") == 1 and err.startswith("creds: error: ") and "Traceback" not in err
 
 
 def _known_by_the_method(method: str) -> list[str]:

@@ -24,15 +24,7 @@ from analysis.report import load, summary, write_report
 from analysis.store import ResultsStore
 from instances import generators, write_instance
 
-
-def run_cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(args)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_error_line(err: str) -> bool:
-    return err.count("\n") == 1 and err.startswith("creds: error: ") and "Traceback" not in err
+from .cli_helpers import one_error_line, run_cli
 
 
 def _sha(p: Path) -> str:

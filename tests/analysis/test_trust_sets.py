@@ -12,15 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from analysis.cli import main
+from .cli_helpers import run_cli
 
 CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
-
-
-def run_cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(args)
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def gen(folder: Path, count: int, capsys: pytest.CaptureFixture[str], *extra: str,

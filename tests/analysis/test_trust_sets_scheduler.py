@@ -14,16 +14,11 @@ from pathlib import Path
 import pytest
 
 from analysis import campaign
-from analysis.cli import main
+
+from .cli_helpers import run_cli
 
 EXAMPLE = str(Path(__file__).resolve().parents[1] / "data" / "paper-example.json")
 CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
-
-
-def run_cli(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(args)
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def one_line_error(err: str, *words: str) -> None:
