@@ -242,14 +242,13 @@ def deadlock_claims(df: pd.DataFrame) -> list[dict[str, Any]]:
 
     d = df[df["kind"] == "mission"]
     groups = d["instance_group"].astype(str)
-    names = d["instance_name"].astype(str) if "instance_name" in d else pd.Series("", index=d.index)
+    set0 = centre_sets(d) == "0"
     out = []
     for name in DEADLOCK_VARIANTS:
         for team in TEAMS:
             for n in DEADLOCK_FIRES:
                 var = d[groups == f"dl-{name}-{team}-{n}"]
-                ref = d[(groups == f"{team}-FO-{n}") & (d["method"] == "baseline")
-                        & names.str.contains("-set0-")]
+                ref = d[(groups == f"{team}-FO-{n}") & (d["method"] == "baseline") & set0]
                 w = var.merge(ref, on=["instance_hash", "seed"], suffixes=("_v", "_p"))
                 if w.empty:
                     continue
@@ -349,6 +348,14 @@ SCENARIO_LAYOUTS: tuple[tuple[int, float] | None, ...] = (None, (3, 100.0), (4, 
                                                           (5, 150.0), (4, 200.0))
 #: Two fitted parameters: the 95 % region is chi2 <= min + this (chi-square, 2 dof).
 CHI2_95_2DOF = 5.991
+
+
+def centre_sets(d: pd.DataFrame) -> pd.Series:
+    """The fire-centre set of each stored run, read from its instance name (``-set<k>-``);
+    ``"0"`` when the frame has no names (the first set), ``"?"`` for a name without one."""
+    if "instance_name" not in d:
+        return pd.Series("0", index=d.index)
+    return d["instance_name"].astype(str).str.extract(r"-set(\d+)-")[0].fillna("?")
 
 
 def layout_tag(layout: tuple[int, float] | None) -> str:
@@ -484,8 +491,7 @@ def scenario_fit(df: pd.DataFrame, runs: int) -> tuple[pd.DataFrame, pd.DataFram
            for c in published()["mission_indices"]}
     d = df[df["kind"] == "mission"]
     groups = d["instance_group"].astype(str)
-    names = d["instance_name"].astype(str) if "instance_name" in d else pd.Series("", index=d.index)
-    set_of = names.str.extract(r"-set(\d+)-")[0]
+    set_of = centre_sets(d)
 
     def chi2(rows: pd.DataFrame, team: str, n: int, m: str) -> tuple[float, int, float]:
         ok = rows["ok"].astype(bool)
@@ -632,8 +638,7 @@ def tables(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
                 "errors": int((g["status"] == "error").sum())}
         lo, hi = wilson(int(ok.sum()), len(g))
         ps = p["success_rate"] if p else np.nan
-        names = g["instance_name"] if "instance_name" in g else pd.Series("-set0-", index=g.index)
-        by_set = ok.groupby(names.astype(str).str.extract(r"-set(\d+)-")[0].fillna("?")).mean()
+        by_set = ok.groupby(centre_sets(g)).mean()
         base["sets"] = len(by_set)
         base["set_sd"] = 100.0 * float(by_set.std(ddof=1)) if len(by_set) > 1 else np.nan
         # both samples carry sampling error: a two-sided exact test against the paper's 100
@@ -715,14 +720,18 @@ def claims(tabs: dict[str, pd.DataFrame], paired: pd.DataFrame | None = None,
             [(f"{t}-{o}-{n}: {rate(t, o, n, 'creds'):.0f}%", rate(t, o, n, "creds") == 100.0)
              for t in TEAMS for o in OBS for n in (15, 20) if rate(t, o, n, "creds") == rate(t, o, n, "creds")],
             succ_how + "; holds in a case when it is 100%")
-        def mcnemar(t: str, o: str, n: int) -> str:
+        def baseline_vs_creds(t: str, o: str, n: int) -> pd.Series | None:
+            """The paired table's row of the baseline against CREDS in one cell, if any."""
             if paired is None or not len(paired) or "p McNemar" not in paired:
-                return ""
+                return None
             r = paired[(paired["a"] == "baseline") & (paired["b"] == "creds")
                        & (paired["team"] == t) & (paired["obs"] == o) & (paired["n_fires"] == n)]
-            if not len(r):
+            return r.iloc[0] if len(r) else None
+
+        def mcnemar(t: str, o: str, n: int) -> str:
+            r0 = baseline_vs_creds(t, o, n)
+            if r0 is None:
                 return ""
-            r0 = r.iloc[0]
             return (f" (paired: {int(r0['c (b only)'])} missions CREDS only, "
                     f"{int(r0['b (a only)'])} baseline only, McNemar p {float(r0['p McNemar']):.3f})")
 
@@ -737,11 +746,8 @@ def claims(tabs: dict[str, pd.DataFrame], paired: pd.DataFrame | None = None,
             sig = []
             for t in TEAMS:
                 for o in OBS:
-                    r = paired[(paired["a"] == "baseline") & (paired["b"] == "creds")
-                               & (paired["team"] == t) & (paired["obs"] == o)
-                               & (paired["n_fires"] == 25)]
-                    if len(r):
-                        r0 = r.iloc[0]
+                    r0 = baseline_vs_creds(t, o, 25)
+                    if r0 is not None:
                         q, bo, co = (float(r0["p McNemar Holm"]), int(r0["b (a only)"]),
                                      int(r0["c (b only)"]))
                         sig.append((f"{t}-{o}-25: {co} CREDS only vs {bo} baseline only, "
@@ -1083,7 +1089,7 @@ def loss_table(df: pd.DataFrame) -> pd.DataFrame:
     (:func:`creds.loss_anatomy.loss_anatomy`); missions stored before the
     anatomy existed have none and are counted under ``unrecorded``.
     """
-    from creds.loss_anatomy import REASONS
+    from creds.loss_anatomy import shares
 
     d = _split_group(df)
     if d.empty:
@@ -1099,8 +1105,8 @@ def loss_table(df: pd.DataFrame) -> pd.DataFrame:
         nl = len(reasons)
         rows.append({"team": team, "obs": obs, "n_fires": int(n), "method": m,
                      "failed missions": len(g), "lost fires": nl,
-                     **{r: round(100.0 * reasons.count(r) / nl, 1) if nl else 0.0
-                        for r in (*REASONS, "unrecorded")}})
+                     **{r: round(v, 1) for r, v in shares(reasons).items()},
+                     "unrecorded": round(100.0 * reasons.count("unrecorded") / nl, 1) if nl else 0.0})
     return _order(pd.DataFrame(rows)) if rows else pd.DataFrame()
 
 

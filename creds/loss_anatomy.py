@@ -148,7 +148,6 @@ def loss_anatomy(result: MissionResult, instance: Instance) -> list[dict[str, An
         return []
     lost_at = {j: t for t, kind, _i, j in result.events if kind == "lost"}
     skipped = {(i, j) for _t, kind, i, j in result.events if kind == "skip"}
-    departed = {(i, j) for _t, kind, i, j in result.events if kind == "depart"}
     known = knowledge(result, instance)
     deadlines = np.asarray(instance.deadlines, dtype=float)
     out = []
@@ -180,8 +179,6 @@ def loss_anatomy(result: MissionResult, instance: Instance) -> list[dict[str, An
             reason = "dropped"
         elif any((i, j) in skipped for i in in_last):
             reason = "skipped"
-        elif any((i, j) in departed for i in in_last):
-            reason = "skipped"  # left for it, and the start came too late (not reachable here)
         else:
             reason = "queued"
         out.append({
