@@ -15,6 +15,7 @@ from .common import (
     SECONDS,
     SEED,
     FiniteFloat,
+    add_log_handler,
     load_instance,
     prepare_output,
     print_json,
@@ -44,6 +45,9 @@ from .common import (
               help="Keep going after a fire is lost (the mission still fails).")
 @click.option("--time-limit", type=SECONDS, default=None,
               help="Per-replan time limit handed to the planner (exact methods).")
+@click.option("--log", "--verbose", "log", is_flag=True,
+              help="Log the planner's progress on stderr at every replan (CREDS_SOLVER_LOG=1: "
+                   "an exact planner's solver log too); stdout keeps only the output.")
 @click.option("--json", "as_json", is_flag=True,
               help="Print one JSON object: metrics at top level, the trace under `trace`.")
 @click.option("--no-trace", is_flag=True, help="With --json, leave the trace out.")
@@ -60,7 +64,8 @@ from .common import (
 def command(instance: str, planner: str | None, observability: str, seed: int, objective: str,
             sharing: str, comm_range: float | None, horizon: float, dt: float,
             continue_after_loss: bool, time_limit: float | None, as_json: bool, no_trace: bool,
-            plot: str | None, animate: str | None, frames: int, fps: int, force: bool) -> None:
+            plot: str | None, animate: str | None, frames: int, fps: int, force: bool,
+            log: bool) -> None:
     name = planner or default_planner()
     try:
         fn = registry.get(name)
@@ -73,6 +78,7 @@ def command(instance: str, planner: str | None, observability: str, seed: int, o
     prepare_output(plot, "--plot", suffixes=(".png", ".svg", ".pdf"), force=force,
                    inputs=(instance,))
     prepare_output(animate, "--animate", force=force, inputs=(instance,))
+    add_log_handler(log)
     res = simulate(inst, fn, observability, seed, objective=objective, sharing=sharing,
                    comm_range=comm_range, horizon=horizon, dt=dt,
                    stop_on_loss=not continue_after_loss, time_limit=time_limit,

@@ -76,3 +76,11 @@ def test_library_into_a_closed_pipe_exits_0() -> None:
                          " run()' library | head -1 >/dev/null; echo ${PIPESTATUS[0]}"],
                         capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert p2.stdout.strip() == "0", p2.stderr
+
+
+def test_simulate_json_log_keeps_stdout_parsable() -> None:
+    p = _creds("simulate", "lib:paper-example", "--json", "--log", "--no-trace")
+    assert p.returncode == 0, p.stderr[-800:]
+    doc = json.loads(p.stdout)
+    assert doc["format"] == "creds-mission/1" and "losses" in doc
+    assert "creds: iteration" in p.stderr  # the planner's progress, one line per iteration
