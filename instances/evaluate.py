@@ -93,6 +93,17 @@ def _fin(x: float) -> float | None:
     return None if not math.isfinite(x) else float(x)
 
 
+def expansion_ratio(area: float, initial_area: float, n_mitigated: int) -> float:
+    """The fire expansion ratio (FER): ``(area - initial_area) / initial_area``.
+
+    ``area`` is the summed area of the mitigated fires at their start and
+    ``initial_area`` the sum of their areas at ignition; ``0`` when nothing is
+    mitigated (or the initial area is 0). The one definition, used by
+    :func:`evaluate` and the mission's figures.
+    """
+    return float((area - initial_area) / initial_area) if n_mitigated and initial_area > 0 else 0.0
+
+
 def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) -> Evaluation:
     """Score ``plan`` on ``instance``, optionally from a mid-mission ``state``.
 
@@ -144,6 +155,7 @@ def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) 
     fxs, fys, r0s, ss, t0s = sc["fx"], sc["fy"], sc["r0"], sc["s"], sc["t0"]
     quench = physics.quench_time_coef
     radius = physics.radius_scalar
+    start_time, in_time = physics.start_time, physics.in_time
     for i, route in enumerate(plan.routes):
         t = ready[i]
         px, py = pos[i]
@@ -156,10 +168,8 @@ def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) 
             uav[j] = i
             fx, fy = fxs[j], fys[j]
             t0 = t0s[j]
-            ts = t + math.hypot(fx - px, fy - py) / v
-            if ts < t0:
-                ts = t0
-            if not ts < dl[j]:
+            ts = start_time(t + math.hypot(fx - px, fy - py) / v, t0)
+            if not in_time(ts, dl[j]):
                 continue  # missed: skipped, the UAV stays where it is
             s = ss[j]
             r = radius(r0s[j], s, t0, ts)
@@ -180,9 +190,8 @@ def evaluate(instance: Instance, plan: Plan, state: MissionState | None = None) 
     mit = np.isfinite(start_a)
     missed = ~mit & ~done
     n_mit = int(np.count_nonzero(mit))
-    a0 = instance.initial_area[mit].sum()
     area = float(area_a[mit].sum())
-    fer = float((area - a0) / a0) if n_mit and a0 > 0 else 0.0
+    fer = expansion_ratio(area, float(instance.initial_area[mit].sum()), n_mit)
     return Evaluation(
         plan=plan,
         fire_uav=fire_uav,

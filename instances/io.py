@@ -12,6 +12,7 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
+from . import objectives
 from .errors import InstanceError, SolutionError
 from .instance import Instance
 from .plan import Plan
@@ -178,8 +179,7 @@ def solution_from_dict(doc: Any, instance: Instance, *, source: str | None = Non
 
 _HASH_CHARS = frozenset("0123456789abcdef")
 _STATUSES = ("optimal", "feasible", "infeasible", "time_limit", "error")
-_OBJECTIVES = ("area", "sum_start", "makespan")
-_FIGURES = ("area", "sum_start", "makespan", "quench_time", "fer")
+_OTHER_FIGURES = ("quench_time", "fer")
 
 
 def _is_number(v: Any) -> bool:
@@ -230,7 +230,7 @@ def check_solution_fields(doc: Mapping[str, Any]) -> None:
     if isinstance(h, str) and (len(h) != 64 or not set(h) <= _HASH_CHARS):
         raise SolutionError("must be 64 lower-case hexadecimal digits (a SHA-256)",
                             field="instance_hash")
-    for key, values in (("status", _STATUSES), ("objective_name", _OBJECTIVES)):
+    for key, values in (("status", _STATUSES), ("objective_name", objectives.names())):
         if key in doc and doc[key] not in values:
             raise SolutionError(f"unknown {key.replace('_', ' ')} {_kind(doc[key])}; one of "
                                 f"{', '.join(values)}", field=key)
@@ -242,11 +242,11 @@ def check_solution_fields(doc: Mapping[str, Any]) -> None:
             raise SolutionError(f"must be true or false, got {_kind(objective['success'])}",
                                 field="objective.success")
         for key, v in objective.items():
-            if key in _FIGURES:
+            if key in objectives.names() or key in _OTHER_FIGURES:
                 _figure(v, f"objective.{key}")
             elif key not in ("mitigated", "success"):
                 raise SolutionError(f"unknown figure; known: mitigated, success, "
-                                    f"{', '.join(_FIGURES)}", field=f"objective.{key}")
+                                    f"{', '.join(objectives.names() + _OTHER_FIGURES)}", field=f"objective.{key}")
     if "bound" in doc and doc["bound"] is not None:
         bound = _typed(doc, "bound", dict, "null or an object")
         if "mitigated" not in bound:
@@ -254,7 +254,7 @@ def check_solution_fields(doc: Mapping[str, Any]) -> None:
         for key in ("mitigated", "min_count"):
             if key in bound:
                 _count(bound[key], f"bound.{key}")
-        for key in _OBJECTIVES:
+        for key in objectives.names():
             if key in bound:
                 _figure(bound[key], f"bound.{key}")
         if "count_proven" in bound and not isinstance(bound["count_proven"], bool):

@@ -45,9 +45,31 @@ def radius_scalar(r0: float, s: float, t0: float, t: float) -> float:
     return r0 + s * max(t - t0, 0.0)
 
 
-def area_at(r0: ArrayLike, s: ArrayLike, t0: ArrayLike, t: ArrayLike) -> FloatArray:
-    """Area ``pi r(t)^2`` of an unquenched fire at absolute time ``t`` (m^2)."""
-    return np.pi * radius_at(r0, s, t0, t) ** 2
+def start_time(arrival: float, ignition: float) -> float:
+    """The timing rule: mitigation starts on arrival, never before the fire's ignition.
+
+    With :func:`in_time` this is the one statement of when a UAV starts on a
+    fire (``docs/design.md``, plan semantics). The evaluator, the planners'
+    kernels (compiled from this very function), the exact solvers and the
+    mission's dispatch all call it. Plain float arithmetic: ``numba`` compiles
+    it unchanged.
+    """
+    return ignition if arrival < ignition else arrival
+
+
+def in_time(start: float, deadline: float) -> bool:
+    """The deadline rule: a fire is mitigated only if its start is strictly before its deadline."""
+    return start < deadline
+
+
+def start_times(arrival: ArrayLike, ignition: ArrayLike) -> FloatArray:
+    """:func:`start_time` for arrays (broadcasting); the same bits element by element."""
+    return np.maximum(np.asarray(arrival, dtype=float), np.asarray(ignition, dtype=float))
+
+
+def in_times(start: ArrayLike, deadline: ArrayLike) -> npt.NDArray[np.bool_]:
+    """:func:`in_time` for arrays (broadcasting)."""
+    return np.less(start, deadline)
 
 
 def critical_radius(q: ArrayLike, s: ArrayLike) -> FloatArray:

@@ -8,6 +8,7 @@ here, in each (xdist) test process.
 
 import signal
 
+import pytest
 from hypothesis import settings
 
 settings.register_profile("repro", derandomize=True, print_blob=True)
@@ -15,3 +16,12 @@ settings.load_profile("repro")
 
 if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+@pytest.fixture(scope="session")
+def example():
+    """The paper's example instance (the shipped ``lib:paper-example``), read once."""
+    from instances.io import read_instance
+    from tests.paths import EXAMPLE
+
+    return read_instance(EXAMPLE)

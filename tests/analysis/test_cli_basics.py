@@ -12,14 +12,15 @@ from typing import Any
 
 import pytest
 
+from tests.paths import EXAMPLE
+
 from .cli_helpers import run_cli
 
-DATA = Path(__file__).resolve().parents[1] / "data"
 CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
 
 
 def base_doc() -> dict[str, Any]:
-    return json.loads((DATA / "paper-example.json").read_text())
+    return json.loads((EXAMPLE).read_text())
 
 
 def write(tmp: Path, name: str, doc: Any) -> str:
@@ -79,7 +80,7 @@ SOLUTION_CASES = {
 @pytest.mark.parametrize("case", sorted(SOLUTION_CASES))
 def test_bad_solution_exit_2_one_line(tmp_path: Path, capsys, case: str) -> None:
     sol = write(tmp_path, f"{case}.json", SOLUTION_CASES[case])
-    code, out, err = run_cli(["evaluate", str(DATA / "paper-example.json"), sol], capsys)
+    code, out, err = run_cli(["evaluate", str(EXAMPLE), sol], capsys)
     assert code == 2 and out == ""
     assert err.count("\n") == 1 and sol in err
 
@@ -87,9 +88,9 @@ def test_bad_solution_exit_2_one_line(tmp_path: Path, capsys, case: str) -> None
 @pytest.mark.parametrize("args", [
     ["solve", "missing.json"],
     ["solve", "lib:nope"],
-    ["solve", str(DATA / "paper-example.json"), "-m", "nosuch"],
-    ["solve", str(DATA / "paper-example.json"), "--objective", "cost"],
-    ["solve", str(DATA / "paper-example.json"), "--time-limit", "-1"],
+    ["solve", str(EXAMPLE), "-m", "nosuch"],
+    ["solve", str(EXAMPLE), "--objective", "cost"],
+    ["solve", str(EXAMPLE), "--time-limit", "-1"],
     ["generate", "--kind", "uniform", "--count", "2"],
     ["generate", "--speed", "1,2,x"],
     ["nosuchcommand"],
@@ -112,7 +113,7 @@ def test_solve_json_is_a_solution(capsys) -> None:
 def test_evaluate_json_has_every_figure_and_schedule(tmp_path: Path, capsys) -> None:
     sol = write(tmp_path, "s.json", {"format": "creds-solution/1", "instance": "paper-example",
                                       "method": "hand", "routes": {"U1": ["f1", "f3", "f2"], "U2": ["f5", "f6", "f4"]}})
-    code, out, _ = run_cli(["evaluate", str(DATA / "paper-example.json"), sol, "--json"], capsys)
+    code, out, _ = run_cli(["evaluate", str(EXAMPLE), sol, "--json"], capsys)
     assert code == 0
     doc = json.loads(out)
     assert doc["objective"]["mitigated"] == 6 and doc["objective"]["success"] is True
@@ -138,7 +139,7 @@ def test_generate_file_and_set(tmp_path: Path, capsys) -> None:
 def test_show_writes_png(tmp_path: Path, capsys) -> None:
     sol = write(tmp_path, "s.json", {"format": "creds-solution/1", "routes": {"U1": ["f1", "f3", "f2"]}})
     png = tmp_path / "map.png"
-    code, _, _ = run_cli(["show", str(DATA / "paper-example.json"), sol, "-o", str(png)], capsys)
+    code, _, _ = run_cli(["show", str(EXAMPLE), sol, "-o", str(png)], capsys)
     assert code == 0 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

@@ -18,11 +18,12 @@ import pytest
 from analysis.cli import main
 from instances import Instance, InstanceError, Plan, evaluate
 from instances.instance import RANGES
+from tests.paths import EXAMPLE as _EXAMPLE
 
 from .cli_helpers import one_error_line
 
-DATA = Path(__file__).resolve().parents[1] / "data"
-EXAMPLE = str(DATA / "paper-example.json")
+EXAMPLE = str(_EXAMPLE)
+
 
 
 def example_doc() -> dict[str, Any]:

@@ -12,11 +12,9 @@ from pathlib import Path
 
 from analysis.cli import main
 from instances import library
+from tests.paths import EXAMPLE
 
 from .cli_helpers import one_error_line
-
-DATA = Path(__file__).resolve().parents[1] / "data"
-EXAMPLE = DATA / "paper-example.json"
 
 
 def test_solve_never_writes_over_its_instance(tmp_path: Path, capsys) -> None:

@@ -13,11 +13,12 @@ from pathlib import Path
 import pytest
 
 from analysis.cli import main
+from tests.paths import EXAMPLE as _EXAMPLE
 
 from .cli_helpers import one_error_line
 
-DATA = Path(__file__).resolve().parents[1] / "data"
-EXAMPLE = str(DATA / "paper-example.json")
+EXAMPLE = str(_EXAMPLE)
+
 CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
 
 

@@ -17,11 +17,12 @@ from analysis import options as declared
 from analysis import registry
 from analysis.cli import main
 from analysis.cli.common import _probe_instance
+from tests.paths import EXAMPLE as _EXAMPLE
 
 from .cli_helpers import one_error_line
 
-DATA = Path(__file__).resolve().parents[1] / "data"
-EXAMPLE = str(DATA / "paper-example.json")
+EXAMPLE = str(_EXAMPLE)
+
 
 
 def _known_by_the_method(method: str) -> list[str]:

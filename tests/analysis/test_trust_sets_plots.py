@@ -17,8 +17,6 @@ import pytest  # noqa: E402
 from analysis.cli import main  # noqa: E402
 from instances import Instance, library  # noqa: E402
 
-DATA = Path(__file__).resolve().parents[1] / "data"
-
 
 def _extents(fig, texts):  # type: ignore[no-untyped-def]
     r = fig.canvas.get_renderer()

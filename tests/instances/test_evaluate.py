@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,16 +15,8 @@ from instances import (
     evaluate,
     gap,
     objective_key,
-    read_instance,
 )
 from instances.generators import uniform
-
-DATA = Path(__file__).resolve().parents[1] / "data"
-
-
-@pytest.fixture(scope="module")
-def example():
-    return read_instance(DATA / "paper-example.json")
 
 
 def hand_quench(r: float, q: float, s: float) -> float:

@@ -15,16 +15,15 @@ from hypothesis import strategies as st
 
 from instances import Instance, InstanceError, read_instance, write_instance
 from instances.generators import uniform
-
-DATA = Path(__file__).resolve().parents[1] / "data"
+from tests.paths import EXAMPLE
 
 
 def base_doc() -> dict[str, Any]:
-    return json.loads((DATA / "paper-example.json").read_text())
+    return json.loads((EXAMPLE).read_text())
 
 
 def test_loads_paper_example() -> None:
-    inst = read_instance(DATA / "paper-example.json")
+    inst = read_instance(EXAMPLE)
     assert inst.n_uavs == 2 and inst.n_fires == 6
     assert inst.fire_ids == ("f1", "f2", "f3", "f4", "f5", "f6")
     assert inst.radius.tolist() == [5, 50, 15, 15, 10, 5]
@@ -32,7 +31,7 @@ def test_loads_paper_example() -> None:
 
 
 def test_arrays_are_read_only_and_replace_revalidates() -> None:
-    inst = read_instance(DATA / "paper-example.json")
+    inst = read_instance(EXAMPLE)
     with pytest.raises(ValueError):
         inst.speed[0] = 5.0
     with pytest.raises(AttributeError):
@@ -137,7 +136,7 @@ def test_numbers_in_messages_are_plain(tmp_path: Path) -> None:
 
 
 def test_duplicate_json_keys_are_rejected(tmp_path: Path) -> None:
-    text = (DATA / "paper-example.json").read_text().replace('"radius": 5,', '"radius": 5, "radius": 50,', 1)
+    text = (EXAMPLE).read_text().replace('"radius": 5,', '"radius": 5, "radius": 50,', 1)
     p = tmp_path / "dup.json"
     p.write_text(text)
     with pytest.raises(InstanceError, match="duplicate key 'radius'"):

@@ -12,17 +12,9 @@ from instances import (
     SolutionError,
     Status,
     make_result,
-    read_instance,
     read_solution,
     write_solution,
 )
-
-DATA = Path(__file__).resolve().parents[1] / "data"
-
-
-@pytest.fixture(scope="module")
-def example():
-    return read_instance(DATA / "paper-example.json")
 
 
 def test_solution_round_trip(example, tmp_path: Path) -> None:

@@ -125,3 +125,17 @@ def test_radius_during_quench_matches_ode(q: float, s: float, rho: float, frac: 
     assert float(physics.radius_during_quench(r, q, s, t)) == pytest.approx(r_ode, rel=1e-6, abs=1e-6)
     assert float(physics.radius_during_quench(r, q, s, total * 1.01)) == 0.0
     assert float(physics.radius_during_quench(r, q, s, 0.0)) == pytest.approx(r)
+
+
+def test_timing_rule_scalar_and_array_agree() -> None:
+    """The one timing rule: start = max(arrival, ignition), kept only strictly before the deadline."""
+    rng = np.random.default_rng(3)
+    arrival, ignition, deadline = rng.uniform(0, 100, (3, 500))
+    ignition[::7] = arrival[::7]  # ties
+    deadline[::5] = np.maximum(arrival[::5], ignition[::5])  # a start exactly at its deadline is missed
+    starts = physics.start_times(arrival, ignition)
+    kept = physics.in_times(starts, deadline)
+    for a, g, d, s, k in zip(arrival, ignition, deadline, starts, kept, strict=True):
+        assert physics.start_time(float(a), float(g)) == s == max(a, g)
+        assert physics.in_time(float(s), float(d)) == bool(k) == (s < d)
+    assert not kept[::5].any()

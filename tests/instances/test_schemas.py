@@ -12,9 +12,9 @@ jsonschema = pytest.importorskip("jsonschema")
 
 from analysis.cli import main  # noqa: E402
 from instances import InputError, Instance, library, schemas  # noqa: E402
+from tests.paths import EXAMPLE  # noqa: E402
 
 LIB = Path(library.__file__).resolve().parent
-DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 def validator(name: str):
@@ -32,7 +32,7 @@ def test_schemas_are_valid_and_printed(capsys) -> None:
 
 def test_every_shipped_instance_validates() -> None:
     v = validator("instance")
-    files = sorted(LIB.rglob("*.json")) + [DATA / "paper-example.json"]
+    files = sorted(LIB.rglob("*.json")) + [EXAMPLE]
     assert len(files) > 50
     for f in files:
         errors = list(v.iter_errors(json.loads(f.read_text())))
@@ -53,7 +53,7 @@ def test_every_shipped_instance_validates() -> None:
     lambda d: d["area"].pop("width"),
 ])
 def test_schema_and_reader_refuse_the_same_bad_instances(change) -> None:
-    doc = json.loads((DATA / "paper-example.json").read_text())
+    doc = json.loads((EXAMPLE).read_text())
     bad = copy.deepcopy(doc)
     change(bad)
     assert list(validator("instance").iter_errors(bad))

@@ -20,13 +20,7 @@ from instances import (
     solution_from_dict,
     write_solution,
 )
-
-DATA = Path(__file__).resolve().parents[1] / "data"
-
-
-@pytest.fixture
-def example():
-    return read_instance(DATA / "paper-example.json")
+from tests.paths import EXAMPLE
 
 
 def _result(example, info=None):
@@ -57,7 +51,7 @@ def test_json_safe_converts_numpy() -> None:
 
 
 def test_solution_of_another_instance_refused(example) -> None:
-    other = read_instance(DATA / "paper-example.json")
+    other = read_instance(EXAMPLE)
     doc = _result(example).to_solution(example)
     doc["instance_hash"] = "0" * 64
     with pytest.raises(SolutionError, match="another instance"):

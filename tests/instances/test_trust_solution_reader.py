@@ -14,16 +14,9 @@ from typing import Any
 import pytest
 
 from analysis.cli import main
-from instances import SolutionError, check_claims, make_result, read_instance, solution_from_dict
+from instances import SolutionError, check_claims, make_result, solution_from_dict
 from instances.io import printed_precision
-
-DATA = Path(__file__).resolve().parents[1] / "data"
-EXAMPLE = DATA / "paper-example.json"
-
-
-@pytest.fixture(scope="module")
-def example():
-    return read_instance(EXAMPLE)
+from tests.paths import EXAMPLE
 
 
 @pytest.fixture(scope="module")
