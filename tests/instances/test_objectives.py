@@ -35,11 +35,11 @@ def test_a_toy_objective_ranks_plans(example) -> None:
     try:
         assert toy.code == len(objectives.OBJECTIVES)
         assert "sum_completion" in objectives.names()
-        a = evaluate(example, Plan(((0,), (1,))))
-        b = evaluate(example, Plan(((1, 0), ())))
+        a = evaluate(example, Plan(((0, 2), (3,))))
+        b = evaluate(example, Plan(((2, 0), (3,))))
         va, vb = toy.value(a), toy.value(b)
         assert va == pytest.approx(float(np.nansum(a.fire_completion)))
-        assert a.mitigated == b.mitigated == 2 and va != vb
+        assert a.mitigated == b.mitigated == 3 and va != vb
         assert objectives.compare(a, b, "sum_completion") == (-1 if va < vb else 1)
         assert objectives.objective_key(a, toy) == (-a.mitigated, va)
         with pytest.raises(ValueError, match="exists"):
