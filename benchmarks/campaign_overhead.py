@@ -16,7 +16,7 @@ Two workloads:
   :func:`analysis.campaign.run_campaign` with 2 jobs into a fresh store, as
   ``creds paper`` runs it (``--study-runs`` to shrink it; ``--study-po
   shared`` for PO with every detection shared at once, the study's PO
-  before issue 12). Reported:
+  before per-UAV sharing). Reported:
   wall time, the summed mission run times, the overhead per run, and the peak
   resident memory of this process and of the largest worker
   (``getrusage``).
@@ -71,7 +71,7 @@ def main() -> None:
     ap.add_argument("--study-po", choices=("d_i", "shared"), default="d_i",
                     help="PO of the study: the paper's per-UAV D_i (creds paper's default) "
                          "or every detection shared at once with the whole team (the "
-                         "study's PO before issue 12)")
+                         "study's PO before per-UAV sharing)")
     ap.add_argument("--no-dask", action="store_true")
     args = ap.parse_args()
     insts = [(generators.uniform(2, 5, seed=s), "bench") for s in range(args.runs // 4)]

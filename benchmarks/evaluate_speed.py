@@ -9,11 +9,11 @@ timed calls (at least 100 per size by default: 5 instances x 40), with the
 load average. A mid-mission state (a later clock, locked tasks) is timed
 too, since replanning missions score plans that way.
 
-Targets (issue 13, quiet 2-core machine): a 25-fire plan in at most 50 us, a
+Targets (quiet 2-core machine): a 25-fire plan in at most 50 us, a
 500-fire plan in at most 2 ms (median).
 
 With ``--cli N``, the whole ``creds evaluate`` command is timed instead, as
-fresh processes (issue 21: 80 s for the human table of 100,000 fires, 6 s
+fresh processes (before its fast path: 80 s for the human table of 100,000 fires, 6 s
 with ``--json``): a uniform instance of 100 UAVs and N fires and a solution
 routing 4 fires per UAV are written to a temporary folder, then ``creds
 evaluate INSTANCE SOLUTION`` (the human table, stdout to a file) and the same
@@ -43,7 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from plan_speed import make_instance  # noqa: E402
 
-#: Median targets (s) of issue 13.
+#: Median targets (s).
 TARGETS_S = {(5, 25): 50e-6, (50, 500): 2e-3}
 
 

@@ -18,7 +18,7 @@ For every size and method, ``--instances`` instances (seeds 0..) are planned
 
 Peak memory is measured in one separate run per instance with
 ``tracemalloc`` (numpy allocations included), reported as the maximum.
-Targets (issue 13), for every method: 5x25 at most 1.5 ms median, 20x100 at
+Targets, for every method: 5x25 at most 1.5 ms median, 20x100 at
 most 10 ms, 50x500 at most 150 ms, over at least 100 runs per row (the
 default: 5 instances x 20 repeats). The planners' kernels are compiled once
 per machine and loaded at import (:mod:`creds.kernels`), before any timing.

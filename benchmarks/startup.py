@@ -3,8 +3,7 @@
 Measures the wall-clock time of fresh processes of
 
 * ``creds --help`` (target: at most 0.3 s), and
-* ``creds solve lib:paper-example`` (default method ``creds``; target, issue 21: at most
-  0.5 s),
+* ``creds solve lib:paper-example`` (default method ``creds``; target: at most 0.5 s),
 
 each ``--runs`` times (default 9, at least 5), after one untimed run that warms
 the file cache, and reports the median, the minimum and the maximum, with the
@@ -22,7 +21,7 @@ empty numba cache (a fresh ``NUMBA_CACHE_DIR``: the machine code numba caches
 next to the sources, ``__pycache__/*.nbi/*.nbc``, is not found, and the
 developer's own cache is left alone) and the toolkit's own modules compiled
 from source (their ``.pyc`` deleted, none written), as on a fresh clone whose
-dependencies pip installed and byte-compiled (target, issue 21: at most 3 s);
+dependencies pip installed and byte-compiled (target: at most 3 s);
 then the same with no bytecode at all (a fresh ``PYTHONPYCACHEPREFIX``: numpy
 and click compiled from source too: more than a fresh install pays).
 ``--cold-numba`` also times one ``CREDS_KERNELS=numba`` solve with an empty

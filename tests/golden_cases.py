@@ -5,7 +5,7 @@ answers. :func:`cases` yields ``(key, thunk)`` pairs; a thunk returns the
 JSON-ready answer of its case. ``tests/test_golden.py`` compares every answer
 with ``tests/data/golden.json.gz`` (exactly) and with
 ``tests/data/golden-v0.json.gz``, the answers of the numpy code before the
-compiled kernels of issue 13 (the same plans but for a documented few). The
+compiled kernels (the same plans but for a documented few). The
 first file is rewritten only when a result is meant to change, by::
 
     .venv/bin/python -m tests.golden_cases --write

@@ -1,11 +1,11 @@
-"""Speed changes no result: every golden case gives the answer recorded before (issue 13).
+"""Speed changes no result: every golden case gives the answer recorded before the compiled kernels.
 
 The cases and how the data files are (re)written: ``tests/golden_cases.py``.
 
 * ``tests/data/golden.json.gz``: the answers of the compiled kernels when they
   landed; compared exactly (JSON keeps floats to the last bit).
 * ``tests/data/golden-v0.json.gz``: the answers of the numpy code before
-  issue 13. Its physics used numpy's SIMD ``log1p`` (which differs from the C
+  the compiled kernels. Its physics used numpy's SIMD ``log1p`` (which differs from the C
   library's in the last bit on some arguments, and between CPUs);
   the physics is now one scalar rule with the C library's ``log1p``. Against
   it, every plan, iteration count and convergence flag is identical except in
