@@ -386,7 +386,7 @@ def mission_row(inst: Instance, out: Any) -> dict[str, Any]:
         routes[inst.uav_ids[int(out.fire_uav[j])]].append(inst.fire_ids[j])
     info = {k: v for k, v in met.items() if k not in ("instance", "planner", "seed", "objective")}
     if not met["success"]:
-        from creds.loss_anatomy import loss_anatomy
+        from creds.mission.loss_anatomy import loss_anatomy
 
         # why the mission failed (creds.loss_anatomy): read by the paper's loss table
         info["losses"] = [{k: rec[k] for k in ("fire", "reason", "slack", "other_could")}

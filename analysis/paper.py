@@ -1089,7 +1089,7 @@ def loss_table(df: pd.DataFrame) -> pd.DataFrame:
     (:func:`creds.loss_anatomy.loss_anatomy`); missions stored before the
     anatomy existed have none and are counted under ``unrecorded``.
     """
-    from creds.loss_anatomy import shares
+    from creds.mission.loss_anatomy import shares
 
     d = _split_group(df)
     if d.empty:

@@ -63,7 +63,7 @@ def run_one(task: tuple[float, Any, str, str, int, int, int, str]) -> dict[str, 
     from analysis import registry
     from analysis.paper import method_options
     from creds import mission
-    from creds.loss_anatomy import loss_anatomy
+    from creds.mission.loss_anatomy import loss_anatomy
     from instances import generators
 
     kw: dict[str, Any] = {}
@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     from analysis.paper import published
     from analysis.stats import holm, two_sample_exact
-    from creds.loss_anatomy import REASONS
+    from creds.mission.loss_anatomy import REASONS
 
     t_start = time.perf_counter()
     pub = {(c["team"], c["observability"], int(c["n_fires"]), c["method"]): c
@@ -225,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
 def write_page(a: Any, surface: list[dict[str, Any]], best: dict[str, Any],
                region: list[dict[str, Any]], held: list[dict[str, Any]], po: list[dict[str, Any]],
                wall: float, n_rows: int) -> None:
-    from creds.loss_anatomy import REASONS
+    from creds.mission.loss_anatomy import REASONS
 
     L: list[str] = ["# The paper's scenario, identified on its own numbers", ""]
     # the recorded command leaves out --cache (where rows are kept to resume; no effect on them)

@@ -126,7 +126,7 @@ def run_one(args: tuple[str, str, str, int, int, int]) -> dict[str, Any]:
     from analysis import registry
     from analysis.paper import method_options
     from creds import mission
-    from creds.loss_anatomy import loss_anatomy
+    from creds.mission.loss_anatomy import loss_anatomy
     from instances import generators
 
     inst = generators.paper(n_fires, team, run=k, set_seed=set_seed,
@@ -155,7 +155,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     from analysis.paper import published
     from analysis.stats import holm, two_sample_exact
-    from creds.loss_anatomy import REASONS
+    from creds.mission.loss_anatomy import REASONS
 
     tasks = [(r, t, m, n, s, k) for r in a.readings for t in TEAMS for m in METHODS
              for n in a.fires for s in a.sets for k in range(a.runs)]

@@ -63,11 +63,12 @@ from instances import (
     check_options,
     make_result,
 )
-from instances.physics import quench_time_coef
+from instances.physics import in_time, quench_time_coef, radius_scalar, start_time
 
 from . import comm, kernels
 from .consensus import NONE, Beliefs, consensus_round
 from .costs import build_problem, get_cost
+from .planner_run import PlannerRun
 
 kernels.warm_up("consensus")  # the rounds consensus_round calls: no planning call pays for them
 
@@ -105,22 +106,16 @@ def _path_times(w: _World, a: _Agent, path: list[int]) -> tuple[list[float], lis
     prev = -1
     for j in path:
         d = a.d0[j] if prev < 0 else w.dist[prev][j]
-        ts = t + d / a.v
-        if ts < w.ign[j]:
-            ts = w.ign[j]
-        if not ts < a.dl[j]:
+        ts = start_time(t + d / a.v, w.ign[j])
+        if not in_time(ts, a.dl[j]):
             return None
         sj = w.s[j]
-        r = w.r0[j] + sj * (ts - w.ign[j])
-        t = ts + quench_time_coef(r, a.crit[j], a.coef[j], a.q, sj)
+        t = ts + quench_time_coef(radius_scalar(w.r0[j], sj, w.ign[j], ts), a.crit[j], a.coef[j],
+                                  a.q, sj)
         starts.append(ts)
         before.append(t)
         prev = j
     return before, starts
-
-
-def _score(w: _World, starts: list[float]) -> float:
-    return sum(math.exp(w.k * ts) for ts in starts)
 
 
 def _gains(w: _World, a: _Agent, path: list[int], before: list[float], starts: list[float],
@@ -186,7 +181,7 @@ def plan_cbba(
     state: MissionState | None = None,
     observed: npt.ArrayLike | None = None,
     time_limit: float | None = None,
-) -> tuple[Plan, dict[str, Any]]:
+) -> PlannerRun:
     """Run CBBA with the time-discounted reward; return the plan and run statistics.
 
     Parameters
@@ -359,7 +354,7 @@ def plan_cbba(
         "bytes": it * links * msg_bytes,
         "message_bytes": int(msg_bytes),
     }
-    return Plan(tuple(tuple(r) for r in routes)), info
+    return PlannerRun(Plan(tuple(tuple(r) for r in routes)), info)
 
 
 def solve(
@@ -381,12 +376,11 @@ def solve(
     check_options(options, OPTIONS)
     options, graph_name = comm.with_named_graph(options, instance.n_uavs)
     started = time.perf_counter()
-    plan, info = plan_cbba(instance, state=state, observed=observed, time_limit=time_limit,
-                           **options)
+    run = plan_cbba(instance, state=state, observed=observed, time_limit=time_limit, **options)
     if graph_name is not None:
-        info["graph"] = graph_name
-    return make_result(instance, plan, "cbba", Status.FEASIBLE, started=started,
-                       objective=objective, info=info, state=state)
+        run.info["graph"] = graph_name
+    return make_result(instance, run.plan, "cbba", Status.FEASIBLE, started=started,
+                       objective=objective, info=run.info, state=state)
 
 
 __all__ = ["OPTIONS", "plan_cbba", "solve"]

@@ -10,9 +10,11 @@ tuple of numbers (its *terms*), the terms are summed along the path, and a
 * :class:`Baseline` (the paper's baseline, eq. ``eq_comp_obj``): the sum of
   execution times (travel, any wait for a pop-up ignition, quench), i.e. the
   completion time of the path;
-* :class:`AreaCost` and :class:`SumStartCost`: the evaluator's ``area`` and
-  ``sum_start`` figures along the path (extras; ``sum_start`` is also DPMC's
-  start-time factor alone);
+* :class:`ObjectiveCost`: an additive objective of :mod:`instances.objectives`
+  along the path, built from the objective's per-fire term (:func:`objective_cost`;
+  :class:`AreaCost` and :class:`SumStartCost` for the evaluator's ``area`` and
+  ``sum_start``; ``sum_start`` is also DPMC's start-time factor alone). An
+  objective that is not a sum of per-fire terms (``makespan``) has no path cost;
 * :class:`DeadlineSlackCost` (``slack``): DPMC's deadline-slack factor alone
   (an ablation).
 
@@ -22,8 +24,10 @@ positions of the path (eq. ``eq_local_reward``), and the position is kept.
 
 Times in the terms are relative to the planning clock (``state.time``, 0 for a
 fresh plan), so replanning mid-mission scores the remaining mission. The
-physics is the evaluator's (``instances.physics`` / ``docs/design.md``): start =
-max(previous completion + travel, ignition), radius ``r0 + s (ts - t0)``,
+physics is the evaluator's (``instances.physics`` / ``docs/design.md``): the
+timing rule (:func:`instances.physics.start_time`: on arrival after the previous
+completion and the travel, never before the ignition; :func:`instances.physics.in_time`),
+the radius ``r0 + s (ts - t0)`` (:func:`instances.physics.radius_scalar`) and the
 quench time ``(r_c / s)(-ln(1 - rho) - rho)``. A start counts as feasible only
 if it is at least :data:`FEAS_TOL` seconds before the deadline, so that
 floating-point differences with the evaluator can never turn a task the
@@ -46,14 +50,14 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from instances import Instance, MissionState, physics
+from instances import Instance, MissionState, objectives, physics
 
 from . import kernels
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
-SQRT_PI = math.sqrt(math.pi)
+SQRT_PI = kernels.SQRT_PI
 #: A start must precede the deadline by at least this much (s) to count as feasible.
 FEAS_TOL = 1e-7
 #: Deadline slack (m) used for fires that do not spread (no deadline).
@@ -112,7 +116,7 @@ class DPMC(PathCost):
 
     name = "dpmc"
     n_terms = 2
-    kind = 0
+    kind = kernels.DPMC
 
     def terms(self, ts, c, c_prev, r, rc):  # type: ignore[no-untyped-def]
         # sqrt(a_c) - sqrt(a) = sqrt(pi) (r_c - r); the sqrt(pi) is applied in combine
@@ -127,7 +131,7 @@ class Baseline(PathCost):
 
     name = "baseline"
     n_terms = 1
-    kind = 1
+    kind = kernels.BASELINE
 
     def terms(self, ts, c, c_prev, r, rc):  # type: ignore[no-untyped-def]
         return [c - c_prev]
@@ -141,7 +145,7 @@ class DeadlineSlackCost(PathCost):
 
     name = "slack"
     n_terms = 1
-    kind = 4
+    kind = kernels.SLACK
 
     def terms(self, ts, c, c_prev, r, rc):  # type: ignore[no-untyped-def]
         return [rc - r]
@@ -150,35 +154,63 @@ class DeadlineSlackCost(PathCost):
         return SQRT_PI * sums[0]
 
 
-class AreaCost(PathCost):
+class ObjectiveCost(PathCost):
+    """An additive objective's figure along the path: the sum of its per-fire terms.
+
+    Built from an :class:`instances.objectives.Objective` (or its name): a
+    task's term is the objective's ``term(ts, pi r^2, c)`` (start, area at the
+    start, completion; times relative to the planning clock). The objectives
+    of :data:`creds.kernels.COMPILED_OBJECTIVES` (``area``, ``sum_start``) run
+    in the compiled kernels, any other additive one in Python.
+
+    Raises
+    ------
+    ValueError
+        For an objective that is not a sum of per-fire terms (``makespan``):
+        :func:`instances.objectives.unsupported`.
+    """
+
+    n_terms = 1
+
+    def __init__(self, objective: str | objectives.Objective) -> None:
+        obj = objectives.get(objective)
+        if not obj.additive:
+            raise objectives.unsupported("a path cost (a sum along the path)", obj)
+        self.objective = obj
+        self.name = obj.name
+        self.kind = kernels.objective_kind(obj)
+
+    def terms(self, ts, c, c_prev, r, rc):  # type: ignore[no-untyped-def]
+        return [self.objective.term(ts, np.pi * r * r, c)]
+
+    def combine(self, sums):  # type: ignore[no-untyped-def]
+        return sums[0]
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name!r})"
+
+
+class AreaCost(ObjectiveCost):
     """Sum of fire areas at the start of mitigation (the evaluator's ``area``)."""
 
-    name = "area"
-    n_terms = 1
-    kind = 2
+    def __init__(self) -> None:
+        super().__init__(objectives.AREA)
 
-    def terms(self, ts, c, c_prev, r, rc):  # type: ignore[no-untyped-def]
-        return [np.pi * r * r]
-
-    def combine(self, sums):  # type: ignore[no-untyped-def]
-        return sums[0]
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
 
 
-class SumStartCost(PathCost):
+class SumStartCost(ObjectiveCost):
     """Sum of start times (the evaluator's ``sum_start``, relative to the clock)."""
 
-    name = "sum_start"
-    n_terms = 1
-    kind = 3
+    def __init__(self) -> None:
+        super().__init__(objectives.SUM_START)
 
-    def terms(self, ts, c, c_prev, r, rc):  # type: ignore[no-untyped-def]
-        return [ts]
-
-    def combine(self, sums):  # type: ignore[no-untyped-def]
-        return sums[0]
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
 
 
-_BUILTIN = (DPMC, Baseline, AreaCost, SumStartCost, DeadlineSlackCost)
+_BUILTIN = (DPMC, Baseline, DeadlineSlackCost, ObjectiveCost, AreaCost, SumStartCost)
 
 COSTS: dict[str, type[PathCost]] = {
     "dpmc": DPMC,
@@ -189,13 +221,38 @@ COSTS: dict[str, type[PathCost]] = {
 }
 
 
+def objective_cost(objective: str | objectives.Objective) -> PathCost:
+    """The path cost of an objective (:class:`ObjectiveCost`; the built-in classes for theirs).
+
+    Raises
+    ------
+    ValueError
+        For an unknown objective, or one that is not additive along a path
+        (:func:`instances.objectives.unsupported`).
+    """
+    obj = objectives.get(objective)
+    if obj == objectives.AREA:
+        return AreaCost()
+    if obj == objectives.SUM_START:
+        return SumStartCost()
+    return ObjectiveCost(obj)
+
+
 def get_cost(cost: str | PathCost) -> PathCost:
-    """A cost object from a name in :data:`COSTS` or a :class:`PathCost` instance."""
+    """A cost object from a name in :data:`COSTS` or of an objective, or a :class:`PathCost` instance.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, or an objective with no path cost (:func:`objective_cost`).
+    """
     if isinstance(cost, PathCost):
         return cost
-    if cost not in COSTS:
-        raise ValueError(f"unknown cost {cost!r}; choose one of {', '.join(COSTS)}")
-    return COSTS[cost]()
+    if cost in COSTS:
+        return COSTS[cost]()
+    if cost in objectives.names():
+        return objective_cost(cost)
+    raise ValueError(f"unknown cost {cost!r}; choose one of {', '.join(COSTS)}")
 
 
 # ----------------------------------------------------------------------------- context
@@ -357,8 +414,9 @@ def build_problem(
     for i, lock in enumerate(st.locked):
         if lock is None:
             continue
-        ts = max(float(origin_time[i]) + float(d0[i, lock]) / float(v[i]), float(ign[lock]))
-        if ts < dl[i, lock]:
+        ts = physics.start_time(float(origin_time[i]) + float(d0[i, lock]) / float(v[i]),
+                                float(ign[lock]))
+        if physics.in_time(ts, float(dl[i, lock])):
             locked_ok[i] = True
             sj = float(s[lock])
             r = physics.radius_scalar(float(r0[lock]), sj, float(ign[lock]), ts)
@@ -368,8 +426,8 @@ def build_problem(
                 ts, c, float(origin_time[i]), r, float(rc[i, lock]))]  # type: ignore[arg-type]
             origin_time[i] = c
             d0[i] = dist[lock]
-    direct = np.maximum(origin_time[:, None] + d0 / v[:, None], ign[None, :])
-    ok = plannable[None, :] & (direct < dl)
+    direct = physics.start_times(origin_time[:, None] + d0 / v[:, None], ign[None, :])
+    ok = plannable[None, :] & physics.in_times(direct, dl)
     if obs is not None:
         ok &= obs
     counts = ok.sum(axis=1)
@@ -456,8 +514,8 @@ def _schedule_python(prob: Problem, agent: AgentView, cost: PathCost,
     i = agent.i
     for k, j in enumerate(path):
         d = kp.d0[i, j] if prev < 0 else kp.dist[prev, j]
-        ts = max(t + float(d) / agent.speed, float(kp.ign[j]))
-        if not ts < kp.dl[i, j]:
+        ts = physics.start_time(t + float(d) / agent.speed, float(kp.ign[j]))
+        if not physics.in_time(ts, float(kp.dl[i, j])):
             feasible = False
             r, tq = float(kp.r0[j]), 0.0
         else:

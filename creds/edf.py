@@ -20,28 +20,24 @@ from instances import (
     physics,
 )
 
+from .planner_run import PlannerRun
 
-def solve(
+
+def plan_edf(
     instance: Instance,
     *,
-    objective: str = "area",
-    time_limit: float | None = None,
-    seed: int = 0,
     state: MissionState | None = None,
     observed: npt.NDArray[np.bool_] | None = None,
-    **options: Any,
-) -> Result:
+) -> PlannerRun:
     """Assign fires in order of their earliest deadline, each to the UAV that starts it first.
 
     Each UAV keeps its clock and position; a fire goes at the end of the route
-    of the UAV (among those that observe it) that would start it earliest, if
-    that start is strictly before its deadline; otherwise it is left out.
-    Deterministic; ``seed`` and ``time_limit`` are accepted and unused.
+    of the UAV (among those that observe it) that would start it earliest
+    (:func:`instances.physics.start_time`), if that start is in time
+    (:func:`instances.physics.in_time`); otherwise it is left out. A locked
+    task stays first in its UAV's route. Deterministic (ties to the lower UAV
+    index); ``info`` is empty.
     """
-    check_objective(objective)
-    if options:
-        raise ValueError(f"edf takes no options, got {', '.join(options)}")
-    t_start = time.perf_counter()
     st = state or MissionState.initial(instance)
     m, n = instance.n_uavs, instance.n_fires
     mask = np.ones((m, n), dtype=bool) if observed is None else np.asarray(observed, dtype=bool)
@@ -59,12 +55,16 @@ def solve(
 
     def start_time(i: int, j: int) -> float:
         d = math.dist(pos[i], instance.fire_xy[j])
-        return max(clock[i] + d / instance.speed[i], float(instance.ignition_time[j]))
+        return physics.start_time(float(clock[i] + d / instance.speed[i]),
+                                  float(instance.ignition_time[j]))
+
+    def in_time(i: int, j: int, ts: float) -> bool:
+        return physics.in_time(ts, float(instance.deadlines[i, j]))
 
     for i, lock in enumerate(st.locked):
         if lock is not None:
             ts = start_time(i, lock)
-            if ts < instance.deadlines[i, lock]:
+            if in_time(i, lock, ts):
                 commit(i, lock, ts)
             else:  # the locked task is lost; it stays first in the route, costing nothing
                 routes[i].append(lock)
@@ -76,9 +76,31 @@ def solve(
             if not mask[i, j]:
                 continue
             ts = start_time(i, j)
-            if ts < instance.deadlines[i, j] and ts < best_ts:
+            if in_time(i, j, ts) and ts < best_ts:
                 best, best_ts = i, ts
         if best >= 0:
             commit(best, j, best_ts)
-    return make_result(instance, Plan(routes), "edf", Status.FEASIBLE, started=t_start,
+    return PlannerRun(Plan(routes))
+
+
+def solve(
+    instance: Instance,
+    *,
+    objective: str = "area",
+    time_limit: float | None = None,
+    seed: int = 0,
+    state: MissionState | None = None,
+    observed: npt.NDArray[np.bool_] | None = None,
+    **options: Any,
+) -> Result:
+    """Registry method ``edf`` (:func:`plan_edf`).
+
+    Deterministic; ``seed`` and ``time_limit`` are accepted and unused.
+    """
+    check_objective(objective)
+    if options:
+        raise ValueError(f"edf takes no options, got {', '.join(options)}")
+    t_start = time.perf_counter()
+    run = plan_edf(instance, state=state, observed=observed)
+    return make_result(instance, run.plan, "edf", Status.FEASIBLE, started=t_start,
                        objective=objective, state=state)

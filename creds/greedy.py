@@ -29,6 +29,7 @@ from instances import (
 
 from . import kernels
 from .costs import COSTS, PathCost, build_problem, get_cost
+from .planner_run import PlannerRun
 
 kernels.warm_up("greedy")  # load the compiled kernels now, so that no planning call pays for it
 
@@ -41,7 +42,7 @@ def plan_greedy(
     cost: str | PathCost = "dpmc",
     state: MissionState | None = None,
     observed: npt.ArrayLike | None = None,
-) -> tuple[Plan, dict[str, Any]]:
+) -> PlannerRun:
     """Sequential greedy insertion; returns the plan and statistics.
 
     Ties go to the lower UAV index, then the lower fire index.
@@ -58,8 +59,8 @@ def plan_greedy(
     steps = kernels.greedy(prob.kp, S)
     routes = [([a.locked] if a.locked is not None else []) + S.path[i, :S.plen[i]].tolist()
               for i, a in enumerate(prob.agents)]
-    return Plan(routes), {"cost": cost_obj.name, "steps": int(steps),
-                          "path_costs": [float(c) for c in S.scost.tolist()]}
+    return PlannerRun(Plan(routes), {"cost": cost_obj.name, "steps": int(steps),
+                                     "path_costs": [float(c) for c in S.scost.tolist()]})
 
 
 def solve(
@@ -79,6 +80,6 @@ def solve(
     check_objective(objective)
     check_options(options, OPTIONS)
     started = time.perf_counter()
-    plan, info = plan_greedy(instance, state=state, observed=observed, **options)
-    return make_result(instance, plan, "greedy", Status.FEASIBLE, started=started,
-                       objective=objective, info=info, state=state)
+    run = plan_greedy(instance, state=state, observed=observed, **options)
+    return make_result(instance, run.plan, "greedy", Status.FEASIBLE, started=started,
+                       objective=objective, info=run.info, state=state)

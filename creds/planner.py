@@ -41,7 +41,7 @@ header, a bid and a winner per fire, and the timestamps under the CBBA rules).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -61,6 +61,7 @@ from instances import (
 from . import comm, kernels
 from .consensus import NONE, RULES, Beliefs, better, csr
 from .costs import COSTS, PathCost, Problem, build_problem, get_cost
+from .planner_run import PlannerRun
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -70,14 +71,6 @@ kernels.warm_up("planner")  # loaded with numba (now, or when a large call loads
 #: Options accepted by :func:`solve_creds` / :func:`solve_baseline` (see :func:`plan_creds`).
 OPTIONS = ("cost", "graph", "comm_range", "rules", "w1", "w2", "max_iter", "bundle", "max_bundle")
 BUNDLE_MODES = ("single", "full")
-
-
-@dataclass
-class CredsRun:
-    """The outcome of :func:`plan_creds`: the plan and the run's statistics (JSON-ready)."""
-
-    plan: Plan
-    info: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -139,7 +132,7 @@ def plan_creds(
     state: MissionState | None = None,
     observed: npt.ArrayLike | None = None,
     time_limit: float | None = None,
-) -> CredsRun:
+) -> PlannerRun:
     """Run CREDS (REDS + conflict-aware consensus) and return the plan and statistics.
 
     Parameters
@@ -330,7 +323,7 @@ def plan_creds(
         "rounds_not_recomputed": int(rounds_skipped),
         "stats": stats,
     }
-    return CredsRun(plan=Plan(routes), info=info)
+    return PlannerRun(plan=Plan(routes), info=info)
 
 
 def _registry_solve(method: str, instance: Instance, objective: str, time_limit: float | None,
@@ -385,4 +378,4 @@ def solve_baseline(
     return _registry_solve("baseline", instance, objective, time_limit, state, observed, options)
 
 
-__all__ = ["NONE", "OPTIONS", "CredsRun", "plan_creds", "solve_baseline", "solve_creds"]
+__all__ = ["NONE", "OPTIONS", "plan_creds", "solve_baseline", "solve_creds"]

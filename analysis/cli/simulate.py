@@ -101,7 +101,7 @@ def command(instance: str, planner: str | None, observability: str, seed: int, o
         write_animation(shown, res, animate, frames=frames, fps=fps,
                         progress=not quiet_progress(as_json))
     if as_json:
-        from creds.loss_anatomy import loss_anatomy
+        from creds.mission.loss_anatomy import loss_anatomy
 
         doc = res.to_dict(inst, trace=not no_trace)
         doc["losses"] = loss_anatomy(res, inst)  # why each lost fire was lost (creds.loss_anatomy)

@@ -16,7 +16,7 @@ from matplotlib.transforms import offset_copy
 from analysis.plots._frame import draw_area_frame
 from analysis.plots._labels import LabelPlacer, short
 from creds.mission import MODE_NAMES, SEARCH, MissionResult
-from creds.oms import LEVEL_NAMES
+from creds.mission.oms import LEVEL_NAMES
 from instances import Instance
 
 #: Most frames an animation may have (``--frames``): 1,000 s of GIF at 10 fps; beyond, the

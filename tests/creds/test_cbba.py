@@ -35,7 +35,8 @@ def _case(k: int):  # type: ignore[no-untyped-def]
 @pytest.mark.parametrize("k", range(40))
 def test_converges_conflict_free_feasible_observed_locked_first(k: int) -> None:
     inst, graph, mask, state = _case(k)
-    plan, info = plan_cbba(inst, graph=graph, observed=mask, state=state)
+    run = plan_cbba(inst, graph=graph, observed=mask, state=state)
+    plan, info = run.plan, run.info
     assert info["converged"], info
     routes = plan.routes
     flat = [j for r in routes for j in r]
@@ -60,7 +61,8 @@ def test_converges_conflict_free_feasible_observed_locked_first(k: int) -> None:
 @pytest.mark.parametrize("kind", GRAPHS)
 def test_paper_instance_every_graph_saves_what_it_plans(kind: str) -> None:
     inst = generators.paper(20, "heterogeneous", run=4)
-    plan, info = plan_cbba(inst, graph=_graph(kind, inst.n_uavs, 4))
+    run = plan_cbba(inst, graph=_graph(kind, inst.n_uavs, 4))
+    plan, info = run.plan, run.info
     assert info["converged"]
     assert sum(len(r) for r in plan.routes) >= 15
     assert not evaluate(inst, plan).fire_missed[[j for r in plan.routes for j in r]].any()

@@ -31,7 +31,8 @@ def test_first_step_is_the_global_cheapest_insertion():
         for c, j in zip(insertion_costs(prob, a, cost, schedule(prob, a, cost, ()))[0],
                         a.candidates, strict=True)
     )
-    plan, info = plan_greedy(inst)
+    run = plan_greedy(inst)
+    plan, info = run.plan, run.info
     assert best[2] in plan.routes[best[1]]
     assert info["steps"] == len(plan.assigned())
 

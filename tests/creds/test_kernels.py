@@ -37,7 +37,7 @@ def test_quench_kernel_is_the_physics_rule_bit_for_bit(r: float, q: float, s: fl
     rc = q / (2.0 * math.pi * s) if s > 0 else math.inf
     coef = rc / s if s > 0 else 0.0
     want = physics.quench_time_scalar(r, q, s)
-    got = kernels._quench(r, rc, coef, q, s)
+    got = kernels.compiled("_quench")(r, rc, coef, q, s)
     assert got == want or (math.isinf(got) and math.isinf(want))
     arr = float(physics.quench_time_from_radius(np.array([r]), q, s)[0])
     assert arr == want or (math.isinf(arr) and math.isinf(want))
@@ -269,7 +269,7 @@ def _search_heat(c: dict, field: Any) -> tuple:
 @pytest.mark.parametrize("seed", range(40))
 def test_search_heat_is_the_temperature_field(seed: int) -> None:
     """Temperatures to 1e-9 K, the blind test, the rows sent to the reference, the fires."""
-    from creds.oms import TemperatureField
+    from creds.mission.oms import TemperatureField
 
     c = _field_case(seed)
     field = TemperatureField()
@@ -289,7 +289,7 @@ def test_search_heat_is_the_temperature_field(seed: int) -> None:
 @pytest.mark.parametrize("seed", range(40))
 def test_heat_exponents_and_gradient_are_the_reference_bit_for_bit(seed: int) -> None:
     """``rise * exp(arg)`` is TemperatureField's masked heat; field_gradient its gradient."""
-    from creds.oms import TemperatureField
+    from creds.mission.oms import TemperatureField
 
     c = _field_case(seed)
     field = TemperatureField()
@@ -315,7 +315,7 @@ def test_heat_exponents_and_gradient_are_the_reference_bit_for_bit(seed: int) ->
 @pytest.mark.parametrize("seed", range(20))
 def test_boundary_room_is_the_distance_to_the_border(seed: int) -> None:
     """Against the border crossing found by bisection along the heading."""
-    from creds.oms import distance_to_boundary
+    from creds.mission.oms import distance_to_boundary
 
     rng = np.random.default_rng(seed)
     pos = rng.uniform(0, 1000, (50, 2))
@@ -342,7 +342,7 @@ def _new_flights_reference(state: Any, uavs: np.ndarray, pos: np.ndarray,
                            rng: np.random.Generator, params: Any, width: float,
                            height: float) -> None:
     """The numpy new_flights the kernel replaced (written out, as it was)."""
-    from creds.oms import LEVY, levy_lengths
+    from creds.mission.oms import LEVY, levy_lengths
 
     l_max = params.levy_max if params.levy_max is not None else math.hypot(width, height)
     ang = rng.uniform(0.0, 2.0 * math.pi, size=uavs.size)
@@ -375,7 +375,7 @@ def _new_flights_reference(state: Any, uavs: np.ndarray, pos: np.ndarray,
 @pytest.mark.parametrize("seed", range(30))
 def test_new_flights_kernel_is_the_numpy_rule(seed: int) -> None:
     """Headings, wall reflections, truncated lengths and the random draws, bit for bit."""
-    from creds.oms import OMSParams, OMSState, new_flights
+    from creds.mission.oms import OMSParams, OMSState, new_flights
 
     rng = np.random.default_rng(seed)
     m = 12

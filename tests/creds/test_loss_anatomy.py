@@ -9,8 +9,8 @@ from typing import Any
 import pytest
 
 from creds.edf import solve as edf
-from creds.loss_anatomy import REASONS, loss_anatomy, shares
 from creds.mission import simulate
+from creds.mission.loss_anatomy import REASONS, loss_anatomy, shares
 from instances import Instance, Plan, Result
 
 

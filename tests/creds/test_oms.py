@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from creds.mission import SEARCH, simulate
-from creds.oms import (
+from creds.mission.oms import (
     BROWNIAN,
     DDB,
     LEVY,

@@ -95,11 +95,11 @@ def test_the_paths_agree_on_the_raw_kernel_outputs() -> None:
        s=st.sampled_from([0.0, 1e-4, 0.01, 0.075, 0.3, 2.0]), dt=st.floats(-50.0, 5e3))
 def test_the_compiled_physics_is_the_plain_one_bit_for_bit(r: float, q: float, s: float,
                                                              dt: float) -> None:
-    jit = kernels._build()
     rc = q / (2.0 * math.pi * s) if s > 0 else math.inf
     coef = rc / s if s > 0 else 0.0
-    for name, args in (("_quench", (r, rc, coef, q, s)), ("_radius", (r, s, 0.0, dt))):
-        a, b = jit[name](*args), kernels._PY[name](*args)
+    for name, args in (("_quench", (r, rc, coef, q, s)), ("_radius", (r, s, 0.0, dt)),
+                       ("_start", (dt, r)), ("_in_time", (dt, r))):
+        a, b = kernels.compiled(name)(*args), kernels.plain(name)(*args)
         assert math.copysign(1.0, a) == math.copysign(1.0, b)
         assert a == b or (math.isinf(a) and math.isinf(b))
 

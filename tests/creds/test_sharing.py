@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from creds.mission import simulate
+from creds.mission.sharing import components, links
 from creds.planner import solve_creds
-from creds.sharing import components, links
 from instances import Instance, Result, generators
 
 

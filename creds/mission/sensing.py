@@ -1,7 +1,7 @@
 """Sensing in the mission: when a UAV first has a fire within its sensing radius, and what it then knows.
 
 :class:`Sensing` is the part of the mission's event loop
-(:class:`creds.mission._Sim`) that finds detections and records them.
+(:class:`creds.mission.simulation._Sim`) that finds detections and records them.
 
 * ``full`` observability: every ignited fire is known to every UAV at its
   ignition (an ``ignite`` event).
@@ -10,7 +10,7 @@
   straight segment (:func:`creds.kernels.detection_times`, exact); the
   detection is a ``detect`` event and goes into ``known[i, j]`` (the paper's
   ``D_i``: knowledge is kept). What the other UAVs learn of it is
-  :mod:`creds.sharing`'s business (:meth:`creds.sharing.Sharing.share`).
+  :mod:`creds.mission.sharing`'s business (:meth:`creds.mission.sharing.Sharing.share`).
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from . import kernels
-from .mission_results import ACTIVE
+from .. import kernels
+from .results import ACTIVE
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -47,11 +47,11 @@ class Sensing:
     pending: set[int]
 
     if TYPE_CHECKING:  # provided by the other mixins of the event loop
-        def positions(self, t: float) -> FloatArray: ...  # creds.search_loop.SearchLoop
+        def positions(self, t: float) -> FloatArray: ...  # creds.mission.search_loop.SearchLoop
 
-        def segment_positions(self, t: float) -> FloatArray: ...  # creds.search_loop.SearchLoop
+        def segment_positions(self, t: float) -> FloatArray: ...  # creds.mission.search_loop.SearchLoop
 
-        def share(self, t: float, i: int, j: int) -> None: ...  # creds.sharing.Sharing
+        def share(self, t: float, i: int, j: int) -> None: ...  # creds.mission.sharing.Sharing
 
     def next_detection(self, t: float) -> tuple[float, npt.NDArray[np.bool_]]:
         """Earliest time ``>= t`` some UAV senses a fire it does not know, and the pairs then."""

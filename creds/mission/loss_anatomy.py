@@ -1,6 +1,6 @@
 """Why a mission lost a fire: the loss anatomy, read from the mission's own record.
 
-:func:`loss_anatomy` classifies every fire a :class:`~creds.mission_results.MissionResult`
+:func:`loss_anatomy` classifies every fire a :class:`~creds.mission.results.MissionResult`
 lost into one primary reason, the first of :data:`REASONS` that applies:
 
 ``never_detected``
@@ -46,12 +46,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .mission_results import QUENCH, TRAVEL
+from instances import physics
+
+from .results import QUENCH, TRAVEL
 
 if TYPE_CHECKING:
     from instances import Instance
 
-    from .mission_results import MissionResult
+    from .results import MissionResult
 
 REASONS = ("never_detected", "known_too_late", "never_planned", "dropped", "skipped", "queued")
 
@@ -100,7 +102,7 @@ def earliest_start(result: MissionResult, instance: Instance, i: int, j: int, t:
         else:
             frac = 0.0 if t1 <= t0 or not math.isfinite(t1) else min(1.0, max(0.0, (t - t0) / (t1 - t0)))
             free, px, py = t, x0 + frac * (x1 - x0), y0 + frac * (y1 - y0)
-    return max(free + math.hypot(cx - px, cy - py) / v, float(instance.ignition_time[j]))
+    return physics.start_time(free + math.hypot(cx - px, cy - py) / v, float(instance.ignition_time[j]))
 
 
 def knowledge(result: MissionResult, instance: Instance) -> np.ndarray:

@@ -1,14 +1,14 @@
 """Motion and search of the mission's UAVs: straight segments, OMS steps on the ``dt`` clock, blind Lévy walks.
 
 :class:`SearchLoop` is the part of the mission's event loop
-(:class:`creds.mission._Sim`) that moves the UAVs. Every UAV flies a
+(:class:`creds.mission.simulation._Sim`) that moves the UAVs. Every UAV flies a
 sequence of straight segments ``(t0, t1, p0, p1)``; the current one is held in
 the arrays ``p0, p1, s0, s1`` (read by the compiled kernels
 :func:`creds.kernels.segment_positions` and :func:`creds.kernels.detection_times`)
 and every segment is appended to the history ``hist`` (rows ``t0 t1 x0 y0 x1 y1
 mode level``).
 
-Searching (partial observability, :mod:`creds.oms`): a UAV that can still
+Searching (partial observability, :mod:`creds.mission.oms`): a UAV that can still
 sense something steps to the next tick of the global ``dt`` clock; a *blind*
 UAV (it knows every fire that is or will be burning) flies a pure Lévy walk
 that is generated lazily and never becomes an event.
@@ -24,9 +24,9 @@ import numpy.typing as npt
 
 from instances import Instance
 
-from . import kernels
-from .mission_results import SEARCH
+from .. import kernels
 from .oms import LEVY, OMSParams, OMSState, levy_walk, oms_step
+from .results import SEARCH
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -172,7 +172,7 @@ class SearchLoop:
         out nor known to it) steps to the next tick of the ``dt`` clock. A
         *blind* UAV, which knows every fire that is or will be burning, feels
         ambient temperature everywhere and can detect nothing new, so its
-        search is a pure Lévy walk (:func:`creds.oms.levy_walk`, the law of
+        search is a pure Lévy walk (:func:`creds.mission.oms.levy_walk`, the law of
         level 1), generated lazily and never an event.
         """
         idx = self._idx_buf

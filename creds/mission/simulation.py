@@ -7,7 +7,7 @@ per-step trace.
 
 Model
 -----
-* **UAV modes.** ``search`` (OMS, :mod:`creds.oms`, partial observability
+* **UAV modes.** ``search`` (OMS, :mod:`creds.mission.oms`, partial observability
   only), ``travel`` (straight line at ``v_i`` to a fire centre), ``quench``
   (hovering at the centre) and ``idle`` (nothing to do and nothing to find:
   full observability with an empty route).
@@ -23,8 +23,10 @@ Model
   their ignition time (before it they can be neither sensed nor planned).
 * **Routes** are executed with the evaluator's semantics (``docs/design.md``): on
   leaving for the next fire ``j`` of its route, UAV ``i`` computes its start
-  ``max(t + d / v_i, t0_j)``; a start not strictly before ``tau_d_ij`` is a
-  miss, and the UAV skips ``j`` (no travel, no time).
+  by the timing rule (:func:`instances.physics.start_time`: on arrival at
+  ``t + d / v_i``, never before ``t0_j``); a start not strictly before
+  ``tau_d_ij`` (:func:`instances.physics.in_time`) is a miss, and the UAV
+  skips ``j`` (no travel, no time).
 * **Locking and replanning.** Once a UAV has started travelling to a fire,
   that task is locked (the paper). The team replans whenever a fire that is
   not yet started becomes newly known to some UAV (a detection under partial
@@ -37,7 +39,7 @@ Model
 * **Observability.** ``full``: every ignited fire is known to every UAV.
   ``partial``: UAV ``i`` knows the fires whose centre has come within
   ``r_sen_i`` of it since their ignition (the paper's ``D_i``; knowledge is
-  kept) and, depending on ``sharing`` (:mod:`creds.sharing`), what the others
+  kept) and, depending on ``sharing`` (:mod:`creds.mission.sharing`), what the others
   told it: ``"none"`` (the default) shares nothing (the paper's ``D_i``,
   what ``creds paper`` runs), ``"graph"`` floods each detection at once over
   the communication graph (links between UAVs closer than ``comm_range``;
@@ -57,18 +59,15 @@ Model
 
 Metrics (:class:`MissionResult`): ``success``, ``completion_time`` (clock when
 the last fire was quenched; ``nan`` unless success), ``quench_time`` (sum of
-quench durations), ``fer`` (the evaluator's fire expansion ratio over started
-fires), ``area``, ``n_replans`` (planner calls after the initial one),
+quench durations), ``fer`` (the fire expansion ratio over started fires,
+:func:`instances.evaluate.expansion_ratio`), ``area``, ``n_replans`` (planner calls after the initial one),
 per-replan consensus ``iterations`` and ``converged`` when the planner reports
 them in ``Result.info``, ``distance`` (total metres flown), ``search_time``
 (total UAV-seconds in search), ``failed_fire`` and ``failed_time``, per-fire
 detection / start / completion times, the event log and the :class:`Trace`.
 
-Where the code lives: this module holds the event loop (:class:`_Sim`: routes,
-quench, replanning, the loop) and :func:`simulate`; the results are in
-:mod:`creds.mission_results`, sensing in :mod:`creds.sensing`, sharing of
-detections in :mod:`creds.sharing`, motion and search in
-:mod:`creds.search_loop` (each a mixin of :class:`_Sim`).
+This module holds the event loop (:class:`_Sim`: routes, quench, replanning,
+the loop) and :func:`simulate`; :mod:`creds.mission` lists the others.
 """
 
 from __future__ import annotations
@@ -82,9 +81,11 @@ import numpy as np
 import numpy.typing as npt
 
 from instances import Instance, MissionState, Result, check_objective, physics
+from instances.evaluate import expansion_ratio
 
-from . import kernels
-from .mission_results import (
+from .. import kernels
+from .oms import OMSParams, OMSState
+from .results import (
     ACTIVE,
     IDLE,
     LOST,
@@ -97,8 +98,6 @@ from .mission_results import (
     Replan,
     Trace,
 )
-from .mission_results import MODE_NAMES as MODE_NAMES  # re-exported
-from .oms import OMSParams, OMSState
 from .search_loop import SearchLoop
 from .sensing import Sensing
 from .sharing import SHARING, Sharing
@@ -107,11 +106,7 @@ kernels.warm_up("mission")  # motion, sensing and OMS kernels: no mission pays f
 
 FloatArray = npt.NDArray[np.float64]
 
-# fire status (the names of earlier versions)
-_ACTIVE, _QUENCHING, _OUT, _LOST = ACTIVE, QUENCHING, OUT, LOST
-
 OBSERVABILITY = ("full", "partial")
-_INFO_ITER_KEYS = ("iterations", "consensus_iterations", "n_iterations")
 
 #: The planners of this package by name. Every registered method (exact solvers and
 #: plug-ins included) is reached through :mod:`analysis.registry`: pass its
@@ -217,9 +212,8 @@ class _Sim(SearchLoop, Sensing, Sharing):
             if self.status[j] != ACTIVE:
                 continue
             fx, fy = float(self.fxy[j, 0]), float(self.fxy[j, 1])
-            arrive = t + math.hypot(fx - px, fy - py) / v
-            ts = max(arrive, float(self.t0[j]))
-            if not ts < self.deadlines[i, j]:
+            ts = physics.start_time(t + math.hypot(fx - px, fy - py) / v, float(self.t0[j]))
+            if not physics.in_time(ts, float(self.deadlines[i, j])):
                 self.events.append((t, "skip", i, j))
                 continue
             self.target[i] = j
@@ -275,7 +269,7 @@ class _Sim(SearchLoop, Sensing, Sharing):
         self._check(routes, locked, observed, done)
         self.learn_bids(t, routes)
         info = res.info or {}
-        iters = next((int(info[k]) for k in _INFO_ITER_KEYS if info.get(k) is not None), None)
+        iters = None if info.get("iterations") is None else int(info["iterations"])
         conv = info.get("converged")
         msgs, nbytes = info.get("messages"), info.get("bytes")
         self.replans.append(Replan(t, trigger, routes, int(observed.any(axis=0).sum()), iters,
@@ -467,7 +461,7 @@ def simulate(
     objective
         Objective handed to the planner.
     sharing, comm_range
-        Detection sharing under partial observability (:mod:`creds.sharing`):
+        Detection sharing under partial observability (:mod:`creds.mission.sharing`):
         ``"graph"`` floods each detection at once over the communication graph
         (links between UAVs closer than ``comm_range`` m; ``None`` = complete
         graph); ``"none"`` keeps it local (the paper's ``D_i``); ``"hops"``
@@ -479,7 +473,7 @@ def simulate(
     dt
         Search step (s); searching UAVs move on the clock ``k dt``.
     oms
-        Search parameters (:class:`creds.oms.OMSParams`).
+        Search parameters (:class:`creds.mission.oms.OMSParams`).
     stop_on_loss
         End the mission at the first lost fire (default) or keep going.
     record_trace
@@ -554,9 +548,9 @@ def simulate(
     completion = np.where(out, sim.completion, np.nan)
     qdur = np.where(out, sim.completion - sim.start, np.nan)
     a_start = np.pi * sim.r_start[started_mask] ** 2
-    a0 = inst.initial_area[started_mask].sum()
     area = float(a_start.sum())
-    fer = float((area - a0) / a0) if started_mask.any() and a0 > 0 else 0.0
+    n_started = int(started_mask.sum())
+    fer = expansion_ratio(area, float(inst.initial_area[started_mask].sum()), n_started)
     dist, search, quench = sim.uav_totals(end)
     trace = sim.trace(end, trace_dt or max(dt, 1.0)) if record_trace else None
     failed_fire = inst.fire_ids[sim.failed[0]] if sim.failed is not None else None
@@ -575,7 +569,7 @@ def simulate(
         quench_time=float(np.nansum(qdur)) if out.any() else 0.0,
         fer=fer,
         area=area,
-        mitigated=int(started_mask.sum()),
+        mitigated=n_started,
         n_fires=n,
         n_replans=max(len(sim.replans) - 1, 0),
         replans=tuple(sim.replans),

@@ -1,7 +1,7 @@
 """Sharing of detections between the mission's UAVs (partial observability).
 
 :class:`Sharing` is the part of the mission's event loop
-(:class:`creds.mission._Sim`) that decides who learns a detection. The
+(:class:`creds.mission.simulation._Sim`) that decides who learns a detection. The
 communication graph at time ``t`` links two UAVs closer than ``comm_range``
 metres at ``t`` (``None``: every pair, a complete graph), as
 :func:`creds.comm.range_limited` does for the planner.
@@ -43,7 +43,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from .mission_results import ACTIVE
+from .results import ACTIVE
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -96,7 +96,7 @@ class Sharing:
     deliveries: list[tuple[float, int, int, int]]
 
     if TYPE_CHECKING:  # provided by the other mixins of the event loop
-        def positions(self, t: float) -> FloatArray: ...  # creds.search_loop.SearchLoop
+        def positions(self, t: float) -> FloatArray: ...  # creds.mission.search_loop.SearchLoop
 
     def learn_bids(self, t: float, routes: tuple[tuple[int, ...], ...]) -> None:
         """``sharing="bids"``: every UAV learns, at ``t``, each fire a UAV's route now holds."""

@@ -1,8 +1,8 @@
 """What a simulated mission returns: :class:`MissionResult`, its :class:`Replan` records and :class:`Trace`.
 
 Also the mode and fire-status codes shared by the mission modules
-(:mod:`creds.mission`, :mod:`creds.sensing`, :mod:`creds.sharing`,
-:mod:`creds.search_loop`).
+(:mod:`creds.mission`, :mod:`creds.mission.sensing`, :mod:`creds.mission.sharing`,
+:mod:`creds.mission.search_loop`).
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ class Trace:
         ``(k, m)`` UAV modes, codes into :data:`MODE_NAMES`.
     levels
         ``(k, m)`` OMS level while searching (codes into
-        :data:`creds.oms.LEVEL_NAMES`), ``-1`` otherwise.
+        :data:`creds.mission.oms.LEVEL_NAMES`), ``-1`` otherwise.
     radii
         ``(k, n)`` fire radii (m): ``nan`` before ignition, ``0`` once out.
     known
