@@ -40,8 +40,8 @@ link and iteration, ``info["bytes"]`` their size
 (:func:`creds.comm.beliefs_message_bytes` with the timestamps of the CBBA
 table).
 
-Written with Python floats and lists on the small per-UAV arrays: each UAV's
-marginal gains are recomputed only when its path changed.
+Each UAV's path schedule and marginal gains are compiled kernels
+(:mod:`creds.kernels.cbba`), recomputed only when its path changed.
 """
 
 from __future__ import annotations
@@ -63,14 +63,13 @@ from instances import (
     check_options,
     make_result,
 )
-from instances.physics import in_time, quench_time_coef, radius_scalar, start_time
 
 from . import comm, kernels
 from .consensus import NONE, Beliefs, consensus_round
 from .costs import build_problem, get_cost
 from .planner_run import PlannerRun
 
-kernels.warm_up("consensus")  # the rounds consensus_round calls: no planning call pays for them
+kernels.warm_up("consensus", "cbba")  # the rounds and the gains: no planning call pays for them
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -79,94 +78,24 @@ if TYPE_CHECKING:
 OPTIONS = ("graph", "comm_range", "discount", "w1", "max_iter", "max_bundle")
 
 
-class _Agent:
-    """One UAV's data as Python lists (times relative to the planning clock)."""
+def _gains(kp: kernels.KProblem, i: int, path: list[int], k: float, n: int, cand: list[int],
+           gain: npt.NDArray[np.float64], pos: npt.NDArray[np.int64]) -> list[tuple[int, float, int]]:
+    """``(fire, gain, position)`` of UAV ``i``'s candidates with a feasible insertion, in order.
 
-    __slots__ = ("i", "v", "q", "origin", "d0", "dl", "crit", "coef", "cand")
-
-    def __init__(self, i: int, v: float, q: float, origin: float, d0: list[float],
-                 dl: list[float], crit: list[float], coef: list[float], cand: list[int]):
-        self.i, self.v, self.q, self.origin = i, v, q, origin
-        self.d0, self.dl, self.crit, self.coef, self.cand = d0, dl, crit, coef, cand
-
-
-class _World:
-    """Fire data as Python lists, shared by the agents."""
-
-    def __init__(self, dist: list[list[float]], ign: list[float], r0: list[float],
-                 s: list[float], k: float):
-        self.dist, self.ign, self.r0, self.s, self.k = dist, ign, r0, s, k
-
-
-def _path_times(w: _World, a: _Agent, path: list[int]) -> tuple[list[float], list[float]] | None:
-    """Free time before each task (``len(path) + 1`` values) and start times; ``None`` if infeasible."""
-    before = [a.origin]
-    starts = []
-    t = a.origin
-    prev = -1
-    for j in path:
-        d = a.d0[j] if prev < 0 else w.dist[prev][j]
-        ts = start_time(t + d / a.v, w.ign[j])
-        if not in_time(ts, a.dl[j]):
-            return None
-        sj = w.s[j]
-        t = ts + quench_time_coef(radius_scalar(w.r0[j], sj, w.ign[j], ts), a.crit[j], a.coef[j],
-                                  a.q, sj)
-        starts.append(ts)
-        before.append(t)
-        prev = j
-    return before, starts
-
-
-def _gains(w: _World, a: _Agent, path: list[int], before: list[float], starts: list[float],
-           skip: set[int]) -> dict[int, tuple[float, int]]:
-    """Best marginal gain and position of every candidate not in ``path`` (feasible insertions only)."""
+    The path's schedule and the gains are compiled kernels
+    (:func:`creds.kernels.cbba_times`, :func:`creds.kernels.cbba_gains`).
+    """
     L = len(path)
-    k = w.k
-    # score of the suffix from position e on, as it is now
-    tail = [0.0] * (L + 1)
-    for e in range(L - 1, -1, -1):
-        tail[e] = tail[e + 1] + math.exp(k * starts[e])
-    out: dict[int, tuple[float, int]] = {}
-    dist, ign, r0, s = w.dist, w.ign, w.r0, w.s
-    v, q = a.v, a.q
-    for j in a.cand:
-        if j in skip:
-            continue
-        best, best_e = -math.inf, -1
-        dj = dist[j]
-        for e in range(L + 1):
-            d = a.d0[j] if e == 0 else dist[path[e - 1]][j]
-            ts = before[e] + d / v
-            if ts < ign[j]:
-                ts = ign[j]
-            if not ts < a.dl[j]:
-                continue
-            sj = s[j]
-            t = ts + quench_time_coef(r0[j] + sj * (ts - ign[j]), a.crit[j], a.coef[j], q, sj)
-            gain = math.exp(k * ts) - tail[e]
-            prev = j
-            ok = True
-            for x in range(e, L):
-                jj = path[x]
-                tx = t + (dj[jj] if prev == j else dist[prev][jj]) / v
-                if tx < ign[jj]:
-                    tx = ign[jj]
-                if not tx < a.dl[jj]:
-                    ok = False
-                    break
-                if tx == starts[x]:  # not delayed: the rest of the path is unchanged
-                    gain += tail[x]
-                    break
-                sx = s[jj]
-                gain += math.exp(k * tx)
-                t = tx + quench_time_coef(r0[jj] + sx * (tx - ign[jj]), a.crit[jj], a.coef[jj], q, sx)
-                prev = jj
-            if ok and gain > best:
-                best, best_e = gain, e
-        if best_e >= 0:
-            out[j] = (best, best_e)
-    return out
+    arr = np.array(path, dtype=np.int64)
+    before, starts = np.empty(L + 1), np.empty(max(L, 1))
+    feasible = kernels.cbba_times(kp, i, arr, L, before, starts)
+    assert feasible  # every held path is feasible
+    skip = np.zeros(n, dtype=np.bool_)
+    skip[arr] = True
+    kernels.cbba_gains(kp, i, arr, L, before, starts, k, skip, gain, pos)
+    K = len(cand)
+    return [(j, g, e) for j, g, e in zip(cand, gain[:K].tolist(), pos[:K].tolist(), strict=True)
+            if e >= 0]
 
 
 def plan_cbba(
@@ -238,18 +167,16 @@ def plan_cbba(
     cap = int(max_iter) if max_iter is not None else max(30, 3 * m + 6 * comm.diameter(adj))
     mb = math.inf if max_bundle is None else int(max_bundle)
     kp = prob.kp
-    world = _World(kp.dist.tolist(), kp.ign.tolist(), kp.r0.tolist(), kp.s.tolist(),
-                   math.log(float(discount)) / 60.0)
-    agents = [_Agent(i, float(kp.v[i]), float(kp.q[i]), float(kp.origin_time[i]), kp.d0[i].tolist(),
-                     kp.dl[i].tolist(), kp.crit[i].tolist(), kp.coef[i].tolist(),
-                     [int(j) for j in prob.agents[i].candidates])
-              for i in range(m)]
+    k = math.log(float(discount)) / 60.0
+    cands = [prob.agents[i].candidates.tolist() for i in range(m)]
+    width = max(kp.cand.shape[1], 1)
+    gain, pos = np.empty(width), np.empty(width, dtype=np.int64)
     beliefs = Beliefs(m, n)
     Y, Z = beliefs.Y, beliefs.Z
     bundles: list[list[int]] = [[] for _ in range(m)]  # in order of addition
     paths: list[list[int]] = [[] for _ in range(m)]
     bids: list[list[float]] = [[] for _ in range(m)]  # the bid of each bundle task (warped)
-    cache: list[tuple[list[float], list[float], dict[int, tuple[float, int]]] | None] = [None] * m
+    cache: list[list[tuple[int, float, int]] | None] = [None] * m  # (fire, gain, position)
     prev_Z = Z.copy()
     stable, it = 0, 0
     converged = time_hit = False
@@ -257,20 +184,15 @@ def plan_cbba(
     while True:
         it += 1
         # 1. bundle building, each UAV on its own beliefs
-        for a in agents:
-            i = a.i
+        for i in range(m):
             while len(bundles[i]) < mb:
                 entry = cache[i]
                 if entry is None:
-                    times = _path_times(world, a, paths[i])
-                    assert times is not None  # every held path is feasible
-                    entry = (times[0], times[1], _gains(world, a, paths[i], times[0], times[1],
-                                                        set(paths[i])))
-                    cache[i] = entry
+                    entry = cache[i] = _gains(kp, i, paths[i], k, n, cands[i], gain, pos)
                 cap_bid = bids[i][-1] if bids[i] else math.inf
                 best_j, best_g, best_e = -1, -math.inf, -1
                 Yi, Zi = Y[i], Z[i]
-                for j, (g, e) in entry[2].items():
+                for j, g, e in entry:
                     b = min(g, cap_bid)
                     if not b > 0.0:
                         continue

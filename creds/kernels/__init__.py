@@ -16,6 +16,8 @@ What is compiled, by module, and where its rules are documented:
   table with timestamps;
 * :mod:`~creds.kernels.planner`: one CREDS iteration, and the iterations up
   to a cap (:func:`creds.planner.plan_creds`);
+* :mod:`~creds.kernels.cbba`: CBBA's path times and marginal gains
+  (:mod:`creds.cbba`);
 * :mod:`~creds.kernels.motion` and :mod:`~creds.kernels.oms`: the mission's
   motion, sensing and search steps (:mod:`creds.mission`).
 
@@ -40,6 +42,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from .cbba import cbba_gains, cbba_times
 from .consensus import cbba_round, paper_round
 from .costs import _PRUNE_WORK as _PRUNE_WORK
 from .costs import (
@@ -108,7 +111,7 @@ __all__ = [
     "BASELINE", "COMPILED_OBJECTIVES", "DPMC", "GROUPS", "KINDS", "MODES", "MODE_ENV", "NONE",
     "OBJECTIVE", "PYTHON_WORK", "SLACK", "SQRT_PI", "BoolArray", "FloatArray", "IntArray",
     "KProblem", "KState", "active", "add_one", "as_kproblem", "boundary_room", "bundle_phase",
-    "cbba_round", "compiled", "conflicts", "current_mode", "detection_times", "ended",
+    "cbba_gains", "cbba_round", "cbba_times", "compiled", "conflicts", "current_mode", "detection_times", "ended",
     "field_gradient", "flights_finish", "greedy", "insertion", "iteration", "levy_chain", "mode",
     "new_state", "next_times", "objective_kind", "oms_finish", "oms_levels", "open_unknown",
     "paper_round", "path_schedule", "plain", "prepare", "refresh", "release", "release_all",

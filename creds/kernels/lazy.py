@@ -35,14 +35,14 @@ from . import warm
 from .registry import PLAIN
 
 #: Kernel groups of :func:`warm_up`, each loaded by the module that calls them.
-GROUPS = ("planner", "greedy", "costs", "consensus", "mission")
+GROUPS = ("planner", "greedy", "costs", "consensus", "cbba", "mission")
 #: Groups whose callers always want the compiled kernels: asking for them loads numba in
 #: ``auto`` mode. A mission steps its motion, sensing and OMS kernels thousands of times
 #: even on a small instance; :mod:`creds.greedy` and :mod:`creds.cbba` start their
 #: ``runtime_s`` clock before :func:`creds.costs.build_problem` would load numba, so they
 #: load it at their import (only ``creds``/``baseline`` plans, whose clock starts after
 #: :func:`prepare`, take the plain Python path).
-COMPILED_GROUPS = frozenset({"mission", "greedy", "consensus"})
+COMPILED_GROUPS = frozenset({"mission", "greedy", "consensus", "cbba"})
 #: UAV-fire pairs (``n_uavs * n_fires``, summed over a process's planning calls, this
 #: one included) from which numba is loaded (``auto`` mode; :func:`prepare`). Below it
 #: the kernels run as plain Python: CREDS plans the paper's 2 x 6 example in about 1 ms
@@ -215,7 +215,8 @@ def warm_up(*groups: str) -> None:
     iterations, which hold the bundle phase, the consensus rounds and the
     release), ``greedy`` (:mod:`creds.greedy`), ``costs``
     (:func:`creds.costs.schedule`, :func:`creds.costs.insertion_costs`),
-    ``consensus`` (the rounds on their own, for :mod:`creds.cbba`) and
+    ``consensus`` (the rounds on their own) and ``cbba`` (the path times and
+    gains of :mod:`creds.cbba`), and
     ``mission`` (motion, sensing and the OMS steps, for :mod:`creds.mission`).
     No argument: every group.
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .cbba import cbba_gains, cbba_times
 from .consensus import cbba_round, paper_round
 from .costs import insertion, path_schedule
 from .motion import (
@@ -71,6 +72,12 @@ def load(*groups: str) -> None:
     if "consensus" in want:
         paper_round(Y, Z, Y.copy(), Z.copy(), indptr, indices, rows)
         cbba_round(Y, Z, St, Y.copy(), Z.copy(), St.copy(), indptr, indices, 1.0, rows)
+    if "cbba" in want:
+        path = np.zeros(1, dtype=np.int64)
+        before, starts = np.zeros(2), np.zeros(1)
+        cbba_times(P, 0, path, 1, before, starts)
+        cbba_gains(P, 0, path, 1, before, starts, -0.001, np.zeros(n, dtype=np.bool_),
+                   np.zeros(2), np.zeros(2, dtype=np.int64))
     if "costs" in want:
         C = np.zeros(2)
         eta = np.zeros(2, dtype=np.int64)

@@ -10,11 +10,12 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 from analysis import registry
-from creds import comm
-from creds.cbba import _gains, _path_times, _World, plan_cbba, solve
+from creds import comm, kernels
+from creds.cbba import plan_cbba, solve
 from creds.costs import build_problem, get_cost
 from instances import Plan, evaluate, generators
 from tests.creds import random_cases
@@ -72,24 +73,30 @@ def test_gains_match_rescheduling_every_insertion() -> None:
     inst = generators.paper(12, "heterogeneous", run=2)
     prob = build_problem(inst, get_cost("sum_start"))
     kp = prob.kp
-    from creds.cbba import _Agent
+    k = math.log(0.9) / 60
+    cand = [int(j) for j in prob.agents[0].candidates]
 
-    w = _World(kp.dist.tolist(), kp.ign.tolist(), kp.r0.tolist(), kp.s.tolist(), math.log(0.9) / 60)
-    a = _Agent(0, float(kp.v[0]), float(kp.q[0]), float(kp.origin_time[0]), kp.d0[0].tolist(),
-               kp.dl[0].tolist(), kp.crit[0].tolist(), kp.coef[0].tolist(),
-               [int(j) for j in prob.agents[0].candidates])
-    path = a.cand[:3]
-    times = _path_times(w, a, path)
+    def path_times(path: list[int]) -> tuple[np.ndarray, np.ndarray] | None:
+        L = len(path)
+        before, starts = np.empty(L + 1), np.empty(max(L, 1))
+        ok = kernels.cbba_times(kp, 0, np.array(path, dtype=np.int64), L, before, starts)
+        return (before, starts[:L]) if ok else None
+
+    path = cand[:3]
+    times = path_times(path)
     assert times is not None
-    base = sum(math.exp(w.k * t) for t in times[1])
-    got = _gains(w, a, path, times[0], times[1], set(path))
-    for j in a.cand[3:]:
+    base = sum(math.exp(k * t) for t in times[1])
+    gain, pos = np.empty(len(cand)), np.empty(len(cand), dtype=np.int64)
+    kernels.cbba_gains(kp, 0, np.array(path, dtype=np.int64), len(path), times[0], times[1], k,
+                       np.isin(np.arange(inst.n_fires), path), gain, pos)
+    got = {j: (float(g), int(e)) for j, g, e in zip(cand, gain, pos, strict=True) if e >= 0}
+    for j in cand[3:]:
         best = -math.inf
         for e in range(len(path) + 1):
             p2 = path[:e] + [j] + path[e:]
-            t2 = _path_times(w, a, p2)
+            t2 = path_times(p2)
             if t2 is not None:
-                best = max(best, sum(math.exp(w.k * t) for t in t2[1]) - base)
+                best = max(best, sum(math.exp(k * t) for t in t2[1]) - base)
         if best == -math.inf:
             assert j not in got
         else:
