@@ -17,7 +17,6 @@ import numpy.typing as npt
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
-Int8Array = npt.NDArray[np.int8]
 
 #: "No winner" in the consensus' winners rows (:data:`creds.consensus.NONE`).
 NONE = -1

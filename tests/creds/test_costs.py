@@ -20,7 +20,6 @@ from creds.costs import (
     schedule,
 )
 from instances import MissionState, Plan, evaluate, generators, physics
-from instances.library import load
 
 
 def _by_hand(inst, i, path, t_ready=0.0, pos=None):
@@ -37,8 +36,8 @@ def _by_hand(inst, i, path, t_ready=0.0, pos=None):
     return out
 
 
-def test_dpmc_is_product_of_deadline_and_start_sums():
-    inst = load("paper-example")
+def test_dpmc_is_product_of_deadline_and_start_sums(example):
+    inst = example
     cost = DPMC()
     prob = build_problem(inst, cost)
     path = [0, 2, 1]  # f1, f3, f2 for U1 (the paper's path)
@@ -54,8 +53,8 @@ def test_dpmc_is_product_of_deadline_and_start_sums():
     assert np.allclose(sched.completion, [c for _, _, c in rows], rtol=1e-13)
 
 
-def test_baseline_is_sum_of_execution_times():
-    inst = load("paper-example")
+def test_baseline_is_sum_of_execution_times(example):
+    inst = example
     cost = Baseline()
     prob = build_problem(inst, cost)
     path = [4, 3]
@@ -65,8 +64,8 @@ def test_baseline_is_sum_of_execution_times():
     assert sched.cost == pytest.approx(rows[-1][2], rel=1e-13)
 
 
-def test_infeasible_path_costs_inf():
-    inst = load("paper-example")
+def test_infeasible_path_costs_inf(example):
+    inst = example
     cost = DPMC()
     prob = build_problem(inst, cost)
     # U2 can never start f2 in time (its deadline for U2 is negative)
@@ -133,10 +132,10 @@ def test_insertion_costs_match_brute_force(seed, cname, popup, length):
             assert vals[int(eta[k])] == pytest.approx(best, rel=1e-12)
 
 
-def test_feasibility_margin_is_conservative():
+def test_feasibility_margin_is_conservative(example):
     """A start within FEAS_TOL of the deadline is refused: the planner never claims a fire
     that floating-point noise could make the evaluator miss."""
-    inst = load("paper-example")
+    inst = example
     arrival = inst.uav_fire_distance[0, 5] / inst.speed[0]  # U1 straight to f6
     rc = inst.critical_radius[0, 5]
     s = inst.spread_rate[5]
@@ -150,8 +149,8 @@ def test_feasibility_margin_is_conservative():
         assert evaluate(var, Plan([[5], []])).mitigated == 1
 
 
-def test_locked_task_is_a_fixed_prefix():
-    inst = load("paper-example")
+def test_locked_task_is_a_fixed_prefix(example):
+    inst = example
     cost = DPMC()
     state = MissionState.at(inst, 10.0, locked=[2, None])
     prob = build_problem(inst, cost, state)
@@ -166,7 +165,7 @@ def test_locked_task_is_a_fixed_prefix():
     assert 2 not in a.candidates and 2 not in prob.agents[1].candidates
 
 
-def test_custom_cost_plugs_in():
+def test_custom_cost_plugs_in(example):
     class Makespan(PathCost):
         name = "makespan"
         n_terms = 1
@@ -177,7 +176,7 @@ def test_custom_cost_plugs_in():
         def combine(self, sums):
             return sums[0]
 
-    inst = load("paper-example")
+    inst = example
     cost = get_cost(Makespan())
     prob = build_problem(inst, cost)
     s = schedule(prob, prob.agents[0], cost, [0, 2])

@@ -10,11 +10,10 @@ from hypothesis import strategies as st
 from creds.costs import build_problem, get_cost, insertion_costs, schedule
 from creds.greedy import plan_greedy, solve
 from instances import evaluate, generators
-from instances.library import load
 
 
-def test_paper_example_greedy_matches_creds_paths():
-    inst = load("paper-example")
+def test_paper_example_greedy_matches_creds_paths(example):
+    inst = example
     res = solve(inst)
     assert [[inst.fire_ids[j] for j in r] for r in res.plan.routes] == [
         ["f1", "f3", "f2"], ["f5", "f6", "f4"]]
@@ -52,6 +51,6 @@ def test_greedy_plans_are_feasible_and_observed(seed, m, n, cost, partial):
     assert res.plan == solve(inst, observed=obs, cost=cost).plan
 
 
-def test_unknown_option():
+def test_unknown_option(example):
     with pytest.raises(ValueError, match="unknown option"):
-        solve(load("paper-example"), w1=3)
+        solve(example, w1=3)

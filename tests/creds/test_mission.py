@@ -14,6 +14,7 @@ from analysis import registry
 from creds.mission import QUENCH, SEARCH, TRAVEL, MissionResult, simulate
 from instances import Instance, Result, evaluate, generators
 from instances.library import load
+from tests.creds.mission_helpers import pos_at
 
 PLANNERS = ["edf"] + [
     pytest.param(name, marks=pytest.mark.skipif(not registry.available(name),
@@ -30,15 +31,6 @@ def _static_instances() -> list[Instance]:
     out += [generators.clustered(2, 7, 5)]
     return out
 
-
-def _pos_at(seg: np.ndarray, t: float) -> np.ndarray:
-    """Position on a UAV's exact segment history at time ``t``."""
-    k = int(np.searchsorted(seg[:, 0], t, side="right") - 1)
-    t0, t1, x0, y0, x1, y1 = seg[k, :6]
-    if not math.isfinite(t1) or t1 <= t0:
-        return np.array([x0, y0])
-    f = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
-    return np.array([x0 + f * (x1 - x0), y0 + f * (y1 - y0)])
 
 
 # ------------------------------------------------------------------ consistency (Done when)
@@ -103,8 +95,8 @@ def test_failure_records_the_lost_fire_and_its_last_deadline() -> None:
 
 # ------------------------------------------------------------------ the worked example (Done when)
 @pytest.mark.skipif(not registry.available("creds"), reason="creds.planner not importable yet")
-def test_paper_example_partial_uav_searches_after_its_path_empties() -> None:
-    inst = load("paper-example")
+def test_paper_example_partial_uav_searches_after_its_path_empties(example) -> None:
+    inst = example
     res = simulate(inst, "creds", "partial", seed=0)
     assert res.success
     first = res.plans[0].to_ids(inst)
@@ -136,7 +128,7 @@ def test_partial_detections_are_within_sensing_range(planner: str) -> None:
     detects = [(t, i, j) for t, k, i, j in res.events if k == "detect"]
     assert detects
     for t, i, j in detects:
-        d = float(np.linalg.norm(_pos_at(res.segments[i], t) - inst.fire_xy[j]))
+        d = float(np.linalg.norm(pos_at(res.segments[i], t) - inst.fire_xy[j]))
         assert d <= inst.sensing_radius[i] + 1e-6
     # nothing is planned before somebody has detected it
     for rp in res.replans:
@@ -283,8 +275,8 @@ def test_popup_fires_are_unknown_until_ignition() -> None:
             assert [r.time for r in res.replans[1:]] == sorted(np.unique(inst.ignition_time[late]))
 
 
-def test_trace_radii_follow_the_physics() -> None:
-    inst = load("paper-example")
+def test_trace_radii_follow_the_physics(example) -> None:
+    inst = example
     res = simulate(inst, "edf", "full", stop_on_loss=False, trace_dt=2.0)
     tr = res.trace
     assert tr is not None
@@ -302,8 +294,8 @@ def test_trace_radii_follow_the_physics() -> None:
             np.testing.assert_allclose(tr.positions[at, i], np.broadcast_to(inst.fire_xy[j], (at.sum(), 2)))
 
 
-def test_result_is_picklable_and_json_ready() -> None:
-    inst = load("paper-example")
+def test_result_is_picklable_and_json_ready(example) -> None:
+    inst = example
     res = simulate(inst, "edf", "partial", seed=1)
     back = pickle.loads(pickle.dumps(res))
     assert isinstance(back, MissionResult) and back.metrics() == res.metrics()
@@ -314,8 +306,8 @@ def test_result_is_picklable_and_json_ready() -> None:
     assert len(doc["trace"]["times"]) == len(doc["trace"]["positions"])
 
 
-def test_bad_arguments() -> None:
-    inst = load("paper-example")
+def test_bad_arguments(example) -> None:
+    inst = example
     with pytest.raises(ValueError, match="observability"):
         simulate(inst, "edf", "some")
     with pytest.raises(ValueError, match="sharing"):

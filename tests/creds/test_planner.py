@@ -15,7 +15,6 @@ from creds import comm
 from creds.costs import build_problem, get_cost, insertion_costs, schedule
 from creds.planner import plan_creds, solve_baseline, solve_creds
 from instances import MissionState, Plan, Status, evaluate, generators
-from instances.library import load
 
 F = {f"f{k}": k - 1 for k in range(1, 7)}  # paper-example fire ids -> indices
 
@@ -25,7 +24,7 @@ def ids(inst, routes):
 
 
 # --------------------------------------------------------------------------- worked example
-def test_paper_example_dpmc_full_observability():
+def test_paper_example_dpmc_full_observability(example):
     """The paper's worked example (supplementary material, full observability).
 
     Under DPMC the large fire f2 (r0 = 50 m) has the earliest deadline for U1
@@ -37,7 +36,7 @@ def test_paper_example_dpmc_full_observability():
     before its deadline. The paper's paths are reproduced exactly:
     mu1 = [1, 3, 2], mu2 = [5, 6, 4], and every fire is mitigated.
     """
-    inst = load("paper-example")
+    inst = example
     res = solve_creds(inst)
     assert res.status == Status.FEASIBLE
     assert ids(inst, res.plan.routes) == [["f1", "f3", "f2"], ["f5", "f6", "f4"]]
@@ -56,14 +55,14 @@ def test_paper_example_dpmc_full_observability():
     assert math.isinf(C[list(a.candidates).index(F["f4"])])
 
 
-def test_paper_example_baseline_leaves_f2_out():
+def test_paper_example_baseline_leaves_f2_out(example):
     """The baseline bids execution times: f2's is by far U1's largest (920 s against
     8-48 s for the others), so f2 is only considered after the small fires are in U1's
     path, and by then no position keeps it before its 130 s deadline. f2 is left out
     and the mission fails, as in the paper. (The paper's baseline paths are
     [1, 3, 6], [5, 4]; ours are [1, 3, 4, 6], [5]: the same failure, f2 excluded; the
     order of the small fires depends on details the paper does not give.)"""
-    inst = load("paper-example")
+    inst = example
     res = solve_baseline(inst)
     assert F["f2"] not in res.plan.assigned()
     assert not res.evaluation.success and res.evaluation.mitigated == 5
@@ -76,10 +75,10 @@ def test_paper_example_baseline_leaves_f2_out():
     assert math.isinf(C[list(a.candidates).index(F["f2"])])
 
 
-def test_paper_example_partial_observability_bundles_and_paths():
+def test_paper_example_partial_observability_bundles_and_paths(example):
     """Partial observability (300 m sensing): U1 sees f1-f4, U2 sees f4 and f5. The paper
     gives bundles [2, 1, 3] and [5, 4] and paths [1, 3, 2] and [5, 4]: reproduced."""
-    inst = load("paper-example")
+    inst = example
     obs = inst.uav_fire_distance < inst.sensing_radius[:, None]
     assert obs.astype(int).tolist() == [[1, 1, 1, 1, 0, 0], [0, 0, 0, 1, 1, 0]]
     res = solve_creds(inst, observed=obs)
@@ -168,8 +167,8 @@ def test_plan_from_mid_mission_state_keeps_locked_first_and_skips_done():
         assert not ev.fire_missed[res.plan.assigned()].any()
 
 
-def test_locked_task_too_late_stays_first_and_costs_nothing():
-    inst = load("paper-example")
+def test_locked_task_too_late_stays_first_and_costs_nothing(example):
+    inst = example
     # U2 locked on f2, which it can never start before its deadline
     state = MissionState.at(inst, 0.0, locked=[None, 1])
     res = solve_creds(inst, state=state)
@@ -180,8 +179,8 @@ def test_locked_task_too_late_stays_first_and_costs_nothing():
 
 
 # --------------------------------------------------------------------------- API and CLI
-def test_options_are_validated():
-    inst = load("paper-example")
+def test_options_are_validated(example):
+    inst = example
     with pytest.raises(ValueError, match="unknown option"):
         solve_creds(inst, colour="red")
     with pytest.raises(ValueError, match="bundle"):
@@ -194,8 +193,8 @@ def test_options_are_validated():
         solve_creds(inst, graph=comm.line(2), comm_range=10.0)
 
 
-def test_comm_range_and_disconnected_team():
-    inst = load("paper-example")  # UAVs ~550 m apart
+def test_comm_range_and_disconnected_team(example):
+    inst = example  # UAVs ~550 m apart
     apart = solve_creds(inst, comm_range=100.0)
     assert apart.info["components"] == 2 and apart.info["rules"] == "cbba"
     apart.plan.validate(inst)
@@ -215,8 +214,8 @@ def test_info_has_per_iteration_statistics():
     assert sum(info["stats"]["added"]) >= res.evaluation.mitigated
 
 
-def test_registry_and_cli(capsys):
-    inst = load("paper-example")
+def test_registry_and_cli(example, capsys):
+    inst = example
     for name in ("creds", "baseline", "greedy"):
         assert registry.available(name)
         assert registry.get(name)(inst).status == Status.FEASIBLE
@@ -249,8 +248,8 @@ def test_time_limit_and_max_bundle():
     assert capped.info["converged"]
 
 
-def test_cbba_rules_on_complete_graph_agree_with_paper_rules_on_the_example():
-    inst = load("paper-example")
+def test_cbba_rules_on_complete_graph_agree_with_paper_rules_on_the_example(example):
+    inst = example
     assert plan_creds(inst, rules="cbba").plan == plan_creds(inst, rules="paper").plan
 
 

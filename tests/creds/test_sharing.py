@@ -12,17 +12,7 @@ from creds.mission import simulate
 from creds.mission.sharing import components, links
 from creds.planner import solve_creds
 from instances import Instance, Result, generators
-
-
-def _pos_at(seg: np.ndarray, t: float) -> np.ndarray:
-    """Position on a UAV's exact segment history at time ``t``."""
-    k = int(np.searchsorted(seg[:, 0], t, side="right") - 1)
-    k = max(k, 0)
-    t0, t1, x0, y0, x1, y1 = seg[k, :6]
-    if not math.isfinite(t1) or t1 <= t0:
-        return np.array([x0, y0])
-    f = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
-    return np.array([x0 + f * (x1 - x0), y0 + f * (y1 - y0)])
+from tests.creds.mission_helpers import pos_at
 
 
 def _knowledge(res: Any, m: int, t: float) -> list[set[int]]:
@@ -92,7 +82,7 @@ def test_hops_deliver_only_along_links_one_hop_per_tick(run: int, comm_range: fl
         # on a tick of the hop clock
         assert abs(t / 2.0 - round(t / 2.0)) < 1e-9
         # along a link at that instant
-        d = float(np.hypot(*(_pos_at(res.segments[s], t) - _pos_at(res.segments[r], t))))
+        d = float(np.hypot(*(pos_at(res.segments[s], t) - pos_at(res.segments[r], t))))
         assert d <= comm_range + 1e-6
         # the sender knew it before the tick; if it had it from a relay, a tick
         # before at least: one hop per tick
