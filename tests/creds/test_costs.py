@@ -216,3 +216,29 @@ def test_batched_insertion_equals_per_uav(seed, cname, lengths):
         sub = a.candidates[::2]
         Cs, _ = insertion_costs(prob, a, cost, s, sub)
         np.testing.assert_array_equal(Cs, insertion_costs(prob, a, cost, s)[0][::2])
+
+
+def test_objective_costs_are_built_from_the_objective(example):
+    """An additive objective is a path cost (compiled for the built-in ones); makespan is refused."""
+    from creds.costs import AreaCost, ObjectiveCost, SumStartCost, objective_cost
+    from instances import objectives
+
+    assert isinstance(objective_cost("area"), AreaCost) and objective_cost("area").kind >= 0
+    assert isinstance(get_cost("sum_start"), SumStartCost) and get_cost("sum_start").kind >= 0
+    with pytest.raises(ValueError, match="cannot model the objective 'makespan'"):
+        objective_cost("makespan")
+    toy = objectives.register(objectives.Objective(
+        "toy_completion", "s", "summed completion times", lambda s, a, c: c))
+    try:
+        cost = get_cost("toy_completion")
+        assert isinstance(cost, ObjectiveCost) and cost.kind == -1  # not compiled: Python
+        prob = build_problem(example, cost)
+        sched = schedule(prob, prob.agents[0], cost, [0, 2])
+        assert sched.feasible
+        assert sched.cost == pytest.approx(float(np.sum(sched.completion)))
+        area = schedule(prob, prob.agents[0], AreaCost(), [0, 2])
+        assert area.cost == pytest.approx(float(np.sum(
+            evaluate(example, Plan([[0, 2], []])).fire_area_start[[0, 2]])))
+        assert toy.additive
+    finally:
+        objectives.unregister("toy_completion")
