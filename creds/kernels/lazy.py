@@ -34,7 +34,7 @@ from typing import Any
 from . import warm
 from .registry import PLAIN
 
-#: Kernel groups of :func:`warm_up`, each loaded by the module that calls them.
+#: Kernel groups of :func:`warm_up` (each but ``costs`` asked for by the module that calls them).
 GROUPS = ("planner", "greedy", "costs", "consensus", "cbba", "mission")
 #: Groups whose callers always want the compiled kernels: asking for them loads numba in
 #: ``auto`` mode. A mission steps its motion, sensing and OMS kernels thousands of times
@@ -211,14 +211,14 @@ def warm_up(*groups: str) -> None:
 
     Loading one kernel from numba's cache costs some 10 ms, so each module
     asks only for what it calls, at its import, and no call it makes pays for
-    it: ``planner`` (:func:`creds.planner.plan_creds`: the schedules and the
-    iterations, which hold the bundle phase, the consensus rounds and the
-    release), ``greedy`` (:mod:`creds.greedy`), ``costs``
-    (:func:`creds.costs.schedule`, :func:`creds.costs.insertion_costs`),
-    ``consensus`` (the rounds on their own) and ``cbba`` (the path times and
-    gains of :mod:`creds.cbba`), and
-    ``mission`` (motion, sensing and the OMS steps, for :mod:`creds.mission`).
-    No argument: every group.
+    it: ``planner`` (:mod:`creds.planner`: the schedules and the iterations,
+    which hold the bundle phase, the consensus rounds and the release),
+    ``greedy`` (:mod:`creds.greedy`), ``consensus`` and ``cbba`` (the rounds,
+    the path times and the gains, :mod:`creds.cbba`) and ``mission`` (motion,
+    sensing and the OMS steps, :mod:`creds.mission`). ``costs`` (the kernels
+    of :func:`creds.costs.schedule` and :func:`creds.costs.insertion_costs`
+    on their own) is asked for by no module: their first call loads them. No
+    argument: every group.
 
     While the plain Python kernels are bound (``auto`` mode before any large call,
     or ``python`` mode) the groups are remembered and loaded when numba is
