@@ -1,0 +1,97 @@
+"""Message accounting of the exchange: what its UAVs send each other, counted and sized.
+
+Sizes are in bytes, with the field sizes of :mod:`creds.comm` (an index is
+4, a float 8, a message header 8 = sender and round). Per round:
+
+* ``route``: a UAV whose route changed (every UAV in round 1) sends its route
+  and the removal saving of each task to each neighbour: ``8 + 12 L``;
+* ``offer``: on every directed link with a changed endpoint, the receiver of
+  a route answers with its insertion cost of each of the sender's fires into
+  its own route and into its route without each of its own fires:
+  ``8 + 8 L_s (1 + L_r)``;
+* ``proposal``: a UAV's best pair move, to the partner (``40``: header, type,
+  two fires, partner, count gain, figure gain), once per matching step in
+  which it is free and has one;
+* ``accept``: the partner's agreement to an executed pair move (``16``:
+  header, proposal id, partner);
+* ``claim``: a UAV taking an unassigned fire floods its claim through its
+  connected component (one message per directed link of the component,
+  ``16`` each: header, fire, claimer), as CREDS' consensus would.
+
+The planner's ``info["messages"]`` / ``info["bytes"]`` add CREDS' consensus
+messages to these.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .. import comm
+
+IDX_BYTES, FLOAT_BYTES, HEADER_BYTES = comm.IDX_BYTES, comm.FLOAT_BYTES, comm.HEADER_BYTES
+#: A proposal: header, type, two fires, partner, count gain, figure gain.
+PROPOSAL_BYTES = HEADER_BYTES + 4 * IDX_BYTES + 2 * FLOAT_BYTES
+#: An accept: header, proposal id, partner.
+ACCEPT_BYTES = HEADER_BYTES + 2 * IDX_BYTES
+#: A claim: header, fire, claimer.
+CLAIM_BYTES = HEADER_BYTES + 2 * IDX_BYTES
+#: The message kinds, in the order of ``info["exchange"]["messages_by_kind"]``.
+KINDS = ("route", "offer", "proposal", "accept", "claim")
+
+
+class Messages:
+    """The exchange's messages and bytes per kind, over the links of the graph ``adj``."""
+
+    def __init__(self, adj: npt.NDArray[np.bool_], nbrs: list[list[int]]) -> None:
+        m = len(nbrs)
+        self.nbrs = nbrs
+        self.deg: list[int] = adj.sum(axis=1).astype(int).tolist()
+        # directed links of each UAV's connected component (a claim's flood)
+        self.comp_links = [0] * m
+        for c in comm.components(adj):
+            links = sum(self.deg[i] for i in c)
+            for i in c:
+                self.comp_links[i] = links
+        self.count = dict.fromkeys(KINDS, 0)
+        self.bytes = dict.fromkeys(KINDS, 0)
+
+    def routes(self, changed: list[int], paths: list[list[int]]) -> None:
+        """The routes (and offers answering them) of the UAVs ``changed`` (sorted) this round."""
+        for i in changed:
+            self.count["route"] += self.deg[i]
+            self.bytes["route"] += self.deg[i] * (HEADER_BYTES
+                                                  + (IDX_BYTES + FLOAT_BYTES) * len(paths[i]))
+        # an offer on every directed link (s, r) with a changed endpoint: 8 + 8 L_s (1 + L_r)
+        ch = set(changed)
+        for s in changed:
+            ls = len(paths[s])
+            for r in self.nbrs[s]:
+                if r < s and r in ch:
+                    continue  # the link's two offers were counted from r
+                lr = len(paths[r])
+                self.count["offer"] += 2
+                self.bytes["offer"] += 2 * HEADER_BYTES + FLOAT_BYTES * (ls * (1 + lr)
+                                                                         + lr * (1 + ls))
+
+    def proposals(self, n: int) -> None:
+        """``n`` proposals of the round's matching."""
+        self.count["proposal"] += n
+        self.bytes["proposal"] += n * PROPOSAL_BYTES
+
+    def accept(self) -> None:
+        """A partner's agreement to an executed pair move."""
+        self.count["accept"] += 1
+        self.bytes["accept"] += ACCEPT_BYTES
+
+    def claim(self, i: int) -> None:
+        """UAV ``i``'s claim of an unassigned fire, flooded through its component."""
+        self.count["claim"] += self.comp_links[i]
+        self.bytes["claim"] += self.comp_links[i] * CLAIM_BYTES
+
+    def info(self) -> dict[str, Any]:
+        """Totals and per-kind counts, as ``info["exchange"]`` holds them."""
+        return {"messages": int(sum(self.count.values())), "bytes": int(sum(self.bytes.values())),
+                "messages_by_kind": self.count, "bytes_by_kind": self.bytes}
