@@ -1,4 +1,4 @@
-"""creds-exchange against CREDS and the certified optima of ``lib:paper`` (issue 14's done-when).
+"""creds-exchange against CREDS and the certified optima of ``lib:paper``: count, area gap, plan time.
 
 For every instance of the shipped set ``lib:paper`` of the chosen size (default
 5x25: the 20 instances ``paper-{homo,hetero}-5x25-set0-run{0..9}``), every

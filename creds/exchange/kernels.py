@@ -10,7 +10,7 @@ radius and spread rate; per UAV the speed), with the rules of
 time (``quench_time_coef``). The figure of a path is the sum of its tasks'
 terms, the area at the start (``area``) or the start time (``sum_start``),
 in the arithmetic of :func:`creds.costs.schedule` (bit for bit:
-``tests/creds/test_exchange.py``).
+``tests/creds/test_exchange_kernels.py``).
 
 * :func:`path_figure`, :func:`capped_figure`: the figure of flying a sequence
   from a prefix state;
@@ -42,7 +42,8 @@ PRUNE_WORK = 160
 
 @kernel
 def path_figure(K, u, t, last, acc, seq, L, area):  # type: ignore[no-untyped-def]
-    """Figure after flying ``seq[:L]`` from ``last`` (free at ``t``, figure ``acc``); inf if late."""
+    """Figure after flying ``seq[:L]`` from ``last`` (free at ``t``, figure ``acc``); inf if
+    a task starts too late."""
     return capped_figure(K, u, t, last, acc, seq, L, area, np.inf)
 
 
@@ -79,8 +80,9 @@ def _above(x, best):  # type: ignore[no-untyped-def]
 
 
 @kernel
-def move_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # type: ignore[no-untyped-def]
-    """Insertion tables of one path (the work of ``insertion_costs`` on it and on every
+def move_tables(K, cm, u, path, t0, base, area,  # type: ignore[no-untyped-def]
+                ins, eta, rem, bef, accs):
+    """Insertion tables of one path (the work of :func:`creds.costs.insertion_costs` on it and every
     path-minus-one-task), in one compiled pass.
 
     Row 0 is the path, row ``1 + p`` the path without ``path[p]``: ``ins[row, j]``
@@ -100,8 +102,8 @@ def move_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # ty
         inpath[path[x]] = True
         pos[path[x]] = x
     # flight times of UAV u from every path fire to every fire (TR), from every fire to every
-    # path fire (TC) and from the origin (T0), divided once per call: the same numbers the
-    # loops divided before (every flight of the tables starts or ends at a path fire)
+    # path fire (TC) and from the origin (T0), divided once per call: the same numbers as
+    # dividing in the loops (every flight of the tables starts or ends at a path fire)
     TR = np.empty((L, n))
     TC = np.empty((n, L))
     T0 = np.empty(n)
@@ -143,8 +145,8 @@ def move_tables(K, cm, u, path, t0, base, area, ins, eta, rem, bef, accs):  # ty
         for x in range(Ls):
             j = sub[x]
             arrival = t + (T0[j] if last < 0 else TC[last, pos[j]])
-            waited[x] = arrival < ign[j]
             ts = start_time(arrival, ign[j])
+            waited[x] = ts > arrival  # it waited for its ignition
             if not in_time(ts, dl[u, j]):
                 acc = np.inf
             r = radius_scalar(r0[j], sp[j], ign[j], ts)
@@ -346,8 +348,8 @@ def reorder_gain(K, u, path, L, before, accs, area, out):  # type: ignore[no-unt
                         r += 1
                 f0 = min(e, p)
                 last = path[f0 - 1] if f0 > 0 else -1
-                g = fig - capped_figure(K, u, before[f0], last, accs[f0], new[f0:], L - f0, area,
-                                   _above(fig, best))
+                g = fig - capped_figure(K, u, before[f0], last, accs[f0], new[f0:], L - f0,
+                                        area, _above(fig, best))
                 if g > best:
                     best = g
                     out[:L] = new[:L]
@@ -375,8 +377,8 @@ def cross_gain(K, cm, i, k, Pi, bi, ai, Pk, bk, ak, area, eps):  # type: ignore[
             nk = path_figure(K, k, bk[q], Pk[q - 1] if q > 0 else -1, ak[q], Pi[p:], Li - p, area)
             if nk == np.inf:
                 continue
-            ni = capped_figure(K, i, bi[p], Pi[p - 1] if p > 0 else -1, ai[p], Pk[q:], Lk - q, area,
-                          _above(fi + fk - nk, best))
+            ni = capped_figure(K, i, bi[p], Pi[p - 1] if p > 0 else -1, ai[p], Pk[q:], Lk - q,
+                               area, _above(fi + fk - nk, best))
             g = fi + fk - nk - ni
             if g > best:
                 best, bp, bq = g, p, q
@@ -398,8 +400,8 @@ def chain_gain(K, cm, a, b, Pa, ba, aa, Pb, bb, ab, area, eps):  # type: ignore[
                     ok = False
             if not ok:
                 continue
-            saved = fa - capped_figure(K, a, ba[p], Pa[p - 1] if p > 0 else -1, aa[p], Pa[p + c:],
-                                  La - p - c, area, _above(fa, best))
+            saved = fa - capped_figure(K, a, ba[p], Pa[p - 1] if p > 0 else -1, aa[p],
+                                       Pa[p + c:], La - p - c, area, _above(fa, best))
             if not saved > best:
                 continue
             for e in range(Lb + 1):
@@ -410,8 +412,8 @@ def chain_gain(K, cm, a, b, Pa, ba, aa, Pb, bb, ab, area, eps):  # type: ignore[
                 for x in range(e, Lb):
                     buf[n] = Pb[x]
                     n += 1
-                g = saved - (capped_figure(K, b, bb[e], Pb[e - 1] if e > 0 else -1, ab[e], buf, n,
-                                      area, _above(saved + fb, best)) - fb)
+                g = saved - (capped_figure(K, b, bb[e], Pb[e - 1] if e > 0 else -1, ab[e], buf,
+                                           n, area, _above(saved + fb, best)) - fb)
                 if g > best:
                     best, bc, bp, be = g, c, p, e
     return best, bc, bp, be
@@ -424,8 +426,8 @@ def _warm() -> None:
     path = np.arange(3, dtype=np.int64)
     states = np.zeros(4)
     path_figure(K, 0, 0.0, -1, 0.0, path, 3, True)
-    move_tables(K, cm, 0, path, 0.0, 0.0, True, np.empty((4, 3)), np.empty((4, 3), dtype=np.int64),
-                np.empty(3), np.empty(4), np.empty(4))
+    move_tables(K, cm, 0, path, 0.0, 0.0, True, np.empty((4, 3)),
+                np.empty((4, 3), dtype=np.int64), np.empty(3), np.empty(4), np.empty(4))
     reorder_gain(K, 0, path, 3, states, states, True, np.empty(3, dtype=np.int64))
     cross_gain(K, cm, 0, 1, path, states, states, path, states, states, True, 0.0)
     chain_gain(K, cm, 0, 1, path, states, states, path, states, states, True, 0.0)

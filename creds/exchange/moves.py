@@ -50,8 +50,8 @@ from .scoring import Route, Scorer
 
 #: Move types, in tie-break order.
 MOVES = ("insert", "eject", "pair", "move", "swap", "cross", "chain", "replace", "reorder")
-#: Move types allowed by default: all but ``chain``, which changed no area plan where it was
-#: measured (docs/planner.md, "creds-exchange") at about 3 % of a 5x25 plan's time.
+#: Move types allowed by default: all but ``chain``, which rarely improves a plan once the
+#: ``move`` and ``swap`` moves ran and costs time (docs/planner.md, "creds-exchange").
 DEFAULT_MOVES = tuple(x for x in MOVES if x != "chain")
 
 #: A pair move: (gain, kind, fires it moves, new paths of the two UAVs).
@@ -141,7 +141,8 @@ def candidates(routes: list[Route], adj: npt.NDArray[np.bool_], unassigned: list
         _offer(best, m, dcount, gain, kind, uavs, fires, claim, spec)
 
     ins_f = np.vstack([rt.ins for rt in routes])  # (m, n)
-    ins_m = np.vstack([rt.ins_minus for rt in routes if rt.path]) if R else np.empty((0, ins_f.shape[1]))
+    ins_m = (np.vstack([rt.ins_minus for rt in routes if rt.path]) if R
+             else np.empty((0, ins_f.shape[1])))
     flags = sum(1 << b for b, kind in enumerate(_SCAN_KINDS) if kind in enabled)
     codes, rows, gains = scan(uav_a, fire_a, rem_a, ins_f, ins_m, adj,
                                np.array(unassigned, dtype=np.int64), float(eps), flags, score)
@@ -287,7 +288,8 @@ def _offer(best: dict[tuple[tuple[int, ...], int], Candidate], m: int, dcount: i
 
 
 def pair_candidates(pair_moves: dict[tuple[int, int], list[PairMove]], m: int) -> list[Candidate]:
-    """The pair moves as candidates (the best one per UAV pair), as :func:`candidates` offers them."""
+    """The pair moves as candidates (the best one per UAV pair), keyed as :func:`candidates`
+    keys its moves."""
     best: dict[tuple[tuple[int, ...], int], Candidate] = {}
     for (i, k), lst in pair_moves.items():
         for g, kind, fires, newpaths in lst:
@@ -338,7 +340,8 @@ def apply(spec: tuple[Any, ...], routes: list[Route]) -> dict[int, list[int]]:
     if kind == "move":
         _, i, p, k = spec
         j = routes[i].path[p]
-        return {i: _without(routes[i].path, p), k: _insert(routes[k].path, int(routes[k].eta[j]), j)}
+        return {i: _without(routes[i].path, p),
+                k: _insert(routes[k].path, int(routes[k].eta[j]), j)}
     if kind == "swap":
         _, i, p, k, q = spec
         ri, rk = routes[i], routes[k]

@@ -99,7 +99,7 @@ def best_split(ev: Scorer, i: int, k: int, Pi: list[int], Pk: list[int], cur: fl
 
 @kernel
 def subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: ignore[no-untyped-def]
-               allowed, area, cap, rest, lo_other, base_other, best_other, lab, cnt):
+              allowed, area, cap, rest, lo_other, base_other, best_other, lab, cnt):
     """Exact best figure per subset of ``f`` fires for one UAV of a pair (label-setting).
 
     States are (subset mask, last fire) with Pareto labels (start of the last fire, which
@@ -176,8 +176,8 @@ def subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: i
                     # a label holds its last fire's start: its free time (the same number the
                     # label's creation would have stored) computed only for expanded labels
                     t = lab[sid, x, 0]
-                    t += quench_time_coef(radius_scalar(r0[last], sp[last], ign[last], t), crit[last],
-                                 coef[last], qv[last], sp[last])
+                    t += quench_time_coef(radius_scalar(r0[last], sp[last], ign[last], t),
+                                          crit[last], coef[last], qv[last], sp[last])
                     acc = lab[sid, x, 1]
                     par = sid * KMAX + x
                 lbsum = base_other
@@ -202,7 +202,7 @@ def subset_dp(f, d0, D, ign, r0, sp, dl, crit, coef, qv, v, t0, base,  # type: i
                 if dead or acc + lbsum >= cap:
                     continue
                 if split and not split_bound(f, mask, trm, best_other, cap - acc, sub,
-                                              low) < cap - acc:
+                                             low) < cap - acc:
                     continue
                 left = full ^ mask
                 while left:
@@ -332,8 +332,8 @@ def _split_bounds(f, best_other, lo):  # type: ignore[no-untyped-def]
 
 
 @kernel
-def pair_programme(K, cm, lo, t0s, bases, area, i, k, fa, cap, lab0, cnt0, lab1,  # type: ignore[no-untyped-def]
-             cnt1):
+def pair_programme(K, cm, lo, t0s, bases, area, i, k, fa,  # type: ignore[no-untyped-def]
+                   cap, lab0, cnt0, lab1, cnt1):
     """The pair programme of UAVs ``i`` and ``k`` over the fires ``fa`` (:func:`best_split`).
 
     ``k`` first: a label of ``k`` is dropped when its figure, plus ``i``'s base
@@ -367,16 +367,16 @@ def pair_programme(K, cm, lo, t0s, bases, area, i, k, fa, cap, lab0, cnt0, lab1,
     none = np.empty(0, dtype=np.int64)
     rest = _rest_bounds(f, lbs) + bases[i]
     bk, refk, _ = subset_dp(f, d0all[k][fa], D, ign, r0, sp, dlall[k][fa], critall[k][fa],
-                             coefall[k][fa], qmall[k][fa], v[k], t0s[k], bases[k], cm[k][fa],
-                             area, cap, rest, lo_i, bases[i], _NO_BEST, lab0, cnt0)
+                            coefall[k][fa], qmall[k][fa], v[k], t0s[k], bases[k], cm[k][fa],
+                            area, cap, rest, lo_i, bases[i], _NO_BEST, lab0, cnt0)
     g = _split_bounds(f, bk, lo_i)
     if not g[full] + bases[i] < cap:
         return -1, np.inf, none, none
     for mask in range(1 << f):
         rest[mask] = g[full - mask]
     bi, refi, _ = subset_dp(f, d0all[i][fa], D, ign, r0, sp, dlall[i][fa], critall[i][fa],
-                             coefall[i][fa], qmall[i][fa], v[i], t0s[i], bases[i], cm[i][fa],
-                             area, cap, rest, lo_k, bases[k], bk, lab1, cnt1)
+                            coefall[i][fa], qmall[i][fa], v[i], t0s[i], bases[i], cm[i][fa],
+                            area, cap, rest, lo_k, bases[k], bk, lab1, cnt1)
     best = 0
     tbest = np.inf
     for mask in range(1 << f):

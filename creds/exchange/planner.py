@@ -85,7 +85,8 @@ def _enabled(max_rounds: int, pair_exact: int, pair_partners: int,
         names = [x.strip() for x in moves.split(",")] if isinstance(moves, str) else list(moves)
         bad = sorted(set(names) - set(MOVES))
         if bad:
-            raise ValueError(f"unknown move(s) {', '.join(map(str, bad))}; valid: {', '.join(MOVES)}")
+            raise ValueError(f"unknown move(s) {', '.join(map(str, bad))}; "
+                             f"valid: {', '.join(MOVES)}")
         enabled = frozenset(names)
     unknown = sorted(set(creds_options) - set(CREDS_OPTIONS))
     if unknown:
@@ -127,6 +128,64 @@ def _pair_links(cands: list[mv.Candidate], score: npt.NDArray[np.float64],
         ranked = sorted((-row[w], w) for w in nbrs[i] if w not in busy)
         top[i] = {w for _s, w in ranked[:pair_partners]}
     return sorted({(i, k) for i, ws in top.items() for k in ws if i < k and i in top[k]})
+
+
+def _start_paths(ev: Scorer, prob: Problem, cost: PathCost,
+                 plan: Plan) -> tuple[list[list[int]], list[float]]:
+    """Each UAV's plannable path in ``plan`` (its locked task left out; the tasks the evaluator
+    would skip dropped) and its figure."""
+    paths: list[list[int]] = []
+    figures: list[float] = []
+    for a, r in zip(prob.agents, plan.routes, strict=True):
+        p = list(r[1:]) if a.locked is not None and r and r[0] == a.locked else list(r)
+        fig = ev.figure(a.i, p)  # schedule's cost (inf: infeasible), compiled
+        kept, fig = (p, fig) if fig < np.inf else _feasible_prefix(prob, a, cost, p)
+        paths.append(kept)
+        figures.append(fig)
+    return paths, figures
+
+
+def _execute(chosen: list[mv.Candidate], routes: list[Route], ev: Scorer, paths: list[list[int]],
+             figures: list[float], unassigned: list[int], eps: float, msgs: Messages,
+             counts: dict[str, int]) -> tuple[set[int], list[list[int]], int]:
+    """Execute the round's matched moves (updating ``paths``, ``figures``, ``unassigned``,
+    ``msgs`` and ``counts``); returns the UAVs changed, the UAV pairs that executed a move and
+    the moves rejected (re-scored no better)."""
+    changed: set[int] = set()
+    executed: list[list[int]] = []
+    rejected = 0
+    for key, kind, _res, spec in chosen:
+        new = mv.apply(spec, routes)
+        # each new path re-scored in full (inf if a task starts too late): the compiled
+        # path_figure, the very arithmetic and figure of creds.costs.schedule
+        # (test_path_figure_is_schedules_cost) without its Python overhead
+        figs = {i: ev.figure(i, p) for i, p in new.items()}
+        dcount = sum(len(p) - len(paths[i]) for i, p in new.items())
+        dfig = sum(figures[i] - fg for i, fg in figs.items())
+        if not all(fg < np.inf for fg in figs.values()) or dcount < 0 or \
+                (dcount == 0 and not dfig > 0.5 * eps):
+            rejected += 1  # rounding made the move no better: not executed
+            continue
+        before = {j for i in new for j in paths[i]}
+        after = {j for p in new.values() for j in p}
+        if not set(new) <= set(key[3]) or not after - before <= set(unassigned):
+            rejected += 1  # never happens: a move changes only its UAVs, takes only free fires
+            continue
+        for j in sorted(after - before):
+            unassigned.remove(j)
+            msgs.claim(next(iter(new)))
+        for j in sorted(before - after):
+            unassigned.append(j)
+        unassigned.sort()
+        for i, p in new.items():
+            paths[i] = p
+            figures[i] = figs[i]
+            changed.add(i)
+        counts[kind] += 1
+        if len(new) == 2:
+            executed.append(sorted(new))
+            msgs.accept()
+    return changed, executed, rejected
 
 
 def plan_exchange(
@@ -211,14 +270,7 @@ def plan_exchange(
     m, n = instance.n_uavs, instance.n_fires
     agents = prob.agents
     ev = Scorer(prob, scored)
-    paths: list[list[int]] = []
-    figures: list[float] = []
-    for a, r in zip(agents, run.plan.routes, strict=True):
-        p = list(r[1:]) if a.locked is not None and r and r[0] == a.locked else list(r)
-        fig = ev.figure(a.i, p)  # schedule's cost (inf: infeasible), compiled
-        kept, fig = (p, fig) if fig < np.inf else _feasible_prefix(prob, a, cost, p)
-        paths.append(kept)
-        figures.append(fig)
+    paths, figures = _start_paths(ev, prob, cost, run.plan)
     locked_ok = sum(1 for a in agents if a.locked is not None and a.locked_feasible)
     observable = np.zeros(n, dtype=bool)
     for a in agents:
@@ -278,39 +330,9 @@ def plan_exchange(
             break
         chosen, props = mv.match(cands, m)
         msgs.proposals(props)
-        changed = set()
-        executed: list[list[int]] = []
-        for key, kind, _res, spec in chosen:
-            new = mv.apply(spec, routes)
-            # each new path re-scored in full (inf if a task starts too late): the compiled
-            # path_figure, the very arithmetic and figure of creds.costs.schedule
-            # (test_path_figure_is_schedules_cost) without its Python overhead
-            figs = {i: ev.figure(i, p) for i, p in new.items()}
-            dcount = sum(len(p) - len(paths[i]) for i, p in new.items())
-            dfig = sum(figures[i] - fg for i, fg in figs.items())
-            if not all(fg < np.inf for fg in figs.values()) or dcount < 0 or \
-                    (dcount == 0 and not dfig > 0.5 * eps):
-                rejected += 1  # rounding made the move no better: not executed
-                continue
-            before = {j for i in new for j in paths[i]}
-            after = {j for p in new.values() for j in p}
-            if not set(new) <= set(key[3]) or not after - before <= set(unassigned):
-                rejected += 1  # never happens: a move changes only its UAVs, takes only free fires
-                continue
-            for j in sorted(after - before):
-                unassigned.remove(j)
-                msgs.claim(next(iter(new)))
-            for j in sorted(before - after):
-                unassigned.append(j)
-            unassigned.sort()
-            for i, p in new.items():
-                paths[i] = p
-                figures[i] = figs[i]
-                changed.add(i)
-            counts[kind] += 1
-            if len(new) == 2:
-                executed.append(sorted(new))
-                msgs.accept()
+        changed, executed, bad = _execute(chosen, routes, ev, paths, figures, unassigned, eps,
+                                          msgs, counts)
+        rejected += bad
         pair_log.append(executed)
         trace.append(totals())
         if record:

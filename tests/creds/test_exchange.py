@@ -20,7 +20,15 @@ from analysis import registry
 from creds import comm
 from creds.exchange import DEFAULT_MOVES, MAX_ROUNDS, MOVES, OPTIONS, plan_exchange, solve
 from creds.planner import plan_creds
-from instances import MissionState, Plan, evaluate, generators, library, objective_key
+from instances import (
+    MissionState,
+    Plan,
+    evaluate,
+    generators,
+    library,
+    objective_key,
+    objectives,
+)
 from tests.creds import random_cases
 
 
@@ -209,6 +217,20 @@ def test_options_are_validated():
     with pytest.raises(ValueError, match="objective"):
         solve(inst, objective="nonsense")
     assert set(OPTIONS) >= {"max_rounds", "moves", "pair_exact", "comm_range", "graph"}
+
+
+def test_an_objective_it_cannot_model_is_refused():
+    toy = objectives.register(objectives.Objective(
+        "toy_completion_sum", "s", "summed completion times (a test objective)",
+        lambda start, area, completion: completion))
+    try:
+        inst = library.load("paper-example")
+        with pytest.raises(ValueError, match="creds-exchange cannot model the objective"):
+            solve(inst, objective=toy.name)
+        with pytest.raises(ValueError, match="creds-exchange cannot model the objective"):
+            plan_exchange(inst, objective=toy)
+    finally:
+        objectives.unregister(toy.name)
 
 
 def test_moves_option_restricts_the_neighbourhood():
