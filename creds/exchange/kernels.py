@@ -82,8 +82,8 @@ def _above(x, best):  # type: ignore[no-untyped-def]
 @kernel
 def move_tables(K, cm, u, path, t0, base, area,  # type: ignore[no-untyped-def]
                 ins, eta, rem, bef, accs):
-    """Insertion tables of one path (the work of :func:`creds.costs.insertion_costs` on it and every
-    path-minus-one-task), in one compiled pass.
+    """Insertion tables of one path (what :func:`creds.costs.insertion_costs` computes on it
+    and on every path-minus-one-task), in one compiled pass.
 
     Row 0 is the path, row ``1 + p`` the path without ``path[p]``: ``ins[row, j]``
     is the least figure increase of inserting fire ``j`` (``inf`` if no position
