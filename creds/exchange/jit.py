@@ -45,7 +45,6 @@ PHYSICS: dict[str, Callable[..., Any]] = {
 _PY: dict[str, dict[str, Callable[..., Any]]] = {}
 #: Every module's warm-up (:func:`warm_up`).
 _WARM: list[Callable[[], None]] = []
-_compiled = False
 _loaded = False
 
 
@@ -81,16 +80,13 @@ def load() -> None:
 
 
 def _compile_all() -> None:
-    """Import numba, compile the physics and every registered kernel, bind their names (once).
+    """Import numba, wrap the physics and every registered kernel, bind their names.
 
     Each module's physics names and kernel names are rebound to the compiled
     functions before any is compiled, so a kernel's callees are the compiled
     ones; nothing is compiled until a kernel is first called (numba compiles,
     or loads from its cache, per argument types).
     """
-    global _compiled
-    if _compiled:
-        return
     from numba import njit
 
     phys = {name: njit(cache=True)(fn) for name, fn in PHYSICS.items()}
@@ -98,7 +94,6 @@ def _compile_all() -> None:
         names = vars(sys.modules[module])
         names.update({name: f for name, f in phys.items() if name in names})
         names.update({name: njit(cache=True)(fn) for name, fn in fns.items()})
-    _compiled = True
 
 
 def tiny_problem() -> tuple[tuple[Any, ...], Any]:
