@@ -1,10 +1,13 @@
-"""Small exact tests for paired comparisons of methods (no approximation, no scipy needed).
+"""The statistics of method comparisons: exact paired tests, a two-sample test, Holm, Wilson.
 
 :func:`mcnemar_exact` is the exact McNemar test on paired binary outcomes (e.g.
 mission success of two planners on the same missions): only the discordant
 pairs count, and under the null hypothesis (both methods succeed equally
 often) each discordant pair is a fair coin, so the two-sided p-value is that
 of an exact binomial test of ``b`` successes in ``b + c`` trials at 1/2.
+:func:`wilcoxon_paired` tests paired values (scipy), :func:`two_sample_exact`
+two independent success rates, :func:`holm` adjusts a family of p-values and
+:func:`wilson` is the score interval of a success rate.
 """
 
 from __future__ import annotations
@@ -126,10 +129,6 @@ def wilcoxon_paired(first: Iterable[float], second: Iterable[float]) -> PairedTe
     return PairedTest(float(res.pvalue), n, med)
 
 
-__all__ = ["McNemar", "PairedTest", "discordant", "mcnemar_exact", "mcnemar_paired",
-           "wilcoxon_paired"]
-
-
 def two_sample_exact(k1: int, n1: int, k2: int, n2: int, *, method: str = "fisher") -> float:
     """Two-sided exact p-value that two success rates ``k1/n1`` and ``k2/n2`` are equal.
 
@@ -183,3 +182,21 @@ def holm(p_values: Iterable[float]) -> list[float]:
         running = max(running, min(1.0, (m - rank) * ps[i]))
         out[i] = running
     return out
+
+
+def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """The Wilson score interval (in %) of a success rate ``k / n``; ``(nan, nan)`` when ``n = 0``.
+
+    ``z`` is the normal quantile of the level (default: 95 %).
+    """
+    if n == 0:
+        return math.nan, math.nan
+    p = k / n
+    den = 1 + z * z / n
+    mid = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return 100.0 * max(0.0, mid - half), 100.0 * min(1.0, mid + half)
+
+
+__all__ = ["McNemar", "PairedTest", "discordant", "holm", "mcnemar_exact", "mcnemar_paired",
+           "two_sample_exact", "wilcoxon_paired", "wilson"]

@@ -114,17 +114,6 @@ def _warm(_: int = 0) -> None:
     import creds.planner  # noqa: F401
 
 
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """95% Wilson score interval of a proportion ``k / n``."""
-    if n == 0:
-        return (0.0, 1.0)
-    p = k / n
-    den = 1 + z * z / n
-    mid = (p + z * z / (2 * n)) / den
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return (max(0.0, mid - half), min(1.0, mid + half))
-
-
 def noise_floor(runs: int) -> float:
     """RMS distance (pp) expected from sampling alone if the true rates were the paper's.
 
@@ -138,6 +127,8 @@ def noise_floor(runs: int) -> float:
 
 def summarise(rows: list[dict[str, Any]], rate: float) -> dict[str, Any]:
     """Success rates per cell, the RMS distance to the paper and the qualitative checks."""
+    from analysis.stats import wilson
+
     cells: dict[str, Any] = {}
     sq = []
     for obs, team, planner in itertools.product(OBS, TEAMS, PLANNERS):
@@ -148,9 +139,9 @@ def summarise(rows: list[dict[str, Any]], rate: float) -> dict[str, Any]:
             rate_pct = 100.0 * ok / len(cell)
             paper = PAPER[obs][team][planner][k]
             sq.append((rate_pct - paper) ** 2)
-            lo, hi = wilson(ok, len(cell))
+            lo, hi = wilson(ok, len(cell), z=1.96)  # in %, the z of the recorded results
             cells[f"{obs}/{team}/{planner}/{nf}"] = {"success": rate_pct, "paper": paper, "n": len(cell),
-                                                    "ci95": [100 * lo, 100 * hi]}
+                                                    "ci95": [lo, hi]}
     rms = math.sqrt(sum(sq) / len(sq))
 
     def sr(obs: str, team: str, planner: str, nf: int = 25) -> float:

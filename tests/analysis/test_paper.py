@@ -13,6 +13,7 @@ from analysis import paper, registry
 from analysis.campaign import run_campaign
 from analysis.report import load
 from analysis.store import ResultsStore
+from instances import generators
 
 needs = pytest.mark.skipif(not (registry.available("creds") and registry.available("baseline")),
                            reason="needs creds and baseline")
@@ -143,7 +144,7 @@ def test_scenario_zscores_by_hand() -> None:
 def test_scenario_tasks_leave_the_preset_to_the_main_study() -> None:
     tasks = paper.scenario_tasks(1)
     groups = {t.group for t in tasks}
-    assert not any(g.startswith(f"scen-r{paper.generators.PAPER_SPREAD_RATE:g}-uniform-")
+    assert not any(g.startswith(f"scen-r{generators.PAPER_SPREAD_RATE:g}-uniform-")
                    for g in groups)
     assert len(tasks) == (len(paper.SCENARIO_RATES) * len(paper.SCENARIO_LAYOUTS) - 1) * 12
     assert len({t.key for t in tasks}) == len(tasks)
