@@ -16,12 +16,12 @@ import random
 from dataclasses import dataclass, field
 from typing import Any
 
-from instances import Instance, Plan, evaluate
+from instances import Instance, Plan, evaluate, objectives
+from instances.evaluate import FIGURES
 
 from .campaign import make_task, run_task
 from .store import ResultsStore
 
-FIGS = ("mitigated", "success", "area", "sum_start", "makespan", "quench_time", "fer")
 RTOL = 1e-9
 
 
@@ -67,7 +67,7 @@ def rescore(store: ResultsStore) -> Check:
             continue
         fig = evaluate(inst, Plan.from_ids(inst, r["routes"])).figures()
         out.checked += 1
-        bad = [f for f in FIGS if not _same(fig[f], r[f])]
+        bad = [f for f in FIGURES if not _same(fig[f], r[f])]
         if bad:
             out.mismatches.append(f"{r['method']} on {r['instance_name']} (seed {r['seed']}): "
                                   + ", ".join(f"{f} stored {r[f]} vs {fig[f]}" for f in bad))
@@ -90,7 +90,7 @@ def rerun(store: ResultsStore, n: int, *, seed: int = 0, rtol: float = 1e-6,
             continue
         p = r["params"]
         task = make_task(Instance.from_dict(doc), r["method"], kind=r["kind"], seed=r["seed"],
-                         group=r["instance_group"], objective=p.get("objective", "area"),
+                         group=r["instance_group"], objective=p.get("objective", objectives.CANONICAL),
                          time_limit=p.get("time_limit"), observability=p.get("observability", "full"),
                          options=p.get("options"), mission=p.get("mission"))
         if task.key != r["run_key"]:
@@ -98,7 +98,7 @@ def rerun(store: ResultsStore, n: int, *, seed: int = 0, rtol: float = 1e-6,
             continue
         new = run_task(task)
         out.checked += 1
-        bad = [f for f in (*FIGS, "status", "iterations", "converged") if not _same(new.get(f), r[f], rtol)]
+        bad = [f for f in (*FIGURES, "status", "iterations", "converged") if not _same(new.get(f), r[f], rtol)]
         if bad:
             out.mismatches.append(f"{r['method']} on {r['instance_name']} (seed {r['seed']}): "
                                   + ", ".join(f"{f} stored {r[f]} vs {new.get(f)}" for f in bad))

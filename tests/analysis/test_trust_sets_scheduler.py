@@ -14,10 +14,11 @@ from pathlib import Path
 import pytest
 
 from analysis import campaign
+from tests.paths import EXAMPLE as _EXAMPLE
 
 from .cli_helpers import run_cli
 
-EXAMPLE = str(Path(__file__).resolve().parents[1] / "data" / "paper-example.json")
+EXAMPLE = str(_EXAMPLE)
 CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
 
 
@@ -59,7 +60,7 @@ def silent_port() -> Iterator[int]:
 
 def test_http_server_is_not_a_scheduler(http_port: int, tmp_path: Path, capsys,
                                         monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(campaign, "SCHEDULER_TIMEOUT_S", 2.0)
+    monkeypatch.setattr(campaign.scheduler, "SCHEDULER_TIMEOUT_S", 2.0)
     db = tmp_path / "b.db"
     t0 = time.perf_counter()
     code, out, err = run_cli(["benchmark", EXAMPLE, "-m", "edf", "--db", str(db),
@@ -72,7 +73,7 @@ def test_http_server_is_not_a_scheduler(http_port: int, tmp_path: Path, capsys,
 
 def test_silent_tcp_server_is_not_a_scheduler(silent_port: int, tmp_path: Path, capsys,
                                               monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(campaign, "SCHEDULER_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(campaign.scheduler, "SCHEDULER_TIMEOUT_S", 1.0)
     code, _, err = run_cli(["benchmark", EXAMPLE, "-m", "edf", "--db", str(tmp_path / "b.db"),
                             "--scheduler", f"127.0.0.1:{silent_port}"], capsys)
     assert code == 2
@@ -96,7 +97,7 @@ def test_http_server_as_a_real_process_exits_2_quickly(http_port: int, tmp_path:
 def test_scheduler_without_workers_is_refused(tmp_path: Path, capsys,
                                               monkeypatch: pytest.MonkeyPatch) -> None:
     distributed = pytest.importorskip("distributed")
-    monkeypatch.setattr(campaign, "SCHEDULER_WORKERS_WAIT_S", 1.0)
+    monkeypatch.setattr(campaign.scheduler, "SCHEDULER_WORKERS_WAIT_S", 1.0)
     with distributed.LocalCluster(n_workers=0, processes=False, protocol="tcp",
                                   dashboard_address=None) as cluster:
         address = cluster.scheduler_address
@@ -129,7 +130,7 @@ def test_paper_with_an_unreachable_scheduler_leaves_no_store(tmp_path: Path, cap
 
 def test_paper_with_an_http_server_leaves_no_store(http_port: int, tmp_path: Path, capsys,
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(campaign, "SCHEDULER_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(campaign.scheduler, "SCHEDULER_TIMEOUT_S", 1.0)
     db = tmp_path / "p.db"
     code, _, err = run_cli(["paper", "--runs", "1", "--out", str(tmp_path / "out"), "--db",
                             str(db), "--scheduler", f"tcp://127.0.0.1:{http_port}"], capsys)
