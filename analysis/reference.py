@@ -270,7 +270,7 @@ def _check_values(ref: Reference, rec: Mapping[str, Any], source: str, f: Any) -
         if v is not None and v < 0:
             raise InputError(f"must be non-negative (a {ref.objective} figure), got {v!r}",
                              source=source, field=f(key))
-    if (ref.objective == "area" and ref.best_value is not None and ref.best_value <= 0
+    if (ref.objective == objectives.AREA.name and ref.best_value is not None and ref.best_value <= 0
             and (ref.best_mitigated or 0) > 0):
         raise InputError(f"a destroyed area of {ref.best_value!r} with {ref.best_mitigated} fires "
                          "mitigated is impossible (it must be positive)", source=source,
@@ -419,7 +419,7 @@ def to_record(ref: Reference, *, legacy: bool = False) -> dict[str, Any]:
 def write(refs: ReferenceSet, path: str | os.PathLike[str], *, legacy: bool | None = None) -> Path:
     """Write ``refs`` to ``path`` (CSV or, for ``.json``, JSON), atomically (temporary file, rename).
 
-    ``legacy`` (default: when every entry is for ``area`` and the file
+    ``legacy`` (default: when every entry is for the canonical objective and the file
     already exists in the shipped layout) keeps the ``best_area`` and
     ``bound_area`` column names.
     """
@@ -430,7 +430,7 @@ def write(refs: ReferenceSet, path: str | os.PathLike[str], *, legacy: bool | No
         text = json.dumps(doc, indent=1, allow_nan=False) + "\n"
     else:
         if legacy is None:
-            legacy = all(r.objective == "area" for r in entries) and _is_legacy(p)
+            legacy = all(r.objective == objectives.CANONICAL for r in entries) and _is_legacy(p)
         recs = [to_record(r, legacy=legacy) for r in entries]
         cols: list[str] = []
         for rec in recs:
@@ -539,8 +539,8 @@ def store_candidates(df: pd.DataFrame) -> list[Reference]:
     ok["_obs"] = ok["params"].map(_observability)
     out: list[Reference] = []
     for (name, h, obj), g in ok.groupby(["instance_name", "instance_hash", "objective"], sort=True):
-        if obj not in objectives.OBJECTIVES:
-            continue
+        if obj not in objectives.names() or obj not in ok.columns:
+            continue  # an objective whose figure is no store column has no stored value
         full = g[g["_obs"] == "full"]
         order = sorted(range(len(g)), key=lambda k: (
             objectives.objective_key(g.iloc[k].to_dict(), obj),

@@ -39,6 +39,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from instances import objectives
+
 from .gaps import KINDS, finite, with_gaps
 from .reference import ReferenceSet, available
 from .store import ResultsStore
@@ -95,7 +97,7 @@ def prepare(df: pd.DataFrame) -> pd.DataFrame:
         out["objective"] = out["objective"].where(out["objective"].notna(), obj)
     else:
         out["objective"] = obj
-    out["objective"] = out["objective"].fillna("area").astype(str)
+    out["objective"] = out["objective"].fillna(objectives.CANONICAL).astype(str)
     out["ratio"] = out["n_fires"] / out["n_uavs"]
     out["instance_group"] = out["instance_group"].fillna("")
     out["ok"] = out["success"].fillna(False).astype(bool) & (out["status"] != "error")
@@ -191,7 +193,7 @@ def _with_settings(df: pd.DataFrame) -> pd.DataFrame:
         return df
     df = df.copy()
     for k in missing:
-        df[k] = {"time_limit": math.nan, "options": "", "objective": "area",
+        df[k] = {"time_limit": math.nan, "options": "", "objective": objectives.CANONICAL,
                  "observability": "full", "instance_group": ""}.get(k, "")
     return df
 

@@ -21,7 +21,7 @@ from analysis.campaign import (
 )
 from analysis.store import ResultsStore
 
-from .common import OBJECTIVE_CHOICE, SECONDS, check_method_options, parse_value, prepare_output
+from .common import SECONDS, check_method_options, objective_option, parse_value, prepare_output
 
 #: Formats of --export.
 EXPORT_SUFFIXES = (".parquet", ".csv")
@@ -114,7 +114,7 @@ Example:
               help="Static solves, simulated missions (creds.mission), or both.")
 @click.option("--observability", type=click.Choice([*OBSERVABILITY, "both"]), default="full",
               show_default=True, help="Full: every UAV knows every fire; partial: sensing radius.")
-@click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True)
+@objective_option()
 @click.option("--option", "option", multiple=True, metavar="METHOD.KEY=VALUE",
               help="A method option (repeatable), e.g. creds.w1=3; part of the run key.")
 @click.option("--group", default=None, help="Instance group label [default: the set folder's name].")

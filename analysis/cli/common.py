@@ -21,7 +21,38 @@ import click
 if TYPE_CHECKING:
     from instances import Instance
 
-OBJECTIVE_CHOICE = click.Choice(["area", "sum_start", "makespan"])
+
+
+class ObjectiveChoice(click.Choice):
+    """The known objectives (:func:`instances.objectives.names`), read when the option is used.
+
+    Read late, so that an objective registered after this module is imported
+    (a plug-in's) is a choice too, and ``creds --help`` never imports numpy.
+    """
+
+    def __init__(self) -> None:
+        super().__init__(())
+
+    @property
+    def choices(self) -> tuple[str, ...]:
+        from instances import objectives
+
+        return objectives.names()
+
+    @choices.setter
+    def choices(self, value: object) -> None:
+        pass
+
+
+OBJECTIVE_CHOICE = ObjectiveChoice()
+
+
+def objective_option(help: str | None = None) -> Any:
+    """The ``--objective`` option: one of :data:`OBJECTIVE_CHOICE`, the canonical one by default."""
+    from instances import objectives
+
+    return click.option("--objective", type=OBJECTIVE_CHOICE, default=objectives.CANONICAL,
+                        show_default=True, help=help)
 
 
 class FiniteFloat(click.FloatRange):
@@ -238,8 +269,7 @@ def check_method_options(method: str, options: Mapping[str, Any], option: str = 
     anything. A method that declares nothing there (a plug-in) is called once on
     a one-UAV, one-fire instance with the options, so that an unknown or
     ill-typed option fails now, with the method's own message, instead of in
-    every run (a plug-in's MethodSpec or function with an ``options`` attribute
-    is checked by name first).
+    every run.
 
     Raises
     ------
@@ -264,13 +294,6 @@ def check_method_options(method: str, options: Mapping[str, Any], option: str = 
         return
     from analysis import registry
 
-    spec = registry.METHODS.get(method)
-    known = getattr(spec, "options", None)
-    if known is not None:
-        bad = sorted(set(options) - set(known))
-        if bad:
-            raise click.BadParameter(f"{method} does not take option(s) {', '.join(bad)}; known: "
-                                     f"{', '.join(sorted(known)) or 'none'}", param_hint=option)
     fn = registry.backend(method)  # the method itself, without the exact-method wrapper
     try:
         fn(_probe_instance(), time_limit=1.0, seed=0, **dict(options))

@@ -15,14 +15,15 @@ from analysis.gaps import with_gaps
 from analysis.reference import ReferenceSet, available, contradictions
 from analysis.report import prepare
 from analysis.store import rows_frame
+from instances import objectives
 
 from .benchmark import parse_methods, parse_options
 from .common import (
-    OBJECTIVE_CHOICE,
     SECONDS,
     SEED,
     add_log_handler,
     check_method_options,
+    objective_option,
     print_json,
 )
 
@@ -37,7 +38,7 @@ COLUMNS = ["instance", "method", "kind", "status", "mitigated", "n_fires", "succ
 GAP_COLUMNS = (("opt", "gap to optimum"), ("best", "to best-known (>=)"), ("bound", "to bound (<=)"))
 
 
-def compare_rows(specs: list[str], methods: list[str], *, objective: str = "area",
+def compare_rows(specs: list[str], methods: list[str], *, objective: str = objectives.CANONICAL,
                  time_limit: float | None = None, seed: int = 0,
                  observability: str = "full", references: ReferenceSet | None = None,
                  options: dict[str, dict[str, Any]] | None = None) -> pd.DataFrame:
@@ -130,7 +131,7 @@ Example: creds compare lib:tiny/tiny-2x4-u0.json --methods creds,baseline""")
 @click.argument("instances", nargs=-1, required=True, metavar="INSTANCE...")
 @click.option("--methods", "-m", default="creds,creds-exchange,baseline,routes", show_default=True,
               help="Comma-separated method names.")
-@click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True)
+@objective_option()
 @click.option("--time-limit", type=SECONDS, default=None,
               help="Time limit per solve (exact methods), seconds.")
 @click.option("--seed", type=SEED, default=0, show_default=True,
@@ -187,14 +188,15 @@ def _print_table(df: pd.DataFrame, objective: str) -> None:
 
     gaps = [(k, h) for k, h in GAP_COLUMNS if (df[f"{k}_source"].fillna("") != "").any()]
     table = Table(show_edge=False)
-    for c in ("instance", "method", "status", "mitigated", "area", "sum_start", "makespan",
+    # one figure column per built-in objective (each a row column)
+    for c in ("instance", "method", "status", "mitigated", *objectives.OBJECTIVES,
               "runtime (s)", *(h for _, h in gaps), "ref"):
         table.add_column(c, justify="left" if c in ("instance", "method", "status", "ref") else "right")
     for r in df.itertuples():
         srcs = sorted({getattr(r, f"{k}_source") for k, _ in gaps if getattr(r, f"{k}_source")})
         table.add_row(r.instance, r.method, r.status if r.status != "error" else "[red]error",
                       "-" if r.status == "error" else f"{int(r.mitigated)}/{r.n_fires}",
-                      _num(r.area), _num(r.sum_start), _num(r.makespan), _num(r.runtime_s, 3),
+                      *(_num(getattr(r, o)) for o in objectives.OBJECTIVES), _num(r.runtime_s, 3),
                       *(_gap_text(r, k) for k, _ in gaps), "; ".join(srcs) or "none")
     console = Console(width=None if sys.stdout.isatty() else 200)
     console.print(table)

@@ -11,12 +11,12 @@ from creds.mission import OBSERVABILITY, SHARING, MissionResult, default_planner
 from instances import Instance
 
 from .common import (
-    OBJECTIVE_CHOICE,
     SECONDS,
     SEED,
     FiniteFloat,
     add_log_handler,
     load_instance,
+    objective_option,
     prepare_output,
     print_json,
     quiet_progress,
@@ -31,8 +31,7 @@ from .common import (
               show_default=True, help="full: every ignited fire is known; partial: sensing + sharing.")
 @click.option("--seed", type=SEED, default=0, show_default=True,
               help="Seed of the search (and planner), 0 to 2^31 - 1.")
-@click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True,
-              help="Objective handed to the planner.")
+@objective_option("Objective handed to the planner.")
 @click.option("--sharing", type=click.Choice(SHARING), default="none", show_default=True,
               help="Detections under partial observability: none = each UAV knows what it sensed itself (the paper's D_i), graph = flooded at once over the communication graph, hops = relayed one link per tick, bids = also every fire some UAV's route holds (the consensus carries the bids).")
 @click.option("--comm-range", type=FiniteFloat(min=0), default=None,

@@ -9,12 +9,12 @@ import click
 from analysis import registry
 
 from .common import (
-    OBJECTIVE_CHOICE,
     SECONDS,
     SEED,
     add_log_handler,
     check_method_options,
     load_instance,
+    objective_option,
     parse_method_options,
     prepare_output,
     print_json,
@@ -29,8 +29,7 @@ JSON when they parse as JSON), e.g. --option max_fires=10 for enumerate.""")
 @click.argument("instance", metavar="INSTANCE")
 @click.option("-m", "--method", default="creds", show_default=True,
               help=f"Method name: {', '.join(registry.names())} (see `creds methods`).")
-@click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True,
-              help="Figure minimised after the number of fires mitigated.")
+@objective_option("Figure minimised after the number of fires mitigated.")
 @click.option("--time-limit", type=SECONDS, default=None,
               help="Time limit in seconds (exact solvers; CREDS stops consensus at it).")
 @click.option("--seed", type=SEED, default=0, show_default=True,

@@ -8,8 +8,21 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from matplotlib.axes import Axes
 
+#: Axis labels of the mission indices; an objective's figure is labelled by :func:`index_label`.
 LABELS = {"completion_time": "completion time (s)", "quench_time": "total quench time (s)",
-          "fer": "fire expansion ratio", "makespan": "makespan (s)", "area": "destroyed area (m2)"}
+          "fer": "fire expansion ratio"}
+
+
+def index_label(index: str) -> str:
+    """The label of a column: a mission index's, an objective's figure with its unit, else the name."""
+    from instances import objectives
+
+    if index in LABELS:
+        return LABELS[index]
+    if index in objectives.names():
+        obj = objectives.get(index)
+        return f"{obj.name.replace('_', ' ')} ({obj.unit})"
+    return index
 
 
 def plot_indices_box(df: pd.DataFrame, index: str = "fer", ax: Axes | None = None, *,
@@ -22,7 +35,8 @@ def plot_indices_box(df: pd.DataFrame, index: str = "fer", ax: Axes | None = Non
     df
         Stored runs.
     index
-        Column to plot (``completion_time``, ``quench_time``, ``fer``...).
+        Column to plot (``completion_time``, ``quench_time``, ``fer``, or an
+        objective's figure such as ``area``).
     ax
         Axes to draw on; a new figure's axes if omitted.
     by
@@ -55,7 +69,7 @@ def plot_indices_box(df: pd.DataFrame, index: str = "fer", ax: Axes | None = Non
         ax.boxplot(data, showfliers=True)
         ax.set_xticks(range(1, len(labels) + 1), labels, fontsize=7, rotation=60, ha="right")
         ax.set_xlabel(f"{by} | fires", fontsize=8)
-    ax.set_ylabel(LABELS.get(index, index))
+    ax.set_ylabel(index_label(index))
     ax.grid(alpha=0.3, axis="y")
-    ax.set_title(title or LABELS.get(index, index))
+    ax.set_title(title or index_label(index))
     return ax
