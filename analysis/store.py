@@ -15,8 +15,8 @@ Robustness rules:
   if the process is killed the next instant (SQLite's WAL mode makes every
   commit durable against a crash of the application; only an OS crash or a
   power cut can lose the last commits, never corrupt the file). ``FULL``
-  would also fsync every commit: 4 ms a row on this machine's disk, which
-  the parent of a campaign paid per run;
+  would also fsync every commit, a disk write per run that the parent of a
+  campaign would wait for;
 * one writer: the campaign's parent process writes, workers only return rows;
 * the key is a ``UNIQUE`` column and rows go in with ``INSERT OR IGNORE``, so a
   run can never be stored twice;

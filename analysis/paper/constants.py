@@ -15,8 +15,8 @@ OBS = {"FO": "full", "PO": "partial"}
 #: PO with detections relayed hop by hop over the range-limited graph (and the planners'
 #: consensus on that graph): the option beside the paper's definition.
 RANGE = "POR"
-#: PO with every detection flooded at once to the whole team (the toolkit's earlier default,
-#: ``sharing="graph"`` on the complete graph): kept small, to show what D_i changes.
+#: PO with every detection flooded at once to the whole team (``sharing="graph"`` on the
+#: complete graph): kept small, to show what D_i changes.
 SHARED = "POG"
 OBS_ORDER = ("FO", "PO", RANGE, SHARED)
 #: Communication range (m) and relay hop time (s) of the range-limited study.

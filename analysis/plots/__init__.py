@@ -1,4 +1,4 @@
-"""Plotting functions, one per module, each taking an optional matplotlib ``ax``."""
+"""Plotting functions, one per module, each drawing on optional axes (``ax``; ``axes`` for a multi-panel figure)."""
 
 from .plot_instance import plot_instance
 

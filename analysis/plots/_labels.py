@@ -6,8 +6,8 @@ from collections.abc import Sequence
 
 from matplotlib.axes import Axes
 
-#: Longest id or name drawn on a map (longer ones end in an ellipsis): a 100,000-character
-#: id once made a 597-megapixel PNG, since the saved figure grows to hold every text.
+#: Longest id or name drawn on a map (longer ones end in an ellipsis): the saved figure grows
+#: to hold every text, so an unbounded id would make an unbounded PNG.
 MAX_LABEL = 24
 #: Longest title drawn above a map.
 MAX_TITLE = 60
