@@ -15,6 +15,7 @@ import pytest
 from analysis.campaign import build_tasks, expand_instances, make_task, run_campaign, run_task
 from analysis.store import ResultsStore
 from instances import generators
+from tests.paths import ROOT
 
 from .conftest import heuristics
 
@@ -200,7 +201,6 @@ def test_campaign_runs_are_timed_on_the_compiled_kernels() -> None:
     import json
     import subprocess
     import sys
-    from pathlib import Path
 
     code = """
 import json
@@ -213,6 +213,6 @@ print(json.dumps({"before": before, "after": kernels.active(), "status": row["st
 """
     env = {k: v for k, v in __import__("os").environ.items() if k != "CREDS_KERNELS"}
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       cwd=Path(__file__).resolve().parents[2], env=env, timeout=600)
+                       cwd=ROOT, env=env, timeout=600)
     got = json.loads(p.stdout.strip().splitlines()[-1])
     assert got == {"before": "python", "after": "numba", "status": "feasible"}, p.stderr[-500:]

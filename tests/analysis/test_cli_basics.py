@@ -6,7 +6,6 @@ import copy
 import json
 import os
 import subprocess
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -14,9 +13,7 @@ import pytest
 
 from tests.paths import EXAMPLE
 
-from .cli_helpers import run_cli
-
-CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
+from .cli_helpers import CREDS, run_cli
 
 
 def base_doc() -> dict[str, Any]:

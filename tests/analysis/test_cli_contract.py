@@ -1,8 +1,6 @@
-"""The command-line contract of issue 11: options checked before any work, exit statuses,
-solutions bound to their instance, standard input, Ctrl-C, atomic output, strict JSON,
-progress on a terminal only, drawable ids, fast start.
-
-Each test reproduces one thing a user saw before the fix (and fails on that code).
+"""The command-line contract: options checked before any work, exit statuses, solutions bound
+to their instance, standard input, Ctrl-C, atomic output, strict JSON, progress on a terminal
+only, drawable ids, fast start.
 """
 
 from __future__ import annotations
@@ -22,15 +20,10 @@ import pytest
 
 from tests.paths import EXAMPLE as _EXAMPLE
 
-from .cli_helpers import one_error_line, run_cli
+from .cli_helpers import CREDS, example_doc, one_error_line, run_cli
 
 EXAMPLE = str(_EXAMPLE)
 
-CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
-
-
-def example_doc() -> dict[str, Any]:
-    return json.loads(Path(EXAMPLE).read_text())
 
 
 def other_instance(tmp: Path) -> str:
@@ -173,7 +166,7 @@ def test_benchmark_failed_runs_exit_1_with_summary_and_messages(tmp_path: Path, 
     code, out, err = run_cli(["benchmark", str(tmp_path / "s9"), "--methods", "edf,enumerate",
                               "--jobs", "1", "--db", str(db)], capsys)
     assert code == 1
-    assert "campaign summary" in out and "optimal" in out  # the table is the output (issue 21)
+    assert "campaign summary" in out and "optimal" in out  # the table is the output
     assert "2 runs failed" in err and "enumerate: 2 runs" in err and "at most 8" in err
 
 

@@ -8,17 +8,11 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from analysis.cli import main
-
-
-def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    code = main(args)
-    out = capsys.readouterr()
-    return code, out.out, out.err
+from .cli_helpers import run_cli
 
 
 def test_json_has_metrics_at_top_level_and_the_trace(capsys: pytest.CaptureFixture[str]) -> None:
-    code, out, _ = _run(["simulate", "lib:paper-example", "--planner", "edf",
+    code, out, _ = run_cli(["simulate", "lib:paper-example", "--planner", "edf",
                          "--observability", "partial", "--seed", "3", "--json"], capsys)
     assert code == 0
     doc = json.loads(out)
@@ -29,7 +23,7 @@ def test_json_has_metrics_at_top_level_and_the_trace(capsys: pytest.CaptureFixtu
     tr = doc["trace"]
     assert len(tr["times"]) == len(tr["positions"]) == len(tr["modes"]) == len(tr["radii"])
     assert set(m for row in tr["modes"] for m in row) <= {"idle", "search", "travel", "quench"}
-    code2, out2, _ = _run(["simulate", "lib:paper-example", "--planner", "edf",
+    code2, out2, _ = run_cli(["simulate", "lib:paper-example", "--planner", "edf",
                            "--observability", "partial", "--seed", "3", "--json", "--no-trace"], capsys)
     doc2 = json.loads(out2)
     assert "trace" not in doc2
@@ -43,7 +37,7 @@ def test_json_has_metrics_at_top_level_and_the_trace(capsys: pytest.CaptureFixtu
 
 def test_plot_and_animation_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     png, gif = tmp_path / "map.png", tmp_path / "run.gif"
-    code, out, _ = _run(["simulate", "lib:paper-example", "--planner", "edf", "--observability",
+    code, out, _ = run_cli(["simulate", "lib:paper-example", "--planner", "edf", "--observability",
                          "full", "--plot", str(png), "--animate", str(gif), "--frames", "4"], capsys)
     assert code == 0 and "paper-example" in out
     assert Image.open(png).size[0] > 100
@@ -60,7 +54,7 @@ def test_plot_and_animation_files(tmp_path: Path, capsys: pytest.CaptureFixture[
     ["simulate", "lib:paper-example", "--dt", "0"],
 ])
 def test_bad_input_exits_2_without_traceback(args: list[str], capsys: pytest.CaptureFixture[str]) -> None:
-    code, _, err = _run(args, capsys)
+    code, _, err = run_cli(args, capsys)
     assert code == 2
     assert "Traceback" not in err
     assert err.strip()

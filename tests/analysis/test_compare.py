@@ -83,7 +83,7 @@ def test_benchmark_option_reaches_the_method(tmp_path, capsys: pytest.CaptureFix
         rows = st.rows()
     assert len(rows) == 2 and {r["kind"] for r in rows} == {"solve", "mission"}
     assert all(r["params"]["options"] == {"w1": 3} and r["status"] != "error" for r in rows)
-    # an option the method does not take fails before any run (issue 11), nothing is stored
+    # an option the method does not take fails before any run, nothing is stored
     bad = tmp_path / "bad.db"
     assert main(["benchmark", "lib:paper-example", "--methods", "edf", "--db", str(bad),
                  "--jobs", "1", "--option", "edf.bogus=1"]) == 2

@@ -1,4 +1,4 @@
-"""The sound study of issue 12: grid, calibration held out, paired statistics, ablation, sweep, robustness."""
+"""The paper study's parts: grid, calibration held out, paired statistics, ablation, sweep, robustness."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 
 from analysis import paper
+from analysis.stats import mcnemar_exact
 
 
 def test_grid_parts_and_their_settings() -> None:
@@ -163,3 +164,24 @@ def test_fer_claim_and_scalability_convergence_claim() -> None:
     assert fer["holds here"] == "4/6" and "heterogeneous-FO-25: 1.00 vs 0.90" in fer["exceptions"]
     sc = cl.loc["docs/planner.md: DPMC (CREDS) converges in every scalability run"]
     assert sc["holds here"] == "1/2" and "70% at ratio 9" in sc["exceptions"]
+
+
+def test_paired_table_of_the_study_pairs_missions_by_instance_and_seed():
+    rows = []
+    # 6 missions: exchange succeeds on 4, creds on 2 of them (both on 2); one unpaired mission
+    outcomes = [(True, True), (True, True), (True, False), (True, False), (False, False),
+                (False, False)]
+    for k, (ex, cr) in enumerate(outcomes):
+        for m, ok in (("creds-exchange", ex), ("creds", cr)):
+            rows.append({"instance_group": "heterogeneous-PO-25", "instance_hash": f"h{k}",
+                         "seed": k, "method": m, "success": ok})
+    rows.append({"instance_group": "heterogeneous-PO-25", "instance_hash": "h9", "seed": 9,
+                 "method": "creds", "success": False})
+    t = paper.paired_table(pd.DataFrame(rows), "creds-exchange", "creds")
+    assert len(t) == 1
+    r = t.iloc[0]
+    assert (r["pairs"], r["b"], r["c"]) == (6, 2, 0)
+    assert r["p (exact McNemar)"] == mcnemar_exact(2, 0).p_value == 0.5
+    assert r["creds-exchange success %"] == pytest.approx(400 / 6)
+    assert r["creds success %"] == pytest.approx(200 / 6)
+    assert paper.paired_table(pd.DataFrame(rows[:1]), "creds-exchange", "creds").empty

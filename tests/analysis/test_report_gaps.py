@@ -36,7 +36,7 @@ def mixed_db(tmp_path_factory: pytest.TempPathFactory) -> Path:
         edf = run_task(make_task(inst, "edf", group="g"))
         rows.append(edf)
         if k < 2:
-            # the same time limit as the time-limited runs: one run setting (issue 21, item 1)
+            # the same time limit as the time-limited runs: one run setting
             rows.append(run_task(make_task(inst, "enumerate", group="g", time_limit=30.0)))
         else:
             rows.append(_time_limited(inst, run_task(make_task(inst, "greedy", group="g"))))

@@ -13,11 +13,11 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.paths import ROOT
+
 METHODS = ["edf", "creds", "baseline", "greedy", "creds-exchange", "cbba", "milp", "cpsat",
            "routes", "enumerate"]
 #: what each exact backend's own log prints on stderr with --log

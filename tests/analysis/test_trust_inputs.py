@@ -1,7 +1,4 @@
-"""Issue 21, inputs: numeric fields bounded where the physics stays finite (item 2).
-
-Each test reproduces what a user saw before the fix (and fails on that code).
-"""
+"""Numeric fields of an instance bounded where the physics stays finite."""
 
 from __future__ import annotations
 
@@ -20,14 +17,10 @@ from instances import Instance, InstanceError, Plan, evaluate
 from instances.instance import RANGES
 from tests.paths import EXAMPLE as _EXAMPLE
 
-from .cli_helpers import one_error_line
+from .cli_helpers import example_doc, one_error_line
 
 EXAMPLE = str(_EXAMPLE)
 
-
-
-def example_doc() -> dict[str, Any]:
-    return json.loads(Path(EXAMPLE).read_text())
 
 
 def _set(doc: dict[str, Any], key: str, value: float) -> dict[str, Any]:

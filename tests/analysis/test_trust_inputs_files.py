@@ -1,8 +1,4 @@
-"""Issue 21, inputs: ``-o`` never overwrites an input or an existing file without ``--force``
-(item 9).
-
-Each test reproduces what a user saw before the fix (and fails on that code).
-"""
+"""``-o`` never overwrites an input, nor an existing file without ``--force``."""
 
 from __future__ import annotations
 

@@ -1,12 +1,8 @@
-"""Issue 21, item 15: messages that name the option or the file.
-
-Each test reproduces what a user saw before the fix (and fails on that code).
-"""
+"""Error messages that name the option or the file."""
 
 from __future__ import annotations
 
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -15,11 +11,10 @@ import pytest
 from analysis.cli import main
 from tests.paths import EXAMPLE as _EXAMPLE
 
-from .cli_helpers import one_error_line
+from .cli_helpers import CREDS, one_error_line
 
 EXAMPLE = str(_EXAMPLE)
 
-CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
 
 
 def test_a_library_set_is_named_as_a_set_with_the_hint(capsys) -> None:

@@ -1,8 +1,4 @@
-"""Issue 21, inputs: method options declared in one place, checked up front, listed (item 11),
-tolerance options bounded (item 2).
-
-Each test reproduces what a user saw before the fix (and fails on that code).
-"""
+"""Method options declared in one place, checked up front and listed; tolerance options bounded."""
 
 from __future__ import annotations
 

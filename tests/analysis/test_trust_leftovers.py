@@ -1,5 +1,5 @@
-"""Issue 21's last cases: duplicate content in a set named, --frames refused up front,
---export never replaces a file without --force."""
+"""Duplicate content in a set named, --frames refused up front, --export never replaces a file
+without --force."""
 
 from __future__ import annotations
 

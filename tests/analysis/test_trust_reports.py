@@ -1,9 +1,5 @@
-"""Issue 21 (trust, part two), items 1, 3, 4, 7, 8 and 14: reports that never pool run
-settings, validated reference files, the benchmark summary, message channels, read-only
-stores and the exit status of ``creds compare``.
-
-Each test reproduces what a user saw before the fix (and fails on that code).
-"""
+"""Reports that never pool run settings, validated reference files, the benchmark summary,
+message channels, read-only stores and the exit status of ``creds compare``."""
 
 from __future__ import annotations
 
@@ -23,6 +19,7 @@ from analysis.cli import main
 from analysis.report import load, summary, write_report
 from analysis.store import ResultsStore
 from instances import generators, write_instance
+from tests.paths import ROOT
 
 from .cli_helpers import one_error_line, run_cli
 
@@ -51,7 +48,7 @@ def _rows(small_set: Path, methods: list[str], **kw: Any) -> list[dict[str, Any]
     return [run_task(t) for t in build_tasks(expand_instances([str(small_set)]), methods, [0], **kw)]
 
 
-# -- item 1: the run key is the whole setting --------------------------------------------
+# -- the run key is the whole setting ------------------------------------------------------
 
 
 def test_report_keeps_options_objectives_and_time_limits_apart(small_set: Path, tmp_path: Path,
@@ -135,7 +132,7 @@ def test_setting_labels_name_only_what_varies_within_a_method() -> None:
     assert list(setting_labels(df.iloc[:2])) == ["edf", "routes"]
 
 
-# -- items 4 and 7: the benchmark summary ------------------------------------------------
+# -- the benchmark summary -----------------------------------------------------------------
 
 
 def test_benchmark_summary_uses_optima_already_in_the_store(small_set: Path, tmp_path: Path,
@@ -163,7 +160,7 @@ def test_benchmark_summary_shows_best_known_gaps_like_the_report(tmp_path: Path,
     assert code == 0
     assert "to best-known (>=)" in out  # was "-" under "gap to optimum" only
     ex = next(ln for ln in out.splitlines() if ln.strip().startswith("creds-exchange"))
-    # lib:scale's best.csv holds creds-exchange's plan (refreshed for issue 21, item 5)
+    # lib:scale's best.csv holds creds-exchange's plan
     assert "0.00% (1 runs)" in ex, out
     edf = next(ln for ln in out.splitlines() if ln.strip().startswith("edf"))
     assert "runs miss fires" in edf
@@ -184,7 +181,7 @@ def test_benchmark_summary_has_one_row_per_setting(small_set: Path, tmp_path: Pa
     assert all(" 3 " in ln for ln in lines)
 
 
-# -- item 7: "wrote ..." on stderr ---------------------------------------------------------
+# -- "wrote ..." on stderr -----------------------------------------------------------------
 
 
 def test_wrote_messages_go_to_stderr(small_set: Path, tmp_path: Path,
@@ -199,7 +196,7 @@ def test_wrote_messages_go_to_stderr(small_set: Path, tmp_path: Path,
     assert code == 0 and out == "" and "wrote 2 instances" in err
 
 
-# -- item 3: reference files validated --------------------------------------------------
+# -- reference files validated -------------------------------------------------------------
 
 
 def _ref_file(tmp_path: Path, small_set: Path, edit: dict[str, str] | None = None,
@@ -303,7 +300,7 @@ def test_creds_best_flags_a_file_optimum_contradicted_by_a_stored_proof(
     assert ent.best_value == pytest.approx(opt["area"] * 0.5) and ent.bound_mitigated is None
 
 
-# -- item 8: read-only commands never write their store ---------------------------------
+# -- read-only commands never write their store --------------------------------------------
 
 
 @pytest.mark.parametrize("command", ["report", "best"])
@@ -379,7 +376,7 @@ def test_a_read_only_store_file_can_be_reported(small_set: Path, tmp_path: Path,
     folder.chmod(0o755)
 
 
-# -- item 14: compare exits 1 when a method fails ---------------------------------------
+# -- compare exits 1 when a method fails ---------------------------------------------------
 
 
 @pytest.mark.parametrize("fmt", [[], ["--json"], ["--csv"]])
@@ -393,7 +390,7 @@ def test_compare_exits_1_after_the_table_when_a_method_fails(tmp_path: Path, cap
     assert "creds: 1 of 2 runs failed" in err and "Traceback" not in err
 
 
-# -- item 5: an exact method is never worse than a heuristic that ran ------------------
+# -- an exact method is never worse than a heuristic that ran ------------------------------
 
 
 def test_a_backend_without_a_bound_still_returns_the_best_start_plan() -> None:
@@ -418,6 +415,6 @@ def test_a_backend_without_a_bound_still_returns_the_best_start_plan() -> None:
 
 
 def test_readme_states_when_an_exact_plan_can_be_worse_than_a_heuristic() -> None:
-    text = " ".join((Path(__file__).resolve().parents[2] / "README.md").read_text().split())
+    text = " ".join((ROOT / "README.md").read_text().split())
     assert "never worse than that of any heuristic that ran" in text
     assert "so their plan is never worse than those" not in text

@@ -1,4 +1,4 @@
-"""Issue 21, item 10: a set appears whole or not at all, and benchmark refuses a mixed folder."""
+"""A set appears whole or not at all, and benchmark refuses a mixed folder."""
 
 from __future__ import annotations
 
@@ -12,22 +12,13 @@ from pathlib import Path
 
 import pytest
 
-from .cli_helpers import run_cli
-
-CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
+from .cli_helpers import CREDS, one_line_error, run_cli
 
 
 def gen(folder: Path, count: int, capsys: pytest.CaptureFixture[str], *extra: str,
         seed: int = 0) -> tuple[int, str, str]:
     return run_cli(["generate", "--uavs", "2", "--fires", "4", "--seed", str(seed),
                     "--count", str(count), "--out-dir", str(folder), *extra], capsys)
-
-
-def one_line_error(err: str, *words: str) -> None:
-    assert err.count("\n") == 1 and err.startswith("creds: error: "), err
-    assert "Traceback" not in err
-    for w in words:
-        assert w in err, (w, err)
 
 
 def test_generate_refuses_a_non_empty_folder(tmp_path: Path, capsys) -> None:

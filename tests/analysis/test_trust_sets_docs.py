@@ -1,4 +1,4 @@
-"""Issue 21, item 16: help texts that tell the truth, and --frames refused above its cap."""
+"""Help texts that tell the truth, and --frames refused above its cap."""
 
 from __future__ import annotations
 

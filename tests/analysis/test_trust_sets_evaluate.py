@@ -1,4 +1,4 @@
-"""Issue 21, item 18: the human table of `creds evaluate` is fast on a large instance."""
+"""The human table of `creds evaluate` is fast on a large instance."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 21, item 17: plots whose series, labels and legends can all be seen."""
+"""Plots whose series, labels and legends can all be seen."""
 
 from __future__ import annotations
 

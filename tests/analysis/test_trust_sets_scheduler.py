@@ -1,11 +1,10 @@
-"""Issue 21, item 13: --scheduler checks that a Dask scheduler answers and has a worker."""
+"""--scheduler checks that a Dask scheduler answers and has a worker."""
 
 from __future__ import annotations
 
 import http.server
 import socket
 import subprocess
-import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -16,17 +15,9 @@ import pytest
 from analysis import campaign
 from tests.paths import EXAMPLE as _EXAMPLE
 
-from .cli_helpers import run_cli
+from .cli_helpers import CREDS, one_line_error, run_cli
 
 EXAMPLE = str(_EXAMPLE)
-CREDS = [sys.executable, "-c", "import sys; from analysis.cli import main; sys.exit(main())"]
-
-
-def one_line_error(err: str, *words: str) -> None:
-    assert err.count("\n") == 1 and err.startswith("creds: error: "), err
-    assert "Traceback" not in err
-    for w in words:
-        assert w in err, (w, err)
 
 
 class _Quiet(http.server.SimpleHTTPRequestHandler):
