@@ -34,12 +34,11 @@ from collections.abc import Sequence
 
 import pandas as pd
 
-from instances import generators
+from analysis.campaign import Task, make_task
+from analysis.paper.constants import FIRES, TEAMS
+from instances import generators, objectives
 
-from .campaign import Task, make_task
-
-TEAMS = ("homogeneous", "heterogeneous")
-FIRES = (15, 20, 25)
+#: The heuristics whose static plans are set against the optimum: the paper's two, CREDS first.
 STATIC_METHODS = ("creds", "baseline")
 
 
@@ -70,6 +69,7 @@ def ceiling_table(df: pd.DataFrame, missions: pd.DataFrame | None = None) -> pd.
     ``team``, ``obs``, ``n_fires``, ``method``, ``success``.
     """
     rows = []
+    fig = objectives.CANONICAL  # the exact runs' and the static plans' objective
     groups = df["instance_group"].astype(str)
     ex = df[groups.str.match(r"^(homogeneous|heterogeneous)-exact-\d+$")]
     st = df[groups.str.match(r"^(homogeneous|heterogeneous)-static-\d+$")]
@@ -96,8 +96,8 @@ def ceiling_table(df: pd.DataFrame, missions: pd.DataFrame | None = None) -> pd.
             sm = sm.set_index("instance_hash")
             both = sm.index.intersection(opt.index)
             same = [h for h in both if sm.at[h, "mitigated"] == opt.at[h, "mitigated"]]
-            gaps = [(float(sm.at[h, "area"]) - float(opt.at[h, "area"])) / float(opt.at[h, "area"])
-                    for h in same if float(opt.at[h, "area"]) > 0]
+            gaps = [objectives.rel_gap(float(sm.at[h, fig]), float(opt.at[h, fig]))
+                    for h in same if float(opt.at[h, fig]) > 0]
             row[f"{m} static success %"] = (100.0 * float((sm["mitigated"] == sm["n_fires"]).sum())
                                             / max(1, len(sm)))
             row[f"{m} gap to optimum % (mean)"] = (100.0 * sum(gaps) / len(gaps)) if gaps else float("nan")
