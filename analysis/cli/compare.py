@@ -16,6 +16,7 @@ from analysis.reference import ReferenceSet, available, contradictions
 from analysis.report import prepare
 from analysis.store import rows_frame
 from instances import objectives
+from instances.evaluate import FIGURES
 
 from .benchmark import parse_methods, parse_options
 from .common import (
@@ -27,6 +28,7 @@ from .common import (
     print_json,
 )
 
+#: The columns of ``--csv`` and ``--json``, in order (the evaluator's figures among them).
 COLUMNS = ["instance", "method", "kind", "status", "mitigated", "n_fires", "success", "area",
            "sum_start", "makespan", "quench_time", "fer", "runtime_s", "ref", "ref_value",
            "ref_source", "gap_missed", "gap_rel", "optimal",
@@ -66,9 +68,7 @@ def compare_rows(specs: list[str], methods: list[str], *, objective: str = objec
     df = with_gaps(prepare(rows_frame(run_task(t) for t in tasks)), refs)
     out = pd.DataFrame({
         "instance": df["instance_name"], "method": df["method"], "kind": df["method_kind"],
-        "status": df["status"], "mitigated": df["mitigated"], "n_fires": df["n_fires"],
-        "success": df["success"], "area": df["area"], "sum_start": df["sum_start"],
-        "makespan": df["makespan"], "quench_time": df["quench_time"], "fer": df["fer"],
+        "status": df["status"], "n_fires": df["n_fires"], **{f: df[f] for f in FIGURES},
         "runtime_s": df["runtime_s"], "ref": df["ref_kind"], "ref_value": df["ref_value"],
         "ref_source": df["ref_source"], "gap_missed": df["gap_missed"],
         "gap_rel": df["gap_rel"], "optimal": df["at_optimum"], "negative": df["negative"],

@@ -20,14 +20,14 @@ of the routes, is an error (exit 2).""")
 @click.option("--json", "as_json", is_flag=True,
               help="Print the solution object with every figure and the per-fire schedule.")
 def command(instance: str, solution: str, as_json: bool) -> None:
-    from instances import binding_note, check_claims, make_result, read_solution
+    from instances import binding_note, check_claims, make_result, objectives, read_solution
 
     inst = load_instance(instance)
     plan, doc = read_solution(solution, inst)
     status = doc.get("status", "feasible")
     result = make_result(inst, plan, str(doc.get("method", "unknown")), "feasible",
                          runtime_s=_seconds(doc.get("runtime_s")),
-                         bound=doc.get("bound"), objective=str(doc.get("objective_name", "area")))
+                         bound=doc.get("bound"), objective=str(doc.get("objective_name", objectives.CANONICAL)))
     check_claims(doc, result.evaluation, source=solution)
     result = make_result(inst, plan, result.method, status, runtime_s=result.runtime_s,
                          bound=result.bound, objective=result.objective)
