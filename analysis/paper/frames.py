@@ -24,7 +24,10 @@ def centre_sets(d: pd.DataFrame) -> pd.Series:
 
 def split_group(df: pd.DataFrame) -> pd.DataFrame:
     """The main study's missions, with their cell read from the group: ``team``, ``obs``, ``nf``."""
-    d = df[df["instance_group"].str.match(MAIN_GROUP)].copy()
+    d = df[df["instance_group"].astype(str).str.match(MAIN_GROUP)].copy()
+    if d.empty:
+        return d.assign(team=pd.Series(dtype=str), obs=pd.Series(dtype=str),
+                        nf=pd.Series(dtype=int))
     parts = d["instance_group"].str.split("-", expand=True)
     d["team"], d["obs"], d["nf"] = parts[0], parts[1], parts[2].astype(int)
     return d

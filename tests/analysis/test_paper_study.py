@@ -185,3 +185,37 @@ def test_paired_table_of_the_study_pairs_missions_by_instance_and_seed():
     assert r["creds-exchange success %"] == pytest.approx(400 / 6)
     assert r["creds success %"] == pytest.approx(200 / 6)
     assert paper.paired_table(pd.DataFrame(rows[:1]), "creds-exchange", "creds").empty
+
+
+def test_a_new_section_is_one_entry_of_the_list(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """A section appended to the list gets its runs into the grid and its lines onto the page."""
+    from analysis.campaign import make_task, run_campaign
+    from analysis.paper import page, study
+    from analysis.paper.section import Section
+    from analysis.store import ResultsStore
+    from instances import generators
+
+    inst = generators.uniform(2, 3, seed=1)
+
+    def tasks(s: paper.Study) -> list:  # type: ignore[type-arg]
+        return [make_task(inst, "edf", kind="mission", seed=k, group="toy")
+                for k in range(s.counts["toy"])]
+
+    def write(p: paper.Page) -> list[str]:
+        toy = p.df[p.df["instance_group"] == "toy"]
+        p.csv(toy[["seed", "success"]], "paper_toy.csv")
+        return ["## Toy", "", f"{len(toy)} toy missions", ""]
+
+    toy = Section("toy", write, tasks, lambda s: {"toy": 2})
+    monkeypatch.setattr(study, "SECTIONS", (*paper.SECTIONS, toy))
+    monkeypatch.setattr(page, "SECTIONS", (*paper.SECTIONS, toy))
+    grid_tasks, counts = paper.grid(1, 0)
+    assert counts["toy"] == 2
+    mine = [t for t in grid_tasks if t.group == "toy"]
+    assert len(mine) == 2
+    db = tmp_path / "toy.db"
+    with ResultsStore(db) as st:
+        assert run_campaign(mine, st, jobs=1).failed == 0
+    paths = paper.write_outputs(db, tmp_path / "out", verify=0)
+    assert "## Toy\n\n2 toy missions" in paths["paper.md"].read_text()
+    assert pd.read_csv(paths["paper_toy.csv"])["seed"].tolist() == [0, 1]
