@@ -249,7 +249,7 @@ def parse_method_options(items: tuple[str, ...], method: str) -> dict[str, Any]:
     return out
 
 
-def _probe_instance() -> Instance:
+def probe_instance() -> Instance:
     """One UAV, one fire: the smallest instance a method can be tried on."""
     from instances import Instance
 
@@ -296,7 +296,7 @@ def check_method_options(method: str, options: Mapping[str, Any], option: str = 
 
     fn = registry.backend(method)  # the method itself, without the exact-method wrapper
     try:
-        fn(_probe_instance(), time_limit=1.0, seed=0, **dict(options))
+        fn(probe_instance(), time_limit=1.0, seed=0, **dict(options))
     except (ValueError, TypeError) as exc:
         raise click.BadParameter(f"{method}: {_one_line(exc)}", param_hint=option) from None
     except Exception:  # noqa: BLE001 - not an option problem; the real runs will tell

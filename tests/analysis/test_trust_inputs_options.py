@@ -12,7 +12,7 @@ import pytest
 from analysis import options as declared
 from analysis import registry
 from analysis.cli import main
-from analysis.cli.common import _probe_instance
+from analysis.cli.common import probe_instance
 from tests.paths import EXAMPLE as _EXAMPLE
 
 from .cli_helpers import one_error_line
@@ -25,7 +25,7 @@ def _known_by_the_method(method: str) -> list[str]:
     """The option names the method itself accepts (from its own refusal of an unknown one)."""
     fn = registry.backend(method)
     with pytest.raises(ValueError) as info:
-        fn(_probe_instance(), time_limit=1.0, seed=0, no_such_option=1)
+        fn(probe_instance(), time_limit=1.0, seed=0, no_such_option=1)
     msg = str(info.value)
     if "takes no options" in msg:
         return []
