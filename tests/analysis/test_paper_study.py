@@ -191,7 +191,6 @@ def test_a_new_section_is_one_entry_of_the_list(tmp_path, monkeypatch) -> None: 
     """A section appended to the list gets its runs into the grid and its lines onto the page."""
     from analysis.campaign import make_task, run_campaign
     from analysis.paper import page, study
-    from analysis.paper.section import Section
     from analysis.store import ResultsStore
     from instances import generators
 
@@ -206,7 +205,7 @@ def test_a_new_section_is_one_entry_of_the_list(tmp_path, monkeypatch) -> None: 
         p.csv(toy[["seed", "success"]], "paper_toy.csv")
         return ["## Toy", "", f"{len(toy)} toy missions", ""]
 
-    toy = Section("toy", write, tasks, lambda s: {"toy": 2})
+    toy = paper.Section("toy", write, tasks, lambda s: {"toy": 2})
     monkeypatch.setattr(study, "SECTIONS", (*paper.SECTIONS, toy))
     monkeypatch.setattr(page, "SECTIONS", (*paper.SECTIONS, toy))
     grid_tasks, counts = paper.grid(1, 0)
