@@ -195,6 +195,27 @@ def test_mission_campaign_rows(tmp_path: Path) -> None:
             assert r["area"] == pytest.approx(static["area"], rel=1e-9)
 
 
+def test_mission_figures_are_the_evaluator_figures_of_the_mission() -> None:
+    """A mission row's figures: the mission's own, the FER by the evaluator's expansion ratio."""
+    import numpy as np
+
+    from analysis.campaign import mission_figures
+    from creds.mission import simulate
+    from instances.evaluate import FIGURES, expansion_ratio
+
+    for k in range(3):
+        inst = generators.paper(25, "homogeneous", run=k)
+        out = simulate(inst, "edf", "partial", k, record_trace=False)
+        fig = mission_figures(inst, out)
+        assert tuple(fig) == FIGURES
+        started = np.isfinite(out.fire_start)
+        assert fig["sum_start"] == float(np.nansum(out.fire_start))
+        assert fig["fer"] == out.fer == expansion_ratio(out.area, float(inst.initial_area[started].sum()),
+                                                         int(started.sum()))
+        assert (fig["mitigated"], fig["success"], fig["area"], fig["makespan"]) == (
+            out.mitigated, out.success, out.area, out.end_time)
+
+
 def test_campaign_runs_are_timed_on_the_compiled_kernels() -> None:
     """A campaign run switches a lazy process to the compiled kernels before its clock, so
     that a process's first small plans are not timed on the plain Python path."""
