@@ -15,17 +15,20 @@ from analysis.gaps import with_gaps
 from analysis.reference import ReferenceSet, available, contradictions
 from analysis.report import prepare
 from analysis.store import rows_frame
+from instances import objectives
+from instances.evaluate import FIGURES
 
 from .benchmark import parse_methods, parse_options
 from .common import (
-    OBJECTIVE_CHOICE,
     SECONDS,
     SEED,
     add_log_handler,
     check_method_options,
+    objective_option,
     print_json,
 )
 
+#: The columns of ``--csv`` and ``--json``, in order (the evaluator's figures among them).
 COLUMNS = ["instance", "method", "kind", "status", "mitigated", "n_fires", "success", "area",
            "sum_start", "makespan", "quench_time", "fer", "runtime_s", "ref", "ref_value",
            "ref_source", "gap_missed", "gap_rel", "optimal",
@@ -37,7 +40,7 @@ COLUMNS = ["instance", "method", "kind", "status", "mitigated", "n_fires", "succ
 GAP_COLUMNS = (("opt", "gap to optimum"), ("best", "to best-known (>=)"), ("bound", "to bound (<=)"))
 
 
-def compare_rows(specs: list[str], methods: list[str], *, objective: str = "area",
+def compare_rows(specs: list[str], methods: list[str], *, objective: str = objectives.CANONICAL,
                  time_limit: float | None = None, seed: int = 0,
                  observability: str = "full", references: ReferenceSet | None = None,
                  options: dict[str, dict[str, Any]] | None = None) -> pd.DataFrame:
@@ -65,9 +68,7 @@ def compare_rows(specs: list[str], methods: list[str], *, objective: str = "area
     df = with_gaps(prepare(rows_frame(run_task(t) for t in tasks)), refs)
     out = pd.DataFrame({
         "instance": df["instance_name"], "method": df["method"], "kind": df["method_kind"],
-        "status": df["status"], "mitigated": df["mitigated"], "n_fires": df["n_fires"],
-        "success": df["success"], "area": df["area"], "sum_start": df["sum_start"],
-        "makespan": df["makespan"], "quench_time": df["quench_time"], "fer": df["fer"],
+        "status": df["status"], "n_fires": df["n_fires"], **{f: df[f] for f in FIGURES},
         "runtime_s": df["runtime_s"], "ref": df["ref_kind"], "ref_value": df["ref_value"],
         "ref_source": df["ref_source"], "gap_missed": df["gap_missed"],
         "gap_rel": df["gap_rel"], "optimal": df["at_optimum"], "negative": df["negative"],
@@ -130,7 +131,7 @@ Example: creds compare lib:tiny/tiny-2x4-u0.json --methods creds,baseline""")
 @click.argument("instances", nargs=-1, required=True, metavar="INSTANCE...")
 @click.option("--methods", "-m", default="creds,creds-exchange,baseline,routes", show_default=True,
               help="Comma-separated method names.")
-@click.option("--objective", type=OBJECTIVE_CHOICE, default="area", show_default=True)
+@objective_option()
 @click.option("--time-limit", type=SECONDS, default=None,
               help="Time limit per solve (exact methods), seconds.")
 @click.option("--seed", type=SEED, default=0, show_default=True,
@@ -187,14 +188,15 @@ def _print_table(df: pd.DataFrame, objective: str) -> None:
 
     gaps = [(k, h) for k, h in GAP_COLUMNS if (df[f"{k}_source"].fillna("") != "").any()]
     table = Table(show_edge=False)
-    for c in ("instance", "method", "status", "mitigated", "area", "sum_start", "makespan",
+    # one figure column per built-in objective (each a row column)
+    for c in ("instance", "method", "status", "mitigated", *objectives.OBJECTIVES,
               "runtime (s)", *(h for _, h in gaps), "ref"):
         table.add_column(c, justify="left" if c in ("instance", "method", "status", "ref") else "right")
     for r in df.itertuples():
         srcs = sorted({getattr(r, f"{k}_source") for k, _ in gaps if getattr(r, f"{k}_source")})
         table.add_row(r.instance, r.method, r.status if r.status != "error" else "[red]error",
                       "-" if r.status == "error" else f"{int(r.mitigated)}/{r.n_fires}",
-                      _num(r.area), _num(r.sum_start), _num(r.makespan), _num(r.runtime_s, 3),
+                      *(_num(getattr(r, o)) for o in objectives.OBJECTIVES), _num(r.runtime_s, 3),
                       *(_gap_text(r, k) for k, _ in gaps), "; ".join(srcs) or "none")
     console = Console(width=None if sys.stdout.isatty() else 200)
     console.print(table)

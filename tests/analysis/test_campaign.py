@@ -15,6 +15,7 @@ import pytest
 from analysis.campaign import build_tasks, expand_instances, make_task, run_campaign, run_task
 from analysis.store import ResultsStore
 from instances import generators
+from tests.paths import ROOT
 
 from .conftest import heuristics
 
@@ -194,13 +195,33 @@ def test_mission_campaign_rows(tmp_path: Path) -> None:
             assert r["area"] == pytest.approx(static["area"], rel=1e-9)
 
 
+def test_mission_figures_are_the_evaluator_figures_of_the_mission() -> None:
+    """A mission row's figures: the mission's own, the FER by the evaluator's expansion ratio."""
+    import numpy as np
+
+    from analysis.campaign import mission_figures
+    from creds.mission import simulate
+    from instances.evaluate import FIGURES, expansion_ratio
+
+    for k in range(3):
+        inst = generators.paper(25, "homogeneous", run=k)
+        out = simulate(inst, "edf", "partial", k, record_trace=False)
+        fig = mission_figures(inst, out)
+        assert tuple(fig) == FIGURES
+        started = np.isfinite(out.fire_start)
+        assert fig["sum_start"] == float(np.nansum(out.fire_start))
+        assert fig["fer"] == out.fer == expansion_ratio(out.area, float(inst.initial_area[started].sum()),
+                                                         int(started.sum()))
+        assert (fig["mitigated"], fig["success"], fig["area"], fig["makespan"]) == (
+            out.mitigated, out.success, out.area, out.end_time)
+
+
 def test_campaign_runs_are_timed_on_the_compiled_kernels() -> None:
     """A campaign run switches a lazy process to the compiled kernels before its clock, so
     that a process's first small plans are not timed on the plain Python path."""
     import json
     import subprocess
     import sys
-    from pathlib import Path
 
     code = """
 import json
@@ -213,6 +234,6 @@ print(json.dumps({"before": before, "after": kernels.active(), "status": row["st
 """
     env = {k: v for k, v in __import__("os").environ.items() if k != "CREDS_KERNELS"}
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       cwd=Path(__file__).resolve().parents[2], env=env, timeout=600)
+                       cwd=ROOT, env=env, timeout=600)
     got = json.loads(p.stdout.strip().splitlines()[-1])
     assert got == {"before": "python", "after": "numba", "status": "feasible"}, p.stderr[-500:]

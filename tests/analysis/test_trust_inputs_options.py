@@ -1,8 +1,4 @@
-"""Issue 21, inputs: method options declared in one place, checked up front, listed (item 11),
-tolerance options bounded (item 2).
-
-Each test reproduces what a user saw before the fix (and fails on that code).
-"""
+"""Method options declared in one place, checked up front and listed; tolerance options bounded."""
 
 from __future__ import annotations
 
@@ -16,7 +12,7 @@ import pytest
 from analysis import options as declared
 from analysis import registry
 from analysis.cli import main
-from analysis.cli.common import _probe_instance
+from analysis.cli.common import probe_instance
 from tests.paths import EXAMPLE as _EXAMPLE
 
 from .cli_helpers import one_error_line
@@ -29,7 +25,7 @@ def _known_by_the_method(method: str) -> list[str]:
     """The option names the method itself accepts (from its own refusal of an unknown one)."""
     fn = registry.backend(method)
     with pytest.raises(ValueError) as info:
-        fn(_probe_instance(), time_limit=1.0, seed=0, no_such_option=1)
+        fn(probe_instance(), time_limit=1.0, seed=0, no_such_option=1)
     msg = str(info.value)
     if "takes no options" in msg:
         return []
