@@ -7,13 +7,13 @@
    (``greedy``, ``creds``, ``baseline``, ``edf``, ``creds-exchange``, ``cbba``) with
    the same ``objective``,
    ``seed``, ``state`` and ``observed``, and hands their plans to the backend
-   as ``start_plans=[Plan, ...]`` (only if the caller passed none and the
-   backend's signature names ``start_plans``). The backend takes the best of
-   them as its first incumbent, so its plan is never lexicographically worse
-   than a start plan's (and if it is, or the backend ignores them, the wrapper
-   returns the better start plan under the backend's bound, or the trivial
-   bound when it reports none; the fallback of a killed backend compares
-   every start plan too). Their time counts inside the time limit; they may
+   as ``start_plans=[Plan, ...]`` (only if the caller passed none; every exact
+   backend's ``solve`` takes ``start_plans``, ``on_incumbent`` and
+   ``on_bound``). The backend takes the best of them as its first incumbent,
+   so its plan is never lexicographically worse than a start plan's (and if
+   it is, the wrapper returns the better start plan under the backend's
+   bound, or the trivial bound when it reports none; the fallback of a
+   killed backend compares every start plan too). Their time counts inside the time limit; they may
    use at most :data:`HEURISTICS_SHARE` of it: they run in order and one is
    not started once that share is spent (``info["runner"]["start_plans"]``
    says ``skipped``). So the plan is never worse than any heuristic that ran,
@@ -27,11 +27,11 @@
    started (or after the origin given by :func:`budget_from`: ``creds
    solve`` counts from its own start). The call then returns the best plan
    it knows, re-scored by the evaluator: the best of the start plans and of
-   the incumbents the child reported on the way (every plan the backend
-   scores through :func:`exact.common.plan_key` that beats the previous
-   ones is sent to the parent), with status ``time_limit`` and the trivial
-   bound of :mod:`exact.common` (a valid one; the backend's own bound is
-   lost with the child). So the whole call is meant to return within
+   the incumbents the child reported on the way (the backend's
+   ``on_incumbent`` callback sends every better plan to the parent), with
+   status ``time_limit`` and the last bound the child reported through
+   ``on_bound`` (or the trivial bound of :mod:`exact.bounds` when it
+   reported none). So the whole call is meant to return within
    ``L + max(1 s, 5 %)`` (:func:`overrun_allowance`);
    ``benchmarks/time_limits.py`` measures it.
 
@@ -48,7 +48,6 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import dataclasses
-import inspect
 import math
 import os
 import pickle
@@ -112,18 +111,6 @@ def check_time_limit(time_limit: Any) -> float | None:
     return t
 
 
-def accepts_start_plans(fn: Callable[..., Any]) -> bool:
-    """Whether ``fn`` names a ``start_plans`` keyword (or says so by ``fn.accepts_start_plans``)."""
-    flag = getattr(fn, "accepts_start_plans", None)
-    if flag is not None:
-        return bool(flag)
-    try:
-        params = inspect.signature(fn).parameters
-    except (TypeError, ValueError):
-        return False
-    return "start_plans" in params
-
-
 # ---------------------------------------------------------------- the watchdog
 class _Killed(Exception):
     """The child was killed at its deadline (or died without an answer)."""
@@ -158,47 +145,30 @@ def _send(w: int, payload: tuple[str, Any]) -> None:
         view = view[n:]
 
 
-def _report_incumbents(w: int) -> None:
-    """In the child: send every plan the backend scores that beats the best sent so far.
+def _reporters(w: int) -> tuple[Callable[[Plan], None], Callable[[dict[str, Any]], None]]:
+    """In the child: the backend's ``on_incumbent`` and ``on_bound``, which send to the parent.
 
-    The exact backends score each incumbent candidate with
-    :func:`exact.common.plan_key` (directly or through ``keep_better`` and
-    ``best_start``); wrapping it in this process only (a forked child) lets the
-    parent know the backend's best plan when it has to kill it. The parent
-    re-scores every plan it receives; a plan it cannot use is ignored.
+    The parent keeps the last plan and the last bound it received; it
+    re-scores every plan, and a plan it cannot use is ignored.
     """
-    try:
-        from exact import common
-    except ImportError:  # pragma: no cover - no exact package
-        return
-    original = common.plan_key
-    best: list[tuple[int, float]] = []
+    def on_incumbent(plan: Plan) -> None:
+        _send(w, ("incumbent", plan))
 
-    def plan_key(prep: Any, local_routes: Any) -> tuple[int, float]:
-        key = original(prep, local_routes)
-        if not best or key < best[0]:
-            best[:] = [key]
-            try:
-                _send(w, ("incumbent", prep.to_plan(local_routes)))
-            except Exception:  # noqa: BLE001 - reporting must never break the solve
-                pass
-        return key
+    def on_bound(bound: dict[str, Any]) -> None:
+        _send(w, ("bound", bound))
 
-    for mod in list(sys.modules.values()):
-        name = getattr(mod, "__name__", "")
-        if (name == "exact" or name.startswith("exact.")) and getattr(mod, "plan_key", None) is original:
-            mod.plan_key = plan_key  # type: ignore[attr-defined]
+    return on_incumbent, on_bound
 
 
-def _child(fn: Callable[[], Any], w: int) -> None:
-    """Body of the forked child: run ``fn``, send incumbents, then ``("ok", value)`` or ``("error", exc)``."""
+def _child(fn: Callable[..., Any], w: int) -> None:
+    """Body of the forked child: ``fn(on_incumbent, on_bound)`` (each sends to the parent),
+    then ``("ok", value)`` or ``("error", exc)``."""
     try:
         with contextlib.suppress(ValueError):  # forked from a thread that is not the main one
             signal.signal(signal.SIGINT, signal.SIG_IGN)
         _set_parent_death_signal()
-        _report_incumbents(w)
         try:
-            payload: tuple[str, Any] = ("ok", fn())
+            payload: tuple[str, Any] = ("ok", fn(*_reporters(w)))
         except BaseException as exc:  # noqa: BLE001 - everything goes back to the parent
             payload = ("error", exc)
         _send(w, payload)
@@ -207,14 +177,15 @@ def _child(fn: Callable[[], Any], w: int) -> None:
         os._exit(0)
 
 
-def run_watched(fn: Callable[[], Any], deadline: float,
-                incumbents: list[Any] | None = None) -> Any:
-    """Run ``fn()`` in a forked child and return its value, or raise :class:`_Killed`.
+def run_watched(fn: Callable[..., Any], deadline: float,
+                incumbents: list[Any] | None = None,
+                bounds: list[dict[str, Any]] | None = None) -> Any:
+    """Run ``fn(on_incumbent, on_bound)`` in a forked child and return its value, or raise :class:`_Killed`.
 
     ``deadline`` is a :func:`time.perf_counter` reading: if the child has not
     answered by then it is killed (SIGKILL). An exception raised by ``fn`` in
-    the child is raised here. Plans the child reports on the way (see
-    :func:`_report_incumbents`) are appended to ``incumbents``.
+    the child is raised here. Plans and bounds the child reports on the way
+    through the two callbacks are appended to ``incumbents`` and ``bounds``.
     """
     r, w = os.pipe()
     sys.stdout.flush()
@@ -248,6 +219,9 @@ def run_watched(fn: Callable[[], Any], deadline: float,
                 if kind == "incumbent":
                     if incumbents is not None:
                         incumbents.append(value)
+                elif kind == "bound":
+                    if bounds is not None:
+                        bounds.append(value)
                 else:
                     final = (kind, value)
     finally:
@@ -317,19 +291,29 @@ def start_plans(instance: Instance, *, objective: str, seed: int, state: Mission
 
 def _fallback(name: str, instance: Instance, plans: Sequence[Plan], *, objective: str,
               state: MissionState | None, observed: Any, started: float,
-              info: dict[str, Any]) -> Result:
-    """The best of ``plans`` (or the empty plan) under the trivial bound.
+              info: dict[str, Any], bound: dict[str, Any] | None = None) -> Result:
+    """The best of ``plans`` (or the empty plan) under ``bound`` (the backend's last), else the trivial one.
 
-    Status ``time_limit``, or ``optimal`` in the rare case where the trivial bound
-    alone proves the plan optimal (:func:`exact.common.finish` decides).
+    The figure part of ``bound`` holds for plans of at least its
+    ``min_count`` fires, which the best plan mitigates when it is at least
+    the incumbent the bound was reported with (it is: the incumbents come
+    before the bound). Status ``time_limit``, or ``optimal`` in the rare case
+    where the bound proves the plan optimal (:func:`exact.bounds.finish`
+    decides).
     """
-    from exact.common import best_start, finish, prepare, trivial_count_bound
+    from exact.bounds import finish, trivial_count_bound
+    from exact.incumbent import best_start
+    from exact.problem import prepare
 
     prep = prepare(instance, objective, state, observed)
-    routes, _ = best_start(prep, list(plans))
-    return finish(prep, prep.to_plan(routes), name, started=started,
-                  count_ub=trivial_count_bound(prep), fig_lb=None, optimal_claim=True,
-                  timed_out=True, info=info)
+    routes, key = best_start(prep, list(plans))
+    count_ub, fig_lb = trivial_count_bound(prep), None
+    if bound is not None:
+        count_ub = min(count_ub, int(bound["mitigated"]))
+        if -key[0] >= int(bound.get("min_count", 0)) and bound.get(objective) is not None:
+            fig_lb = float(bound[objective])
+    return finish(prep, prep.to_plan(routes), name, started=started, count_ub=count_ub,
+                  fig_lb=fig_lb, optimal_claim=True, timed_out=True, info=info)
 
 
 def _not_worse(name: str, instance: Instance, res: Result, plans: Sequence[Plan], *,
@@ -341,9 +325,11 @@ def _not_worse(name: str, instance: Instance, res: Result, plans: Sequence[Plan]
     heuristic's. The bound of ``res`` stays valid for the better plan: it
     bounds every plan that mitigates at least ``res``'s count, and the better
     plan mitigates at least as many. A backend that reports no bound gets
-    the trivial one (:func:`exact.common.finish`).
+    the trivial one (:func:`exact.bounds.finish`).
     """
-    from exact.common import best_start, finish, local_routes, plan_key, prepare
+    from exact.bounds import finish
+    from exact.incumbent import best_start, local_routes, plan_key
+    from exact.problem import prepare
 
     prep = prepare(instance, objective, state, observed)
     own = local_routes(prep, res.plan)
@@ -363,8 +349,6 @@ def _not_worse(name: str, instance: Instance, res: Result, plans: Sequence[Plan]
 # ---------------------------------------------------------------- the wrapper
 def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Result]:
     """Wrap the exact backend ``backend`` as registry method ``name`` (module docstring)."""
-    takes_starts = accepts_start_plans(backend)
-
     def method(instance: Instance, /, *, objective: str = "area", time_limit: float | None = None,
                seed: int = 0, state: MissionState | None = None, observed: Any = None,
                **options: Any) -> Result:
@@ -384,14 +368,15 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
             got, run["start_plans"] = start_plans(instance, objective=objective, seed=seed,
                                                   state=state, observed=observed, time_limit=h_limit)
             plans = [p for _, p in got]
-            if takes_starts:
-                options["start_plans"] = plans
+            options["start_plans"] = plans
         run["heuristics_s"] = time.perf_counter() - started
         left = None if limit is None else limit - (time.perf_counter() - origin)
 
-        def call() -> Result:
+        def call(on_incumbent: Callable[[Plan], None] | None = None,
+                 on_bound: Callable[[dict[str, Any]], None] | None = None) -> Result:
             return backend(instance, objective=objective, time_limit=left, seed=seed,
-                           state=state, observed=observed, **options)
+                           state=state, observed=observed, on_incumbent=on_incumbent,
+                           on_bound=on_bound, **options)
 
         if left is None or not _fork_available():
             run["watchdog"] = "off"
@@ -405,16 +390,19 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
             assert limit is not None
             deadline = origin + limit + KILL_SHARE * overrun_allowance(limit)
             seen: list[Plan] = []
+            bounds: list[dict[str, Any]] = []
             try:
-                res = run_watched(call, deadline, seen)
+                res = run_watched(call, deadline, seen, bounds)
                 run["watchdog"] = "finished"
                 run["backend_runtime_s"] = float(res.runtime_s)
             except _Killed as exc:
                 run["watchdog"] = str(exc)
                 run["incumbents_reported"] = len(seen)
+                run["bounds_reported"] = len(bounds)
                 run["fallback"] = True
                 res = _fallback(name, instance, plans + seen[-1:], objective=objective, state=state,
-                                observed=observed, started=started, info={"runner": run})
+                                observed=observed, started=started, info={"runner": run},
+                                bound=bounds[-1] if bounds else None)
         if plans and "fallback" not in run:  # also a backend that reports no bound
             res = _not_worse(name, instance, res, plans, objective=objective, state=state,
                              observed=observed, started=started, run=run)

@@ -66,9 +66,12 @@ import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
-from .common import Budget, Prepared, keep_better, plan_key, quiet
+from .incumbent import keep_better, plan_key
+from .problem import Budget, Prepared
+from .solvers import quiet
 from .labelling import _extend, _ng_neighbours, _pareto, _price, _route_cost, trace
 from .lns import pair_improve
+from .options import RoutesOptions
 from .packing import _highs_packing
 
 FloatArray = npt.NDArray[np.float64]
@@ -78,7 +81,7 @@ LOG = logging.getLogger(__name__)
 
 #: Default cap on the columns surviving the reduced-cost enumeration of one
 #: node; above it the node is branched.
-MAX_COLUMNS = 400_000
+MAX_COLUMNS = RoutesOptions.max_columns
 
 #: Surviving routes above which the root is priced again with ng-memory
 #: :data:`NG_ESCALATE` before the full enumeration (a MIP over more routes is slow).

@@ -13,8 +13,6 @@ other backends.
 
 from __future__ import annotations
 
-import math
-import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -22,29 +20,33 @@ import numpy as np
 import numpy.typing as npt
 
 from instances import Instance, MissionState, Plan, Result, physics
+from instances.objectives import Objective
 
-from .common import (
-    Budget,
-    best_start,
-    check_common_args,
-    check_start_plans,
-    finish,
-    greedy_routes,
-    prepare,
-)
+from . import backend
+from .backend import Search
+from .incumbent import Routes
+from .options import EnumerateOptions
+from .problem import Budget, Prepared
+from .progress import OnBound, OnIncumbent
 
-MAX_FIRES = 8
+MAX_FIRES = EnumerateOptions.max_fires
+
+#: Per fire-set bitmask, the best ``(figure, sequence)`` of one UAV, or of the team's routes.
+Table = dict[int, tuple[float, tuple[int, ...]]]
 
 
-def _uav_routes(prep: Any, i: int, budget: Budget) -> dict[int, tuple[float, tuple[int, ...]]] | None:
-    """Best (cost, sequence) per fire-set bitmask for UAV ``i``; ``None`` on time out."""
-    inst = prep.instance
-    q = float(inst.quench_rate[i])
-    obj = prep.objective
-    best: dict[int, tuple[float, tuple[int, ...]]] = {0: (float(prep.origin_t[i]) if obj == "makespan" else 0.0, ())}
+def _uav_routes(prep: Prepared, i: int, budget: Budget) -> Table | None:
+    """Best (figure, sequence) per fire-set bitmask for UAV ``i``; ``None`` on time out.
+
+    Generic over the objective: each fire adds its term, joined as the
+    objective combines them (a sum, or a maximum).
+    """
+    obj = prep.obj
+    best: Table = {0: (obj.identity, ())}
     cand = [k for k in range(prep.nf) if prep.allowed[i, k]]
-    # stack of (sequence, mask, clock, cost)
-    stack: list[tuple[tuple[int, ...], int, float, float]] = [((), 0, float(prep.origin_t[i]), 0.0)]
+    # stack of (sequence, mask, clock, figure)
+    stack: list[tuple[tuple[int, ...], int, float, float]] = [
+        ((), 0, float(prep.origin_t[i]), obj.identity)]
     steps = 0
     while stack:
         seq, mask, clock, cost = stack.pop()
@@ -56,17 +58,11 @@ def _uav_routes(prep: Any, i: int, budget: Budget) -> dict[int, tuple[float, tup
             if mask >> k & 1:
                 continue
             fly = prep.travel0[i, k] if prev < 0 else prep.travel[i, prev, k]
-            ts = max(clock + float(fly), float(prep.t0[k]))
-            if not ts < prep.deadline[i, k]:
+            ts = physics.start_time(clock + float(fly), float(prep.t0[k]))
+            if not physics.in_time(ts, float(prep.deadline[i, k])):
                 continue
-            r = float(physics.radius_at(prep.radius[k], prep.spread[k], prep.t0[k], ts))
-            done_t = ts + float(physics.quench_time_from_radius(r, q, prep.spread[k]))
-            if obj == "area":
-                c = cost + math.pi * r * r
-            elif obj == "sum_start":
-                c = cost + ts
-            else:
-                c = done_t
+            term, done_t = prep.term(i, k, ts)
+            c = obj.join(cost, term)
             nm = mask | (1 << k)
             nseq = seq + (k,)
             old = best.get(nm)
@@ -74,6 +70,66 @@ def _uav_routes(prep: Any, i: int, budget: Budget) -> dict[int, tuple[float, tup
                 best[nm] = (c, nseq)
             stack.append((nseq, nm, done_t, c))
     return best
+
+
+class EnumerateBackend:
+    """``enumerate`` behind the :class:`exact.backend.ExactBackend` skeleton: both phases in one DP."""
+
+    name = "enumerate"
+    options_type = EnumerateOptions
+
+    def supports(self, objective: Objective) -> bool:
+        """Every objective whose terms do not decrease with the start (the DP keeps earliest starts)."""
+        return True
+
+    def prepare(self, search: Search) -> None:
+        prep, max_fires = search.prep, search.options.max_fires
+        if prep.nf > max_fires:
+            raise ValueError(f"enumerate handles at most {max_fires} free fires, got {prep.nf} "
+                             f"(use --method routes, or raise the guard: --option max_fires=N)")
+
+    def incumbent(self, search: Search) -> Sequence[Routes | None]:
+        return ()
+
+    def count_phase(self, search: Search) -> None:
+        """Every UAV's best route per fire set, then the team's best disjoint combination."""
+        prep = search.prep
+        per_uav = []
+        for i in range(prep.m):
+            r = _uav_routes(prep, i, search.budget)
+            if r is None:
+                search.timed_out = True
+                search.info["reason"] = "time limit during enumeration"
+                return
+            per_uav.append(r)
+        obj = prep.obj
+        comb: dict[int, tuple[float, tuple[tuple[int, ...], ...]]] = {0: (obj.identity, ())}
+        for i in range(prep.m):
+            nxt: dict[int, tuple[float, tuple[tuple[int, ...], ...]]] = {}
+            for mask, (cost, routes) in comb.items():
+                for smask, (c, seq) in per_uav[i].items():
+                    if smask & mask:
+                        continue
+                    nm = mask | smask
+                    nc = obj.join(cost, c)
+                    old = nxt.get(nm)
+                    if old is None or nc < old[0]:
+                        nxt[nm] = (nc, routes + (seq,))
+            comb = nxt
+        best_mask = max(comb, key=lambda mk: (bin(mk).count("1"), -comb[mk][0]))
+        cost, routes = comb[best_mask]
+        search.inc.routes = [list(r) for r in routes]
+        search.inc.key = (-(prep.base_count + bin(best_mask).count("1")), obj.join(prep.base, cost))
+        search.count_ub = search.inc.count
+        search.fig_lb = search.inc.figure
+        search.count_proven = search.fig_proven = True
+        search.info.update(route_sets=sum(len(r) for r in per_uav), combinations=len(comb))
+
+    def figure_phase(self, search: Search) -> None:
+        """Nothing left: the count phase's DP found the figure too."""
+
+    def finish(self, search: Search) -> Result:
+        return search.result("enumerate", rel_tol=1e-9)
 
 
 def solve(
@@ -85,6 +141,8 @@ def solve(
     state: MissionState | None = None,
     observed: npt.NDArray[np.bool_] | None = None,
     start_plans: Sequence[Plan] | None = None,
+    on_incumbent: OnIncumbent | None = None,
+    on_bound: OnBound | None = None,
     **options: Any,
 ) -> Result:
     """Solve exactly by brute force; at most ``max_fires`` (default 8) free fires.
@@ -94,10 +152,11 @@ def solve(
     instance
         The instance.
     objective
-        ``area`` (canonical), ``sum_start`` or ``makespan``, each after the
+        ``area`` (canonical), ``sum_start``, ``makespan`` or a registered
+        objective (:func:`instances.objectives.register`), each after the
         count of mitigated fires (lexicographic).
     time_limit
-        Seconds; on expiry the greedy incumbent is returned with status
+        Seconds; on expiry the best start plan is returned with status
         ``time_limit`` and the trivial bounds.
     seed
         Unused (deterministic).
@@ -107,8 +166,10 @@ def solve(
     observed
         Optional ``(m, n)`` mask; UAV ``i`` may only serve fires it observes.
     start_plans
-        Plans of which the best (re-scored) is returned on a time-out instead of
-        the greedy one, if better; the enumeration itself does not need them.
+        Plans of which the best (re-scored) is returned on a time-out; the
+        enumeration itself does not need them.
+    on_incumbent, on_bound
+        Called with every better plan and every bound (:mod:`exact.progress`).
     **options
         ``max_fires`` (int): raise the size guard (the run time grows
         factorially).
@@ -118,50 +179,7 @@ def solve(
     ValueError
         More free fires than ``max_fires``; unknown option or objective.
     """
-    started = time.perf_counter()
-    check_common_args(seed, options, ("max_fires",), "enumerate")
-    plans = check_start_plans(start_plans)
-    budget = Budget(time_limit, started)
-    prep = prepare(instance, objective, state, observed)
-    max_fires = int(options.get("max_fires", MAX_FIRES))
-    if prep.nf > max_fires:
-        raise ValueError(f"enumerate handles at most {max_fires} free fires, got {prep.nf} "
-                         f"(use --method routes, or raise the guard: --option max_fires=N)")
-    per_uav = []
-    for i in range(prep.m):
-        r = _uav_routes(prep, i, budget)
-        if r is None:
-            plan = prep.to_plan(best_start(prep, plans, greedy_routes(prep))[0])
-            return finish(prep, plan, "enumerate", started=started, count_ub=prep.base_count + prep.nf,
-                          fig_lb=None, optimal_claim=False, timed_out=True,
-                          info={"reason": "time limit during enumeration"})
-        per_uav.append(r)
-    # combine: best[mask] = (cost, routes) over the UAVs processed so far
-    combine_max = objective == "makespan"
-    comb: dict[int, tuple[float, tuple[tuple[int, ...], ...]]] = {0: (-math.inf if combine_max else 0.0, ())}
-    for i in range(prep.m):
-        nxt: dict[int, tuple[float, tuple[tuple[int, ...], ...]]] = {}
-        for mask, (cost, routes) in comb.items():
-            for smask, (c, seq) in per_uav[i].items():
-                if smask & mask:
-                    continue
-                nm = mask | smask
-                nc = max(cost, c) if combine_max else cost + c
-                old = nxt.get(nm)
-                if old is None or nc < old[0]:
-                    nxt[nm] = (nc, routes + (seq,))
-        comb = nxt
-    best_mask = max(comb, key=lambda mk: (bin(mk).count("1"), -comb[mk][0]))
-    count = prep.base_count + bin(best_mask).count("1")
-    cost, routes = comb[best_mask]
-    if objective == "area":
-        fig = prep.base_area + cost
-    elif objective == "sum_start":
-        fig = prep.base_sum_start + cost
-    else:
-        fig = max(prep.base_makespan, cost)
-    plan = prep.to_plan(routes)
-    n_seq = sum(len(r) for r in per_uav)
-    return finish(prep, plan, "enumerate", started=started, count_ub=count, fig_lb=fig,
-                  optimal_claim=True, timed_out=False,
-                  info={"route_sets": n_seq, "combinations": len(comb)}, rel_tol=1e-9)
+    return backend.run(EnumerateBackend(), instance, objective=objective, time_limit=time_limit,
+                       seed=seed, state=state, observed=observed, start_plans=start_plans,
+                       on_incumbent=on_incumbent, on_bound=on_bound, options=options,
+                       plannable=lambda prep: True)

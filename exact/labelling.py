@@ -20,7 +20,9 @@ import numpy as np
 import numpy.typing as npt
 import pandas as pd
 
-from .common import Budget, Prepared
+from instances import physics
+
+from .problem import Budget, Prepared
 
 
 class _TooLarge(Exception):
@@ -92,36 +94,31 @@ def _extend(prep: Prepared, i: int, mask: npt.NDArray[np.int64], last: npt.NDArr
     has_last = last >= 0
     fly = np.where(has_last[:, None], prep.travel[i][np.where(has_last, last, 0)][:, cand],
                    prep.travel0[i, cand][None, :])
-    ts = np.maximum(t[:, None] + fly, prep.t0[cand][None, :])
+    ts = physics.start_times(t[:, None] + fly, prep.t0[cand][None, :])
     free_bit = ((mask[:, None] >> kk) & 1) == 0
-    ok = free_bit & (ts < prep.deadline[i, cand][None, :])
+    ok = free_bit & physics.in_times(ts, prep.deadline[i, cand][None, :])
     li, ci = np.nonzero(ok)
     k = cand[ci]
     tsv = ts[li, ci]
-    r = prep.radius[k] + prep.spread[k] * np.maximum(tsv - prep.t0[k], 0.0)
-    from instances import physics
-
+    r = physics.radius_at(prep.radius[k], prep.spread[k], prep.t0[k], tsv)
     tq = physics.quench_time_from_radius(r, prep.instance.quench_rate[i], prep.spread[k])
     tn = tsv + tq
+    obj = prep.obj
     if count_only:
-        inc = np.zeros(len(k))
-    elif prep.objective == "area":
-        inc = np.pi * r * r
-    elif prep.objective == "sum_start":
-        inc = tsv
-    else:
-        inc = None
-    if inc is None:
-        cn = tn.copy() if price is None else c[li] + (tn - t[li]) - price[k]
-    else:
-        cn = c[li] + inc - (0.0 if price is None else price[k])
+        cn = c[li] + np.zeros(len(k)) - (0.0 if price is None else price[k])
+    elif obj.additive:
+        cn = c[li] + obj.terms(tsv, np.pi * r * r, tn) - (0.0 if price is None else price[k])
+    elif price is None:  # a maximum: the route's figure is its largest term so far
+        cn = np.maximum(c[li], obj.terms(tsv, np.pi * r * r, tn))
+    else:  # priced maximum (the count phase's completion pricing)
+        cn = c[li] + (tn - t[li]) - price[k]
     return li.astype(np.int64), k.astype(np.int64), tn, cn
 
 
 def enumerate_routes(prep: Prepared, i: int, budget: Budget, label_cap: float) -> _Layers:
     """All non-dominated labels of UAV ``i`` (raises :class:`_TooLarge` past the caps)."""
     cand = np.nonzero(prep.allowed[i])[0].astype(np.int64)
-    c0 = float(prep.origin_t[i]) if prep.objective == "makespan" else 0.0
+    c0 = prep.obj.identity
     lay = _Layers([np.zeros(1, dtype=np.int64)], [np.full(1, -1, dtype=np.int64)],
                   [np.full(1, float(prep.origin_t[i]))], [np.full(1, c0)],
                   [np.full(1, -1, dtype=np.int64)])
@@ -264,12 +261,13 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
 
 
 def _route_cost(prep: Prepared, i: int, r: tuple[int, ...]) -> float:
-    starts, ok = prep.route_schedule(i, r)
-    if prep.objective == "area":
-        return float(sum(prep.area(k, s) for k, s in zip(r, starts, strict=False)))
-    if prep.objective == "sum_start":
-        return float(sum(starts))
-    last = r[len(starts) - 1]
-    return float(starts[-1] + prep.quench(i, last, starts[-1])) if starts else 0.0
+    """The figure of UAV ``i``'s route ``r`` (its mitigated prefix), joined as the objective does."""
+    starts, _ = prep.route_schedule(i, r)
+    if not starts:
+        return 0.0
+    terms = [prep.term(i, k, s)[0] for k, s in zip(r, starts, strict=False)]
+    if prep.obj.additive:
+        return float(sum(terms))
+    return float(max(terms))
 
 

@@ -1,4 +1,12 @@
-"""Exact re-optimisation of UAV pairs: a large-neighbourhood search for incumbents."""
+"""Exact re-optimisation of UAV pairs: a large-neighbourhood search for incumbents with exact sub-solves.
+
+Not a local search of its own: each step solves the two-UAV subproblem over
+their fires and the unserved ones exactly, with the label DP of
+:mod:`exact.labelling` that branch-and-price prices with. It is exact-side
+(branch-and-price's incumbent heuristic, bounded by the caller's budget), not a
+copy of the heuristics' moves (:mod:`creds.exchange`), which exchange fires
+between linked UAVs by decentralised moves.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +15,8 @@ import math
 
 import numpy as np
 
-from .common import Budget, Prepared, plan_key
+from .incumbent import plan_key
+from .problem import Budget, Prepared
 from .labelling import _columns, _TooLarge, enumerate_routes
 
 
@@ -20,7 +29,7 @@ def _best_on(prep: Prepared, i: int, fires: list[int], budget: Budget) -> dict[i
     lay = enumerate_routes(sub, i, budget, 2_000_000)
     masks, costs, layers, idxs = _columns(lay)
     pos = {k: b for b, k in enumerate(fires)}
-    out: dict[int, tuple[float, tuple[int, ...]]] = {0: (float(prep.origin_t[i]) if prep.objective == "makespan" else 0.0, ())}
+    out: dict[int, tuple[float, tuple[int, ...]]] = {0: (prep.obj.identity, ())}
     for c, L, x in zip(costs, layers, idxs, strict=True):
         seq = lay.sequence(int(L), int(x))
         out[sum(1 << pos[k] for k in seq)] = (float(c), seq)
@@ -79,11 +88,12 @@ def pair_improve(prep: Prepared, routes: list[list[int]], budget: Budget,
                             if o < bc[mk]:
                                 bc[mk] = o
                 best = None
+                obj = prep.obj
                 for mk, (c, _) in ra.items():
                     nb, cb, mb = bc[full ^ mk]
                     if not math.isfinite(cb):
-                        nb, cb, mb = 0, (0.0 if prep.objective != "makespan" else -math.inf), 0
-                    tot = max(c, cb) if prep.objective == "makespan" else c + cb
+                        nb, cb, mb = 0, obj.identity, 0
+                    tot = obj.join(c, cb)
                     cand2 = (-bin(mk).count("1") + nb, tot, mk, mb)
                     if best is None or cand2[:2] < best[:2]:
                         best = cand2

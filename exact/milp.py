@@ -58,42 +58,50 @@ other backend's bound or plan is used for the proof); another backend's
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
-from instances import Instance, MissionState, Plan, Result
+from instances import Instance, MissionState, Plan, Result, physics
+from instances.objectives import Objective
 
-from .common import (
-    DEADLINE_EPS,
-    REL_TOL,
-    Budget,
-    MilpOutcome,
-    Prepared,
-    best_start,
-    check_common_args,
-    check_start_plans,
-    finish,
-    greedy_routes,
-    improve_routes,
-    keep_better,
-    prepare,
-    solve_highs,
-    trivial_count_bound,
+from . import backend
+from .backend import Search
+from .bounds import REL_TOL
+from .driver import CountSolve, NetworkGuide, Phase, count_rounds
+from .incumbent import Routes
+from .options import (
+    NETWORK_GUESS,
+    NETWORK_MARGINS,
+    NETWORK_MAX_ARCS,
+    NETWORK_RESOLUTION,
+    MilpOptions,
 )
-from .time_network import PlanWindows, TimeNetwork, lagrangian_prune, plan_windows, pruned_network
+from .problem import DEADLINE_EPS, Prepared
+from .progress import OnBound, OnIncumbent
+from .solvers import MilpOutcome, solve_highs
+from .network_plans import PlanWindows, plan_windows
+from .time_network import TimeNetwork
 from .warm_start import warm_start_routes
 
-NETWORK_RESOLUTION = 0.1  # s per tick of the time-expanded network that prunes the model
-NETWORK_MAX_ARCS = 300_000  # beyond, coarser networks are tried, then none
-NETWORK_GUESS = 0.002  # first guessed cutoff: the network's Lagrangian bound plus this margin
-NETWORK_FLOW_ARCS = 20_000  # up to this many pruned arcs the network's flow joins the model
-#: guessed cutoffs of the finer levels of a large network (exact.time_network.pruned_network)
-NETWORK_MARGINS = (0.08, 0.03)
+__all__ = ["NETWORK_GUESS", "NETWORK_MARGINS", "NETWORK_MAX_ARCS", "NETWORK_RESOLUTION", "solve"]
+
+#: Up to this many pruned arcs the network's flow joins the model.
+NETWORK_FLOW_ARCS = 20_000
+
+
+@dataclass(frozen=True)
+class _Solved:
+    """One HiGHS solve of the model: the outcome, the routes, the start times, the count bound."""
+
+    outcome: MilpOutcome
+    routes: Routes | None
+    starts: npt.NDArray[np.float64] | None
+    count_ub: int | None
 
 
 class _Rows:
@@ -380,8 +388,9 @@ class _Model:
         return R
 
     # ---------------------------------------------------------------- solve
-    def solve(self, phase: int, k_min: int, time_limit: float, seed: int,
-              cutoff: float | None = None) -> dict[str, Any]:
+    def solve(self, phase: Phase, k_min: int, time_limit: float, seed: int,
+              cutoff: float | None = None) -> _Solved:
+        """Solve ``phase``'s model (the figure at count ``>= k_min`` under ``cutoff``) with HiGHS."""
         import cvxpy as cp
 
         prep = self.prep
@@ -399,7 +408,7 @@ class _Model:
         tsum[:ny] = 1.0
         horizon = max([self.tmax[p] for p in self.pairs] + [1.0])
         eps_t = 0.5 / (ny * horizon + 1.0)
-        if phase == 1:
+        if phase is Phase.COUNT:
             obj = -ysum @ xb + eps_t * (tsum @ xc)
         else:
             cons.append(ysum @ xb >= k_min)
@@ -409,8 +418,8 @@ class _Model:
                 obj = asum @ xc
             elif prep.objective == "sum_start":
                 obj = tsum @ xc
-            else:
-                cons.append(xc[self.z] >= prep.base_makespan)
+            else:  # makespan
+                cons.append(xc[self.z] >= prep.base)
                 obj = xc[self.z]
         prob = cp.Problem(cp.Minimize(obj), cons)
         try:
@@ -419,19 +428,14 @@ class _Model:
             # cvxpy 1.9 fails unpacking an empty HiGHS solution (time limit before any
             # incumbent): no solution and no bound
             out = MilpOutcome(False, False, math.inf, -math.inf, f"error: {exc}", 0.0)
-        res: dict[str, Any] = {"outcome": out, "routes": None}
-        if out.has_solution:
-            xv = np.asarray(xb.value)
-            res["routes"] = self.extract(xv)
-            res["T"] = np.asarray(xc.value)
-        if phase == 1:
-            res["ub"] = (int(math.floor(-out.bound + 0.5 + 1e-6)) if math.isfinite(out.bound)
-                         else prep.nf)
-        else:
-            res["lb"] = out.bound
-        return res
+        routes = self.extract(np.asarray(xb.value)) if out.has_solution else None
+        starts = np.asarray(xc.value) if out.has_solution else None
+        ub = (int(math.floor(-out.bound + 0.5 + 1e-6))
+              if phase is Phase.COUNT and math.isfinite(out.bound) else None)
+        return _Solved(out, routes, starts, ub)
 
-    def extract(self, xv: npt.NDArray[np.float64]) -> list[list[int]]:
+    def extract(self, xv: npt.NDArray[np.float64]) -> Routes:
+        """The routes of a solution's arc values."""
         routes: list[list[int]] = [[] for _ in range(self.prep.m)]
         succ: dict[tuple[int, int], int] = {}
         for (i, a, b), k in self.arcs.items():
@@ -445,7 +449,7 @@ class _Model:
                 cur = succ.get((i, cur), -2)
         return routes
 
-    def refine(self, routes: list[list[int]], T: npt.NDArray[np.float64] | None) -> bool:
+    def refine(self, routes: Routes, T: npt.NDArray[np.float64] | None) -> bool:
         """Add tangents at the true and model start times of ``routes``; no-goods on missed prefixes."""
         prep, added = self.prep, False
         for i, r in enumerate(routes):
@@ -468,6 +472,133 @@ class _Model:
         return added
 
 
+
+class _FigureSearch:
+    """The figure phase of ``milp``: cut rounds under network-guided cutoffs (module docstring)."""
+
+    def __init__(self, search: Search, model: _Model):
+        self.s, self.model, self.active = search, model, model
+        self.o: MilpOptions = search.options
+        self.guide = NetworkGuide(search, self.o, NETWORK_MARGINS, 0.5)
+        self.net_cut: float | None = None
+
+    def run(self) -> None:
+        s, o = self.s, self.o
+        if s.stalled:
+            return
+        if (o.network and s.prep.objective in ("area", "sum_start")
+                and not s.budget.expired(0.5)):
+            self.guide.build()
+        self.model.refine(s.inc.routes, None)  # tangents at the incumbent's true start times
+        while not s.stalled and not s.fig_proven:
+            incumbent = s.inc.figure - s.prep.offset
+            cut = incumbent
+            if self.guide.net is not None:
+                cut = self.guess()
+            if not self.rounds(cut, incumbent):
+                break
+
+    def guess(self) -> float:
+        """The guessed cutoff; the model restricted to the plans within it."""
+        s, cut = self.s, self.guide.cutoff()
+        if cut != self.net_cut:
+            net = self.guide.prune(cut)
+            self.active = _Model(s.prep, plan_windows(net, s.prep, cut, s.k_goal),
+                                 net if net.n_arcs <= NETWORK_FLOW_ARCS else None)
+            self.active.refine(s.inc.routes, None)
+            self.net_cut = cut
+            s.info["network"].update(cutoff=s.prep.offset + cut, legs=len(self.active.arcs),
+                                     binaries=self.active.nb)
+        return cut
+
+    def rounds(self, cut: float, incumbent: float) -> bool:
+        """Cut rounds under ``cut``; whether to go on with a new guess (nothing within it)."""
+        s, active = self.s, self.active
+        for _ in range(self.o.max_rounds):
+            if s.budget.expired(active.reserve()):
+                s.timed_out = True
+                return False
+            s.info["rounds"][1] += 1
+            hcut = cut + max(1e-6, 1e-7 * abs(cut))
+            res = active.solve(Phase.FIGURE, s.k_goal, s.budget.remaining() - active.reserve(),
+                               s.seed, cutoff=hcut)
+            out = res.outcome
+            # HiGHS prunes every node at the cutoff but may still keep a solution above it:
+            # proven optimal above the cutoff means, like infeasible, none within it
+            if out.status == "infeasible" or (out.proven and out.value > hcut):
+                had = self.guide.net is not None
+                if self.guide.nothing_within(cut, incumbent, settle=False):
+                    return False
+                if had and self.guide.net is None:
+                    # nothing within the network's own guessed cutoff: rebuilt wider
+                    self.guide.build()
+                    self.net_cut, self.active = None, self.model
+                return True
+            if math.isfinite(out.bound):
+                # the model holds every plan within the cutoff; the others exceed it
+                s.raise_lb(s.prep.offset + min(out.bound, cut))
+            if res.routes is None:
+                s.timed_out = True
+                return False
+            s.inc.offer(res.routes)
+            if not out.proven:
+                s.timed_out = True
+                return False
+            if s.fig_lb is not None and s.gap() <= max(1e-9, REL_TOL * abs(s.inc.figure)):
+                s.fig_proven = True
+                return False
+            if not active.refine(res.routes, res.starts):
+                s.stalled = True
+                return False
+        return False
+
+
+class MilpBackend:
+    """``milp`` behind the :class:`exact.backend.ExactBackend` skeleton."""
+
+    name = "milp"
+    options_type = MilpOptions
+
+    def supports(self, objective: Objective) -> bool:
+        """The arc-flow model knows the built-in figures by name (area, sum_start, makespan)."""
+        return objective.name in ("area", "sum_start", "makespan")
+
+    def prepare(self, search: Search) -> None:
+        search.info.update({"rounds": [0, 0], "deadline_eps": DEADLINE_EPS})
+
+    def incumbent(self, search: Search) -> Sequence[Routes | None]:
+        if not search.options.warm_start:
+            return ()
+        # the routes backend's plan (not its bound) as one more start
+        return (warm_start_routes(search.prep, search.budget.fraction(0.25), search.seed,
+                                  search.observed),)
+
+    def count_phase(self, search: Search) -> None:
+        model = search.model = _Model(search.prep)
+        search.info["binaries"] = model.nb
+
+        def solve(seconds: float) -> CountSolve:
+            r = model.solve(Phase.COUNT, 0, seconds, search.seed)
+            return CountSolve(r.count_ub, r.routes, r.outcome.proven, r.starts)
+
+        count_rounds(search, solve, lambda r: model.refine(r.routes or [], r.starts),
+                     model.reserve, search.options.max_rounds)
+
+    def figure_phase(self, search: Search) -> None:
+        fs = _FigureSearch(search, search.model)
+        fs.run()
+        search.model = fs.active
+
+    def finish(self, search: Search) -> Result:
+        active: _Model | None = search.model
+        if active is not None:
+            search.info["stalled"] = search.stalled
+            search.info["cuts"] = (sum(len(v) for v in active.q_points.values())
+                                   + sum(len(v) for v in active.a_points.values()))
+            search.info["nogoods"] = len(active.nogoods)
+        return search.result("milp")
+
+
 def solve(
     instance: Instance,
     *,
@@ -477,6 +608,8 @@ def solve(
     state: MissionState | None = None,
     observed: npt.NDArray[np.bool_] | None = None,
     start_plans: Sequence[Plan] | None = None,
+    on_incumbent: OnIncumbent | None = None,
+    on_bound: OnBound | None = None,
     **options: Any,
 ) -> Result:
     """Solve with the arc-flow MILP and a tangent-cut loop (see the module docstring).
@@ -501,6 +634,9 @@ def solve(
         Plans (e.g. the heuristics') of which the lexicographically best,
         re-scored, is the first incumbent: the returned plan is never worse
         than any of them. Only their plans are used, never a bound.
+    on_incumbent, on_bound
+        Called with every better plan found and every bound proven on the way
+        (:mod:`exact.progress`).
     **options
         ``max_rounds`` (int, default 50): cut rounds per phase;
         ``warm_start`` (bool, default False): also start from the plan of the
@@ -508,178 +644,18 @@ def solve(
         not used); ``network`` (bool, default True: prune the figure phase's
         model by the time-expanded network, ``area`` and ``sum_start``);
         ``network_resolution`` (s per tick, default 0.1), ``network_max_arcs``
-        (default 300,000), ``network_guess`` (first guessed cutoff above the
+        (default :data:`~exact.options.NETWORK_MAX_ARCS`), ``network_guess`` (first guessed cutoff above the
         network's Lagrangian bound, relative, default 0.002).
 
     Returns
     -------
     Result
         ``optimal`` when both phases closed (count proven, figure within
-        :data:`~exact.common.REL_TOL` of the MIP bound); ``info`` lists the
+        :data:`REL_TOL` of the MIP bound); ``info`` lists the
         rounds and cut counts, ``info["network"]`` the pruning. Plans that
-        start a fire less than :data:`~exact.common.DEADLINE_EPS` before its
+        start a fire less than :data:`~exact.problem.DEADLINE_EPS` before its
         deadline are outside the model.
     """
-    started = time.perf_counter()
-    check_common_args(seed, options, ("max_rounds", "warm_start", "network", "network_resolution",
-                                      "network_max_arcs", "network_guess"), "milp")
-    plans = check_start_plans(start_plans)
-    budget = Budget(time_limit, started)
-    prep = prepare(instance, objective, state, observed)
-    max_rounds = int(options.get("max_rounds", 50))
-    net_res = float(options.get("network_resolution", NETWORK_RESOLUTION))
-    net_max = int(options.get("network_max_arcs", NETWORK_MAX_ARCS))
-    guess = float(options.get("network_guess", NETWORK_GUESS))
-    if not (net_res > 0 and math.isfinite(net_res)):
-        raise ValueError(f"network_resolution must be positive, got {net_res!r}")
-    if not guess > 0:
-        raise ValueError("network_guess must be positive")
-    info: dict[str, Any] = {"rounds": [0, 0], "deadline_eps": DEADLINE_EPS}
-    if prep.nf == 0 or not prep.allowed.any():
-        return finish(prep, prep.empty_plan(), "milp", started=started, count_ub=prep.base_count,
-                      fig_lb=None, optimal_claim=True, timed_out=False, info=info)
-    greedy = greedy_routes(prep)
-    ws = None
-    if options.get("warm_start", False):
-        # the routes backend's plan (not its bound) as one more start
-        ws = warm_start_routes(prep, budget.fraction(0.25), seed, observed)
-    best, best_key = best_start(prep, plans, greedy, ws,
-                                improve_routes(prep, greedy, budget.fraction(0.05)))
-    model = _Model(prep)
-    info["binaries"] = model.nb
-    count_ub = trivial_count_bound(prep)
-    # every free fire the incumbent could mitigate is mitigated: the count is proven
-    count_proven = -best_key[0] >= count_ub
-    timed_out = False
-    stalled = False
-    # ---------------- phase 1: count
-    for _ in range(0 if count_proven else max_rounds):
-        if budget.expired(model.reserve()):
-            timed_out = True
-            break
-        info["rounds"][0] += 1
-        res = model.solve(1, 0, budget.remaining() - model.reserve(), seed)
-        out = res["outcome"]
-        if out.proven or math.isfinite(out.bound):
-            count_ub = min(count_ub, prep.base_count + res["ub"])
-        if res["routes"] is None:
-            timed_out = True
-            break
-        best, best_key, _ = keep_better(prep, best, best_key, res["routes"])
-        if -best_key[0] >= count_ub:
-            count_proven = True
-            break
-        if not out.proven:
-            timed_out = True
-            break
-        if not model.refine(res["routes"], res.get("T")):
-            stalled = True
-            break
-    # ---------------- phase 2: figure at count >= best count
-    fig_lb: float | None = None
-    fig_proven = False
-    k_goal = -best_key[0] - prep.base_count
-    base = {"area": prep.base_area, "sum_start": prep.base_sum_start, "makespan": 0.0}[objective]
-
-    def raise_lb(value: float) -> None:
-        nonlocal fig_lb
-        fig_lb = max(fig_lb if fig_lb is not None else -math.inf, value)
-
-    # the time-expanded network (exact.time_network), built for every plan within the
-    # incumbent: its Lagrangian bound L sets guessed cutoffs, and each guess restricts
-    # the model to the legs and start windows of the plans within it
-    net_all: TimeNetwork | None = None
-    margins = NETWORK_MARGINS
-    net_cache: dict[float, dict[str, TimeNetwork]] = {}  # coarse levels, kept across rebuilds
-
-    def build_net() -> TimeNetwork | None:
-        """The network for the plans within the incumbent, or a guessed lower cutoff."""
-        t_net = time.perf_counter()
-        incumbent = best_key[1] - base
-        got = None
-        for res_try in (net_res, 5.0 * net_res, 10.0 * net_res):  # coarser when too large
-            got = pruned_network(prep, res_try, incumbent, k_goal, net_max,
-                                 time_limit=budget.remaining() * 0.5, margins=margins,
-                                 cache=net_cache.setdefault(res_try, {}))
-            if got is not None or budget.expired(0.5):
-                break
-        if got is None or got.lagrangian_bound is None:
-            info["network"] = {"used": False, "reason": "too large, too slow or not acyclic"}
-            return None
-        info["network"] = {"used": True, "resolution_s": got.resolution,
-                           "arcs_built": got.built_arcs, "arcs_kept": got.n_arcs,
-                           "holds_within": base + (incumbent if got.cutoff is None else got.cutoff),
-                           "time_s": time.perf_counter() - t_net,
-                           "builds": info.get("network", {}).get("builds", 0) + 1}
-        return got
-
-    if (options.get("network", True) and objective in ("area", "sum_start") and not stalled
-            and not budget.expired(0.5)):
-        net_all = build_net()
-    model.refine(best, None)  # tangents at the incumbent's true start times
-    active = model
-    net_cut: float | None = None
-    while not stalled and not fig_proven:
-        incumbent = best_key[1] - base
-        cut = incumbent
-        if net_all is not None and net_all.lagrangian_bound is not None:
-            L = net_all.lagrangian_bound
-            held = incumbent if net_all.cutoff is None else net_all.cutoff
-            cut = min(incumbent, held, L + guess * max(abs(L), 1.0))
-            if cut != net_cut:
-                net = lagrangian_prune(net_all, prep, cut, k_goal)
-                active = _Model(prep, plan_windows(net, prep, cut, k_goal),
-                                net if net.n_arcs <= NETWORK_FLOW_ARCS else None)
-                active.refine(best, None)
-                net_cut = cut
-                info["network"].update(cutoff=base + cut, legs=len(active.arcs),
-                                       binaries=active.nb)
-        retry = False
-        for _ in range(max_rounds):
-            if budget.expired(active.reserve()):
-                timed_out = True
-                break
-            info["rounds"][1] += 1
-            hcut = cut + max(1e-6, 1e-7 * abs(cut))
-            res = active.solve(2, k_goal, budget.remaining() - active.reserve(), seed, cutoff=hcut)
-            out = res["outcome"]
-            # HiGHS prunes every node at the cutoff but may still keep a solution above it:
-            # proven optimal above the cutoff means, like infeasible, none within it
-            if out.status == "infeasible" or (out.proven and out.value > hcut):
-                # nothing within the cutoff: every plan of count >= k exceeds it
-                raise_lb(base + cut)
-                if cut >= incumbent:
-                    fig_proven = True
-                else:
-                    if net_all is not None and net_all.cutoff is not None and cut >= net_all.cutoff:
-                        # nothing within the network's own guessed cutoff: rebuild it wider
-                        margins = (2.0 * margins[0], 2.0 * margins[1])
-                        net_all, net_cut, active = build_net(), None, model
-                    guess *= 2.0
-                    retry = True
-                break
-            if math.isfinite(out.bound):
-                # the model holds every plan within the cutoff; the others exceed it
-                raise_lb(base + min(out.bound, cut))
-            if res["routes"] is None:
-                timed_out = True
-                break
-            best, best_key, _ = keep_better(prep, best, best_key, res["routes"])
-            if not out.proven:
-                timed_out = True
-                break
-            fig = best_key[1]
-            if fig_lb is not None and fig - fig_lb <= max(1e-9, REL_TOL * abs(fig)):
-                fig_proven = True
-                break
-            if not active.refine(res["routes"], res.get("T")):
-                stalled = True
-                break
-        if not retry:
-            break
-    info["stalled"] = stalled
-    info["cuts"] = sum(len(v) for v in active.q_points.values()) + sum(len(v) for v in active.a_points.values())
-    info["nogoods"] = len(active.nogoods)
-    return finish(prep, prep.to_plan(best), "milp", started=started, count_ub=count_ub,
-                  fig_lb=fig_lb, optimal_claim=count_proven and fig_proven, timed_out=timed_out,
-                  info=info)
+    return backend.run(MilpBackend(), instance, objective=objective, time_limit=time_limit,
+                       seed=seed, state=state, observed=observed, start_plans=start_plans,
+                       on_incumbent=on_incumbent, on_bound=on_bound, options=options)

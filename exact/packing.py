@@ -42,7 +42,7 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
     """
     import highspy
 
-    from .common import quiet, solver_log, solver_output
+    from .solvers import quiet, solver_log, solver_output
 
     if keep is not None and integer:
         # solve over the kept columns only: HiGHS's MIP set-up grows with the columns

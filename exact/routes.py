@@ -48,30 +48,18 @@ import numpy.typing as npt
 import scipy.sparse as sp
 
 from instances import Instance, MissionState, Plan, Result
+from instances.objectives import Objective
 
-from .branch_price import MAX_COLUMNS, solve_phases
-from .common import (
-    Budget,
-    Prepared,
-    best_start,
-    check_common_args,
-    check_start_plans,
-    finish,
-    greedy_routes,
-    improve_routes,
-    keep_better,
-    plan_key,
-    prepare,
-    quiet,
-    trivial_count_bound,
-)
-from .labelling import (
-    _columns,
-    _Layers,
-    _TooLarge,
-    enumerate_routes,
-)
+from . import backend
+from .backend import Search
+from .branch_price import solve_phases
+from .incumbent import Routes, plan_key
+from .labelling import _columns, _Layers, _TooLarge, enumerate_routes
+from .options import RoutesOptions
 from .packing import _bits, _highs_packing
+from .problem import Budget, Prepared
+from .progress import OnBound, OnIncumbent
+from .solvers import quiet
 
 #: Above this many free fires ``mode="auto"`` goes straight to branch-and-price (the full
 #: route enumeration of a 5x20 instance already exceeds the label cap).
@@ -79,7 +67,7 @@ ENUMERATE_MAX_FIRES = 16
 
 #: Default cap on the number of labels kept over all UAVs before switching to
 #: column generation.
-MAX_LABELS = 1_500_000
+MAX_LABELS = RoutesOptions.max_labels
 
 
 def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.NDArray[np.int64],
@@ -192,9 +180,7 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
     if res2["x"] is not None and cnt[res2["x"]].sum() >= k1 - 1e-9:
         out["chosen"] = list(np.nonzero(res2["x"])[0])
         out["count"] = int(round(cnt[res2["x"]].sum()))
-    base = 0.0 if prep.objective == "makespan" else (
-        prep.base_area if prep.objective == "area" else prep.base_sum_start)
-    out["fig_lb"] = base + res2["bound"] if math.isfinite(res2["bound"]) else None
+    out["fig_lb"] = prep.offset + res2["bound"] if math.isfinite(res2["bound"]) else None
     out["fig_proven"] = res2["proven"]
     if not res2["proven"]:
         out["timed_out"] = True
@@ -213,7 +199,7 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
     extra variable ``z`` (columns ``N``) and rows ``z - c_c x_c >= 0`` per UAV.
     """
     nf, m, N = prep.nf, prep.m, len(cnt)
-    inc = max([prep.base_makespan] + [float(col_cost[c]) for c in np.nonzero(x1)[0]])
+    inc = max([prep.base] + [float(col_cost[c]) for c in np.nonzero(x1)[0]])
     keep = (col_cost <= inc + 1e-9) | x1
     idx = np.nonzero(keep)[0]
     n = len(idx)
@@ -251,7 +237,7 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
     lp = highspy.HighsLp()
     lp.num_col_, lp.num_row_ = n + 1, A.shape[0]
     lp.col_cost_ = cost
-    lp.col_lower_ = np.concatenate([np.zeros(n), [prep.base_makespan]])
+    lp.col_lower_ = np.concatenate([np.zeros(n), [prep.base]])
     lp.col_upper_ = np.concatenate([np.ones(n), [np.inf]])
     lp.row_lower_, lp.row_upper_ = lo, hi
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
@@ -276,26 +262,117 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
     return {"x": x, "value": val, "bound": bound, "proven": optimal, "kept": n}
 
 
-def _cg_solve(prep: Prepared, budget: Budget, seed: int, started: float,
-              info: dict[str, Any], start_plans: list[Plan] | None = None,
-              max_columns: int = MAX_COLUMNS, ng_size: int = 8) -> Result:
-    """Branch-and-price mode (:mod:`exact.branch_price`) for instances too large to enumerate."""
-    greedy = greedy_routes(prep)
-    start, start_key = best_start(prep, start_plans, greedy)
-    # local search from the best start, at most 15 % of the budget and 2 s (its moves are
-    # scored one route at a time; the root LP and the restricted-master MIP do the rest)
-    share = budget.fraction(0.15)
-    ls = improve_routes(prep, start, 2.0 if share is None else min(share, 2.0))
-    routes, _, _ = keep_better(prep, start, start_key, ls)
-    count_ub = trivial_count_bound(prep) - prep.base_count
-    routes, cub, fig_lb, proven, reason = solve_phases(prep, routes, budget, seed, count_ub, info,
-                                                       max_columns=max_columns, ng_size=ng_size)
-    base = prep.base_area if prep.objective == "area" else prep.base_sum_start
-    lb = base + fig_lb if fig_lb is not None and math.isfinite(fig_lb) else None
-    info["stop_reason"] = reason
-    return finish(prep, prep.to_plan(routes), "routes", started=started,
-                  count_ub=prep.base_count + cub, fig_lb=lb, optimal_claim=proven,
-                  timed_out=reason.endswith("time_limit") or budget.expired(0.5), info=info)
+class RoutesBackend:
+    """``routes`` behind the :class:`exact.backend.ExactBackend` skeleton.
+
+    Its models solve both phases each: the set packing's two MILPs over the
+    enumerated columns, or branch-and-price's count and figure phases
+    (:func:`exact.branch_price.solve_phases`), so ``count_phase`` runs them and
+    ``figure_phase`` has nothing left to do.
+    """
+
+    name = "routes"
+    options_type = RoutesOptions
+
+    def supports(self, objective: Objective) -> bool:
+        """The packing models know the built-in figures by name (area, sum_start, makespan)."""
+        return objective.name in ("area", "sum_start", "makespan")
+
+    def prepare(self, search: Search) -> None:
+        """Enumerate every UAV's routes (labels), or choose branch-and-price."""
+        prep, o = search.prep, search.options
+        limit = search.budget.limit
+        enum_budget = Budget(None if limit is None else 0.6 * limit, search.started)
+        layers: list[_Layers] = []
+        mode = "enumerate"
+        if o.mode == "cg" or prep.nf > 62 or (o.mode == "auto" and prep.nf > ENUMERATE_MAX_FIRES):
+            mode = "cg"
+        else:
+            try:
+                total = 0
+                cap = float(o.max_labels)
+                for i in range(prep.m):
+                    lay = enumerate_routes(prep, i, enum_budget, cap - total)
+                    total += lay.n_labels()
+                    layers.append(lay)
+            except _TooLarge as exc:
+                mode = "cg"
+                search.info["enumeration_stopped"] = str(exc)
+        search.info["mode"] = mode
+        search.info["enumerate_s"] = time.perf_counter() - search.started
+        search.model = layers if mode == "enumerate" else None
+
+    def incumbent(self, search: Search) -> Sequence[Routes | None]:
+        return ()
+
+    def count_phase(self, search: Search) -> None:
+        """Both phases: the set packing over the columns, or branch-and-price."""
+        if search.model is None:
+            self._branch_and_price(search)
+        else:
+            self._packing(search, search.model)
+
+    def figure_phase(self, search: Search) -> None:
+        """Nothing left: :meth:`count_phase` ran both phases of the models."""
+
+    def finish(self, search: Search) -> Result:
+        return search.result("routes")
+
+    @staticmethod
+    def _packing(search: Search, layers: list[_Layers]) -> None:
+        prep, info = search.prep, search.info
+        info["labels"] = int(sum(lay.n_labels() for lay in layers))
+        cu, cm, cc, cl, ci = [], [], [], [], []
+        for i, lay in enumerate(layers):
+            m_, c_, l_, x_ = _columns(lay)
+            cu.append(np.full(len(m_), i, dtype=np.int64))
+            cm.append(m_)
+            cc.append(c_)
+            cl.append(l_)
+            ci.append(x_)
+        col_uav, col_mask, col_cost = np.concatenate(cu), np.concatenate(cm), np.concatenate(cc)
+        col_layer, col_idx = np.concatenate(cl), np.concatenate(ci)
+        info["columns"] = int(len(col_mask))
+        # the best start as the packing's incumbent: each of its routes is (dominated by) the
+        # column of its UAV and fire set, so the reduced-cost fixing starts from it
+        ls = search.inc.routes
+        inc_cols: list[int] | None = []
+        for i, r in enumerate(ls):
+            if r and inc_cols is not None:
+                mask = sum(1 << k for k in r)
+                hit = np.flatnonzero((col_uav == i) & (col_mask == mask))
+                inc_cols = inc_cols + [int(hit[0])] if hit.size else None
+        res = set_packing(prep, col_uav, col_mask, col_cost, search.budget, search.seed,
+                          incumbent=inc_cols or None)
+        info["milp_s"] = res["milp_s"]
+        routes: Routes = [[] for _ in range(prep.m)]
+        for c in res["chosen"]:
+            i = int(col_uav[c])
+            routes[i] = list(layers[i].sequence(int(col_layer[c]), int(col_idx[c])))
+        key = plan_key(prep, routes)
+        if not search.inc.key < key:  # the start is better only on a time limit
+            search.inc.routes, search.inc.key = routes, key
+        search.count_ub = prep.base_count + res["count_ub"]
+        search.fig_lb = res["fig_lb"]
+        search.count_proven = bool(res["count_proven"])
+        search.fig_proven = bool(res["fig_proven"])
+        search.timed_out = bool(res["timed_out"])
+
+    @staticmethod
+    def _branch_and_price(search: Search) -> None:
+        """Branch-and-price (:mod:`exact.branch_price`) for instances too large to enumerate."""
+        prep, o, budget = search.prep, search.options, search.budget
+        count_ub = search.count_ub - prep.base_count
+        routes, cub, fig_lb, proven, reason = solve_phases(
+            prep, search.inc.routes, budget, search.seed, count_ub, search.info,
+            max_columns=int(o.max_columns), ng_size=int(o.ng_size))
+        search.inc.offer(routes)
+        search.info["stop_reason"] = reason
+        search.count_ub = prep.base_count + cub
+        search.fig_lb = (prep.offset + fig_lb if fig_lb is not None and math.isfinite(fig_lb)
+                         else None)
+        search.count_proven = search.fig_proven = proven
+        search.timed_out = reason.endswith("time_limit") or budget.expired(0.5)
 
 
 def solve(
@@ -307,6 +384,8 @@ def solve(
     state: MissionState | None = None,
     observed: npt.NDArray[np.bool_] | None = None,
     start_plans: Sequence[Plan] | None = None,
+    on_incumbent: OnIncumbent | None = None,
+    on_bound: OnBound | None = None,
     **options: Any,
 ) -> Result:
     """Solve exactly by route enumeration and set packing (see the module docstring).
@@ -332,82 +411,20 @@ def solve(
     start_plans
         Plans to start from (the registry passes every built-in heuristic's): the best
         of them is the first incumbent, so the result is never worse than any.
+    on_incumbent, on_bound
+        Called with every better plan and every bound (:mod:`exact.progress`).
     **options
         ``max_labels`` (int, default 1,500,000), ``force_cg`` (bool: skip the
-        enumeration, for testing the bound).
+        enumeration, for testing the bound), ``mode`` (``auto``, ``enumerate``
+        or ``cg``), ``max_columns`` and ``ng_size`` (branch-and-price).
 
     Returns
     -------
     Result
         ``optimal`` when enumeration and both MILPs finished; ``bound`` as in
-        :mod:`exact.common`; ``info`` has label and column counts and timings.
+        :mod:`exact.bounds`; ``info`` has label and column counts and timings.
     """
-    started = time.perf_counter()
-    plans = check_start_plans(start_plans)
-    check_common_args(seed, options, ("max_labels", "force_cg", "mode", "max_columns", "ng_size"),
-                      "routes")
-    mode_opt = str(options.get("mode", "cg" if options.get("force_cg") else "auto"))
-    if mode_opt not in ("auto", "enumerate", "cg"):
-        raise ValueError(f"routes: mode must be auto, enumerate or cg, got {mode_opt!r}")
-    budget = Budget(time_limit, started)
-    prep = prepare(instance, objective, state, observed)
-    cap = float(options.get("max_labels", MAX_LABELS))
-    info: dict[str, Any] = {}
-    if prep.nf == 0:
-        return finish(prep, prep.empty_plan(), "routes", started=started, count_ub=prep.base_count,
-                      fig_lb=None, optimal_claim=True, timed_out=False, info=info)
-    enum_budget = Budget(None if time_limit is None else 0.6 * time_limit, started)
-    layers: list[_Layers] = []
-    mode = "enumerate"
-    if mode_opt == "cg" or prep.nf > 62 or (mode_opt == "auto" and prep.nf > ENUMERATE_MAX_FIRES):
-        mode = "cg"
-    else:
-        try:
-            total = 0
-            for i in range(prep.m):
-                lay = enumerate_routes(prep, i, enum_budget, cap - total)
-                total += lay.n_labels()
-                layers.append(lay)
-        except _TooLarge as exc:
-            mode = "cg"
-            info["enumeration_stopped"] = str(exc)
-    info["mode"] = mode
-    info["enumerate_s"] = time.perf_counter() - started
-    if mode == "cg":
-        return _cg_solve(prep, budget, seed, started, info, plans,
-                         int(options.get("max_columns", MAX_COLUMNS)),
-                         int(options.get("ng_size", 8)))
-    info["labels"] = int(sum(lay.n_labels() for lay in layers))
-    cu, cm, cc, cl, ci = [], [], [], [], []
-    for i, lay in enumerate(layers):
-        m_, c_, l_, x_ = _columns(lay)
-        cu.append(np.full(len(m_), i, dtype=np.int64))
-        cm.append(m_)
-        cc.append(c_)
-        cl.append(l_)
-        ci.append(x_)
-    col_uav, col_mask, col_cost = np.concatenate(cu), np.concatenate(cm), np.concatenate(cc)
-    col_layer, col_idx = np.concatenate(cl), np.concatenate(ci)
-    info["columns"] = int(len(col_mask))
-    # a local-search plan as the packing's incumbent: each of its routes is (dominated by)
-    # the column of its UAV and fire set, so the reduced-cost fixing starts from it
-    ls = improve_routes(prep, greedy_routes(prep), budget.fraction(0.05))
-    ls, _ = best_start(prep, plans, ls)
-    inc_cols: list[int] | None = []
-    for i, r in enumerate(ls):
-        if r and inc_cols is not None:
-            mask = sum(1 << k for k in r)
-            hit = np.flatnonzero((col_uav == i) & (col_mask == mask))
-            inc_cols = inc_cols + [int(hit[0])] if hit.size else None
-    res = set_packing(prep, col_uav, col_mask, col_cost, budget, seed, incumbent=inc_cols or None)
-    info["milp_s"] = res["milp_s"]
-    routes: list[list[int]] = [[] for _ in range(prep.m)]
-    for c in res["chosen"]:
-        i = int(col_uav[c])
-        routes[i] = list(layers[i].sequence(int(col_layer[c]), int(col_idx[c])))
-    if plan_key(prep, ls) < plan_key(prep, routes):  # only possible on a time limit
-        routes = ls
-    proven = res["count_proven"] and res["fig_proven"]
-    return finish(prep, prep.to_plan(routes), "routes", started=started,
-                  count_ub=prep.base_count + res["count_ub"], fig_lb=res["fig_lb"],
-                  optimal_claim=proven, timed_out=res["timed_out"], info=info)
+    return backend.run(RoutesBackend(), instance, objective=objective, time_limit=time_limit,
+                       seed=seed, state=state, observed=observed, start_plans=start_plans,
+                       on_incumbent=on_incumbent, on_bound=on_bound, options=options,
+                       plannable=lambda prep: prep.nf > 0)

@@ -1,4 +1,4 @@
-"""Time-expanded network relaxation with Lagrangian reduced-cost pruning (used by ``cpsat``).
+"""Time-expanded network relaxation with Lagrangian reduced-cost pruning (guides ``milp`` and ``cpsat``).
 
 Per UAV ``i`` a node ``(i, b, t)`` means "fire ``b`` is started at a time
 ``>= t * D``" (``D`` the network resolution, seconds per tick). From the origin
@@ -50,8 +50,9 @@ of a plan within the cutoff and is removed (reduced-cost fixing).
 coarse one is built and bounded first, and its multipliers and suffix bounds
 (:class:`Guide`) prune a finer one while it is built (:func:`build_network`);
 the finer levels may be built for guessed cutoffs, and the network records
-the cutoff whose plans it holds. :func:`plan_windows` reads off the legs,
-start windows and figure caps of the plans within a cutoff (used by ``milp``).
+the cutoff whose plans it holds. :func:`exact.network_plans.plan_windows` reads off the legs,
+start windows and figure caps of the plans within a cutoff (used by ``milp``),
+and :func:`exact.network_plans.walk_routes` a heuristic plan (used by ``cpsat``).
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
-from .common import Prepared
+from .problem import Prepared
 
 IntArray = npt.NDArray[np.int64]
 FloatArray = npt.NDArray[np.float64]
@@ -258,7 +259,9 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
     """
     stop = math.inf if time_limit is None else time.perf_counter() + max(0.0, time_limit)
     if prep.objective not in ("area", "sum_start"):
-        raise ValueError("the time network models the area and sum_start objectives")
+        from instances import objectives
+
+        raise objectives.unsupported("the time network", prep.objective)
     D = float(resolution)
     m, nf = prep.m, prep.nf
     fires = np.arange(nf)
@@ -651,115 +654,3 @@ def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int
             break
         net = better
     return replace(net, built_arcs=built, cutoff=cut)
-
-
-@dataclass(frozen=True)
-class PlanWindows:
-    """What every plan within a cutoff must satisfy, read off a pruned network.
-
-    Attributes
-    ----------
-    arcs
-        ``(uav, from_fire, to_fire)`` (``from_fire = -1``: the origin) with a
-        surviving network arc: a plan within the cutoff only uses these legs.
-    earliest
-        ``(uav, fire) -> s``: the least relaxed start of a surviving arc into
-        the pair, a lower bound on the fire's true start (pairs absent here are
-        served by no plan within the cutoff).
-    max_cost
-        ``(uav, fire) -> c``: an upper bound on the fire's true figure (area or
-        start) in a plan within the cutoff.
-    """
-
-    arcs: frozenset[tuple[int, int, int]]
-    earliest: dict[tuple[int, int], float]
-    max_cost: dict[tuple[int, int], float]
-
-
-def plan_windows(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int) -> PlanWindows:
-    """Legs, start lower bounds and figure caps of every plan within ``cutoff``.
-
-    Requires a network with multipliers (:func:`lagrangian_prune` or
-    :func:`pruned_network`) built and pruned for at least ``cutoff``.
-
-    **Validity.** Take a plan of count ``>= k_goal`` and figure ``<= cutoff``,
-    and the canonical walks ``W_i`` of its routes (module docstring); they
-    survive every pruning. If ``W_i`` enters fire ``j`` by arc ``e``, the
-    plan's figure is at least the sum of the relaxed arc costs of all walks,
-    with that of ``e`` replaced by the true figure ``c_j`` of ``j`` (every
-    relaxed cost is at most the true one). Dualising as in the module docstring,
-
-    ``cutoff >= figure >= L - sp_i + through(e) + (c_j - cost(e))``,
-
-    ``through(e)`` the least reduced cost of a walk through ``e`` and ``sp_i``
-    the least of UAV ``i``; so ``c_j <= cost(e) + cutoff - L + sp_i -
-    through(e)``, and ``max_cost`` is the largest of these over the arcs into
-    the pair. ``earliest`` holds because the true start of ``j`` is at least
-    the relaxed start of ``e``, and ``arcs`` because every leg of the plan is
-    the projection of an arc of its walk.
-    """
-    if net.multipliers is None:
-        raise ValueError("plan_windows needs a network with Lagrangian multipliers")
-    lam, mu = net.multipliers
-    if net.n_arcs == 0:
-        return PlanWindows(frozenset(), {}, {})
-    L, sp_i, through = _reduced_paths(net, prep, lam, mu, k_goal)
-    margin = ABS_MARGIN + REL_MARGIN * abs(cutoff)
-    cap = net.arc_cost + cutoff - L + sp_i[net.arc_uav] - through + margin
-    fire_to, fire_from = net.arc_fire(), net.arc_from_fire()
-    earliest: dict[tuple[int, int], float] = {}
-    max_cost: dict[tuple[int, int], float] = {}
-    for i, b, st, c in zip(net.arc_uav.tolist(), fire_to.tolist(),
-                              net.arc_start.tolist(), cap.tolist(), strict=True):
-        p = (i, b)
-        if p not in earliest or st < earliest[p]:
-            earliest[p] = st
-        if p not in max_cost or c > max_cost[p]:
-            max_cost[p] = c
-    arcs = frozenset(zip(net.arc_uav.tolist(), fire_from.tolist(), fire_to.tolist(), strict=True))
-    return PlanWindows(arcs, earliest, max_cost)
-
-
-def walk_routes(net: TimeNetwork, prep: Prepared, k_goal: int) -> list[list[int]] | None:
-    """A heuristic plan from the network: per UAV its least reduced-cost walk.
-
-    Walks may repeat a fire or share one with another UAV's walk; a fire is
-    kept at its first occurrence only (UAVs in order). Only a start for a local
-    search: the caller re-scores it with the evaluator and takes no bound from it.
-    ``None`` without multipliers.
-    """
-    if net.multipliers is None or net.n_arcs == 0:
-        return None
-    lam, mu = net.multipliers
-    N = int(net.node_uav.size)
-    rc = net.arc_cost - (mu - lam[net.arc_fire()])
-    real = net.arc_tail >= 0
-    tail = np.maximum(net.arc_tail, 0)
-    order = np.argsort(net.node_tick[net.arc_head], kind="stable")
-    f = np.full(N, np.inf)
-    pred = np.full(N, -1, dtype=np.int64)
-    # arcs in head-tick order: every tail has a smaller tick than its heads, so it is final
-    for e in order.tolist():
-        val = (f[tail[e]] if real[e] else 0.0) + rc[e]
-        h = int(net.arc_head[e])
-        if val < f[h]:
-            f[h], pred[h] = val, e
-    routes: list[list[int]] = [[] for _ in range(prep.m)]
-    taken: set[int] = set()
-    for i in range(prep.m):
-        nodes = np.flatnonzero(net.node_uav == i)
-        if not nodes.size:
-            continue
-        v = int(nodes[np.argmin(f[nodes])])
-        if not f[v] < 0:
-            continue
-        seq: list[int] = []
-        while v >= 0:
-            e = int(pred[v])
-            seq.append(int(net.node_fire[v]))
-            v = int(net.arc_tail[e]) if e >= 0 else -1
-        for j in reversed(seq):
-            if j not in taken:
-                routes[i].append(j)
-                taken.add(j)
-    return routes

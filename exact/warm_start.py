@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from . import routes
-from .common import BoolArray, Prepared
+from .problem import BoolArray, Prepared
 
 
 def warm_start_routes(prep: Prepared, time_limit: float | None, seed: int,

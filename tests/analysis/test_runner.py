@@ -50,7 +50,7 @@ def test_start_plans_are_the_heuristics_plans(exact_fake) -> None:
     got: dict[str, Any] = {}
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         got["plans"] = start_plans
         return _empty(instance, objective)
 
@@ -71,7 +71,7 @@ def test_callers_own_start_plans_are_kept(exact_fake) -> None:
     got: dict[str, Any] = {}
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         got["plans"] = start_plans
         return _empty(instance, objective)
 
@@ -81,14 +81,14 @@ def test_callers_own_start_plans_are_kept(exact_fake) -> None:
     assert got["plans"] is mine
 
 
-def test_backend_without_start_plans_keyword_gets_none(exact_fake) -> None:
+def test_backend_that_ignores_its_start_plans_is_not_worse(exact_fake) -> None:
     inst = load("paper-example")
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         return _empty(instance, objective, "optimal")
 
-    res = exact_fake("fake_nokw", backend)(inst)
+    res = exact_fake("fake_ignores", backend)(inst)
     # still never worse than a heuristic; an "optimal" contradicted by a better plan is dropped
     assert objective_key(res.evaluation) == _best_heuristic_key(inst)
     assert str(res.status) != "optimal" or res.bound["area"] >= res.figures["area"] * (1 - 1e-7)
@@ -99,7 +99,7 @@ def test_watchdog_kills_a_backend_that_ignores_its_limit(exact_fake) -> None:
     inst = generators.paper(12, n_uavs=3, run=2)
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         time.sleep(60)
         raise AssertionError("not reached")
 
@@ -118,15 +118,26 @@ def test_watchdog_kills_a_backend_that_ignores_its_limit(exact_fake) -> None:
 
 
 @needs_fork
-def test_watchdog_keeps_the_incumbent_the_child_reported(exact_fake) -> None:
-    from exact import common
+def test_watchdog_keeps_the_incumbent_and_the_bound_the_child_reported(exact_fake) -> None:
+    from exact.bounds import trivial_count_bound, trivial_figure_bound
+    from exact.problem import prepare
 
     inst = generators.paper(12, n_uavs=3, run=2)
+    plan = registry.get("edf")(inst).plan
+    ev = evaluate(inst, plan)
+    prep = prepare(inst, "area")
+    # a bound between the trivial one and the plan's figure, at the plan's count
+    trivial = trivial_figure_bound(prep, ev.mitigated)
+    assert trivial < ev.area
+    fig_lb = 0.5 * (trivial + ev.area)
+    count_ub = trivial_count_bound(prep) - 1
+    assert count_ub >= ev.mitigated
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
-        prep = common.prepare(instance, objective, state, observed)
-        common.plan_key(prep, common.greedy_routes(prep))  # how a backend scores an incumbent
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
+        on_incumbent(plan)  # how a backend reports a better plan
+        on_bound({"mitigated": count_ub, "area": fig_lb, "min_count": int(ev.mitigated),
+                  "count_proven": False})
         time.sleep(60)
         raise AssertionError("not reached")
 
@@ -135,15 +146,32 @@ def test_watchdog_keeps_the_incumbent_the_child_reported(exact_fake) -> None:
     res = fn(inst, time_limit=1.0, start_plans=[Plan.empty(inst.n_uavs)])
     assert res.info["runner"]["watchdog"] == "killed at its deadline"
     assert res.info["runner"]["incumbents_reported"] >= 1
-    prep = common.prepare(inst, "area")
+    assert res.info["runner"]["bounds_reported"] == 1
+    assert str(res.status) == "time_limit"
     assert res.figures["mitigated"] > 0
-    assert objective_key(res.evaluation) == common.plan_key(prep, common.greedy_routes(prep))
+    assert objective_key(res.evaluation) == objective_key(ev)
+    # the backend's last bound, not the trivial one
+    assert res.bound["mitigated"] == count_ub
+    assert res.bound["area"] == fig_lb
+
+
+def test_a_backends_incumbents_reach_the_callback() -> None:
+    from exact import milp
+
+    inst = load("paper-example")
+    seen: list[Plan] = []
+    bounds: list[dict[str, Any]] = []
+    res = milp.solve(inst, time_limit=30.0, on_incumbent=seen.append, on_bound=bounds.append)
+    keys = [objective_key(evaluate(inst, p)) for p in seen]
+    assert keys and all(b < a for a, b in zip(keys, keys[1:], strict=False))  # each one better
+    assert keys[-1] == objective_key(res.evaluation)
+    assert bounds and bounds[-1]["mitigated"] == res.bound["mitigated"]
 
 
 @needs_fork
 def test_errors_in_the_child_are_raised_here(exact_fake) -> None:
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None, **options):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None, **options):
         raise ValueError(f"fake does not take option(s) {', '.join(options)}")
 
     fn = exact_fake("fake_raiser", backend)
@@ -156,7 +184,7 @@ def test_ctrl_c_kills_the_child(exact_fake, tmp_path: Path) -> None:
     pidfile = tmp_path / "pid"
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         pidfile.write_text(str(os.getpid()))
         time.sleep(60)
         raise AssertionError("not reached")
@@ -215,7 +243,7 @@ def test_budget_counts_from_the_given_origin(exact_fake) -> None:
     inst = load("paper-example")
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         time.sleep(60)
         raise AssertionError("not reached")
 
