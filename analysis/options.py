@@ -210,7 +210,7 @@ DECLARED: dict[str, tuple[Option, ...]] = {
                "(a quarter of the time limit)"),
         _NETWORK[0],
         _NETWORK[1],
-        Option("network_max_arcs", "int", 300_000, "largest network kept (coarser beyond)",
+        Option("network_max_arcs", "int", 150_000, "largest network kept (coarser beyond)",
                lo=1, hi=_BIG),
         _NETWORK[2],
     ),

@@ -32,7 +32,10 @@ reason, by :func:`problem`).
 wrapped (see :mod:`analysis.runner`): the heuristics of :data:`START_HEURISTICS`
 run first and their plans are handed to the backend as
 ``start_plans``, and the backend runs under a watchdog that returns within the
-time limit plus ``max(1 s, 5 %)``.
+time limit plus ``max(1 s, 5 %)``. So an exact method's solve function also
+takes the keywords ``start_plans`` (a list of :class:`instances.Plan`),
+``on_incumbent`` (called with each better plan) and ``on_bound`` (called with
+each bound proven on the way), as every built-in one does (:mod:`exact.backend`).
 """
 
 from __future__ import annotations
@@ -68,7 +71,8 @@ class MethodSpec:
         solve function itself.
     kind
         ``"heuristic"`` or ``"exact"`` (exact methods get the heuristics' plans
-        as ``start_plans`` and run under the watchdog).
+        as ``start_plans`` and the ``on_incumbent``/``on_bound`` callbacks, and
+        run under the watchdog).
     description
         One line for ``creds methods``.
     origin

@@ -121,10 +121,13 @@ class Search:
 class ExactBackend(Protocol):
     """A formulation run by :func:`run` (module docstring)."""
 
-    #: The registry name (the result's ``method``).
-    name: str
-    #: Its options dataclass.
-    options_type: type[BackendOptions]
+    @property
+    def name(self) -> str:
+        """The registry name (the result's ``method``)."""
+
+    @property
+    def options_type(self) -> type[BackendOptions]:
+        """Its options dataclass."""
 
     def supports(self, objective: Objective) -> bool:
         """Whether the formulation models ``objective`` (else :func:`run` refuses it)."""

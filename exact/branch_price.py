@@ -66,13 +66,15 @@ import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
+from instances import physics
+
 from .incumbent import keep_better, plan_key
-from .problem import Budget, Prepared
-from .solvers import quiet
 from .labelling import _extend, _ng_neighbours, _pareto, _price, _route_cost, trace
 from .lns import pair_improve
 from .options import RoutesOptions
 from .packing import _highs_packing
+from .problem import Budget, Prepared
+from .solvers import quiet
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -239,8 +241,8 @@ class CompletionBound:
         self.delta = delta
         self.G = G = int(math.floor(horizon / delta)) + 1
         g = np.arange(G + 1, dtype=float)[:, None, None] * delta
-        ts = np.maximum(g + prep.travel[i][None, :, :], prep.t0[None, None, :])
-        feas = (ts < dl[None, None, :]) & allowed[None, None, :]
+        ts = physics.start_times(g + prep.travel[i][None, :, :], prep.t0[None, None, :])
+        feas = physics.in_times(ts, dl[None, None, :]) & allowed[None, None, :]
         feas &= ~np.eye(nf, dtype=bool)[None, :, :]
         kk = np.broadcast_to(np.arange(nf)[None, None, :], ts.shape)
         tss = np.where(feas, ts, 0.0)
@@ -533,16 +535,21 @@ class Phase:
             self.stats.setdefault("rc_heuristic_ub", []).append(self.ub)
 
     def enumerate_and_pack(self, node: Node, cg: dict[str, Any],
-                           cap: int | None = None) -> tuple[str, float]:
-        """Reduced-cost enumeration then the MIP; returns (outcome, bound of the node)."""
+                           cap: int | None = None, leaf: bool = False) -> tuple[str, float]:
+        """Reduced-cost enumeration then the MIP; returns (outcome, bound of the node).
+
+        A ``leaf`` (every fire fixed to at most one UAV: nothing left to branch
+        on) is enumerated up to :data:`MAX_COLUMNS` routes whatever
+        ``max_columns`` says: its routes are few.
+        """
         lb = cg["lb"]
         if self.count_phase:
             # the count LP is degenerate (integer costs, many routes tie at the threshold):
             # the enumeration would keep almost every route, so the count is branched
             return "too_many", lb
         t0 = time.perf_counter()
-        out = self._enumerate(node, cg, self._target() - lb,
-                              self.max_columns if cap is None else min(cap, self.max_columns))
+        limit = self.max_columns if cap is None else min(cap, self.max_columns)
+        out = self._enumerate(node, cg, self._target() - lb, MAX_COLUMNS if leaf else limit)
         self.stats["enumerate_s"] = self.stats.get("enumerate_s", 0.0) + time.perf_counter() - t0
         if out is None:
             self.stats["enumerated"].append(None)
@@ -759,8 +766,11 @@ class Phase:
                 pair = next(((i, k) for i in range(prep.m) for k in range(prep.nf)
                              if node.allowed[i, k] and node.allowed[:, k].sum() > 1), None)
                 if pair is None:
-                    reason = "stalled"
-                    open_bounds.append(node.bound)
+                    outcome, nb = self.enumerate_and_pack(node, cg, leaf=True)
+                    if outcome == "proven":
+                        continue
+                    reason = "time_limit" if outcome == "time" else "stalled"
+                    open_bounds.append(max(node.bound, nb))
                     break
             i, k = pair
             yes = node.allowed.copy()

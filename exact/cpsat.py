@@ -56,8 +56,9 @@ from . import backend
 from .backend import Search
 from .cpsat_model import AREA_UNIT, SCALE, CircuitModel, check_ticks, tangent_row
 from .cpsat_network import network_count, network_ip
-from .driver import CountSolve, NetworkGuide, Phase, Solve, count_rounds
+from .driver import CountSolve, NetworkGuide, Phase, count_rounds
 from .incumbent import Routes
+from .network_plans import walk_routes
 from .options import (
     LINEARIZATION,
     NETWORK_GUESS,
@@ -68,7 +69,6 @@ from .options import (
     CpsatOptions,
 )
 from .progress import OnBound, OnIncumbent
-from .network_plans import walk_routes
 from .time_network import TimeNetwork
 from .warm_start import warm_start_routes
 

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from instances import Instance
+from instances import Instance, physics
 
 from .driver import Phase, Solve
 from .incumbent import Routes
@@ -88,7 +88,9 @@ class CircuitModel:
             for a in ks:
                 ca = e[i, a] + float(prep.quench(i, a, e[i, a]))
                 for b in ks:
-                    if a != b and max(ca + prep.travel[i, a, b], prep.t0[b]) < prep.deadline[i, b]:
+                    if a != b and physics.in_time(physics.start_time(
+                            float(ca + prep.travel[i, a, b]), float(prep.t0[b])),
+                            float(prep.deadline[i, b])):
                         self.fire_arcs.append((i, a, b))
         self.q_points: dict[tuple[int, int], set[int]] = {p: set() for p in self.pairs}
         self.a_points: dict[int, set[int]] = {k: set() for k in range(nf)}

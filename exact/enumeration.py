@@ -13,6 +13,7 @@ other backends.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -26,7 +27,7 @@ from . import backend
 from .backend import Search
 from .incumbent import Routes
 from .options import EnumerateOptions
-from .problem import Budget, Prepared
+from .problem import Budget, Prepared, scalar_term
 from .progress import OnBound, OnIncumbent
 
 MAX_FIRES = EnumerateOptions.max_fires
@@ -42,6 +43,8 @@ def _uav_routes(prep: Prepared, i: int, budget: Budget) -> Table | None:
     objective combines them (a sum, or a maximum).
     """
     obj = prep.obj
+    term, join = scalar_term(obj), obj.join
+    q = float(prep.instance.quench_rate[i])
     best: Table = {0: (obj.identity, ())}
     cand = [k for k in range(prep.nf) if prep.allowed[i, k]]
     # stack of (sequence, mask, clock, figure)
@@ -61,8 +64,9 @@ def _uav_routes(prep: Prepared, i: int, budget: Budget) -> Table | None:
             ts = physics.start_time(clock + float(fly), float(prep.t0[k]))
             if not physics.in_time(ts, float(prep.deadline[i, k])):
                 continue
-            term, done_t = prep.term(i, k, ts)
-            c = obj.join(cost, term)
+            r = prep.radius_of(k, ts)
+            done_t = ts + float(physics.quench_time_from_radius(r, q, prep.spread[k]))
+            c = join(cost, term(ts, math.pi * r * r, done_t))
             nm = mask | (1 << k)
             nseq = seq + (k,)
             old = best.get(nm)

@@ -16,8 +16,8 @@ import math
 import numpy as np
 
 from .incumbent import plan_key
-from .problem import Budget, Prepared
 from .labelling import _columns, _TooLarge, enumerate_routes
+from .problem import Budget, Prepared
 
 
 def _best_on(prep: Prepared, i: int, fires: list[int], budget: Budget) -> dict[int, tuple[float, tuple[int, ...]]]:

@@ -66,7 +66,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
-from instances import Instance, MissionState, Plan, Result, physics
+from instances import Instance, MissionState, Plan, Result
 from instances.objectives import Objective
 
 from . import backend
@@ -74,6 +74,7 @@ from .backend import Search
 from .bounds import REL_TOL
 from .driver import CountSolve, NetworkGuide, Phase, count_rounds
 from .incumbent import Routes
+from .network_plans import PlanWindows, plan_windows
 from .options import (
     NETWORK_GUESS,
     NETWORK_MARGINS,
@@ -84,7 +85,6 @@ from .options import (
 from .problem import DEADLINE_EPS, Prepared
 from .progress import OnBound, OnIncumbent
 from .solvers import MilpOutcome, solve_highs
-from .network_plans import PlanWindows, plan_windows
 from .time_network import TimeNetwork
 from .warm_start import warm_start_routes
 

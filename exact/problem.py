@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -32,6 +32,16 @@ DEADLINE_EPS = 1e-6
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+
+
+def scalar_term(obj: Objective) -> Callable[[float, float, float], float]:
+    """``obj``'s per-fire term on one fire's start, area at start and completion (floats).
+
+    A term is elementwise (:data:`instances.objectives.Term`), so it takes
+    floats as it takes arrays.
+    """
+    term = cast(Callable[[float, float, float], Any], obj.term)
+    return lambda start, area, completion: float(term(start, area, completion))
 
 
 class Budget:
@@ -151,7 +161,8 @@ class Prepared:
         r = physics.radius_at(self.radius[k], self.spread[k], self.t0[k], ts)
         return np.pi * r * r
 
-    def _radius(self, k: int, ts: float) -> float:
+    def radius_of(self, k: int, ts: float) -> float:
+        """Radius of free fire ``k`` at time ``ts`` (:func:`instances.physics.radius_scalar`)."""
         return physics.radius_scalar(float(self.radius[k]), float(self.spread[k]),
                                      float(self.t0[k]), ts)
 
@@ -159,19 +170,19 @@ class Prepared:
         """Derivative of the quench time in the start time, ``rho / (1 - rho)``."""
         if float(self.spread[k]) == 0.0:
             return 0.0
-        rho = self._radius(k, ts) / float(self.instance.critical_radius[i, self.free[k]])
+        rho = self.radius_of(k, ts) / float(self.instance.critical_radius[i, self.free[k]])
         return rho / (1.0 - rho)
 
     def area_slope(self, k: int, ts: float) -> float:
         """Derivative of the area at start in the start time, ``2 pi r s`` (for ``ts >= t0``)."""
-        return 2.0 * math.pi * self._radius(k, ts) * float(self.spread[k])
+        return 2.0 * math.pi * self.radius_of(k, ts) * float(self.spread[k])
 
     def term(self, i: int, k: int, ts: float) -> tuple[float, float]:
         """``(objective term, completion)`` of free fire ``k`` started by UAV ``i`` at ``ts``."""
-        r = self._radius(k, ts)
+        r = self.radius_of(k, ts)
         done = ts + float(physics.quench_time_from_radius(r, self.instance.quench_rate[i],
                                                           self.spread[k]))
-        return float(self.obj.term(ts, math.pi * r * r, done)), done
+        return scalar_term(self.obj)(ts, math.pi * r * r, done), done
 
     # ----------------------------------------------------------- plans
     def to_plan(self, local_routes: Sequence[Sequence[int]]) -> Plan:
@@ -257,7 +268,7 @@ def prepare(
             tq = float(physics.quench_time_from_radius(r, inst.quench_rate[i],
                                                        inst.spread_rate[lock]))
             base_count += 1
-            base = obj.join(base, float(obj.term(ts, math.pi * r * r, ts + tq)))
+            base = obj.join(base, scalar_term(obj)(ts, math.pi * r * r, ts + tq))
             origin_t[i] = ts + tq
             origin_xy[i] = inst.fire_xy[lock]
     free = [j for j in range(n) if j not in excluded]

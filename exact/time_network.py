@@ -64,6 +64,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
+from instances import physics
+
 from .problem import Prepared
 
 IntArray = npt.NDArray[np.int64]
@@ -259,9 +261,7 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
     """
     stop = math.inf if time_limit is None else time.perf_counter() + max(0.0, time_limit)
     if prep.objective not in ("area", "sum_start"):
-        from instances import objectives
-
-        raise objectives.unsupported("the time network", prep.objective)
+        raise ValueError("the time network models the area and sum_start objectives")
     D = float(resolution)
     m, nf = prep.m, prep.nf
     fires = np.arange(nf)
@@ -336,10 +336,11 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
             a = np.asarray([fire_l[v] for v in batch])
             fu = np.asarray([best_l[v] for v in batch])
             ru = np.asarray([rcf_l[v] for v in batch])
-            s0 = np.maximum(ta * D, prep.t0[a])
+            s0 = physics.start_times(ta * D, prep.t0[a])
             fin = s0 + np.asarray(prep.quench(i, a, s0), dtype=float)
-            st = np.maximum(fin[:, None] + prep.travel[i, a], prep.t0[None, :])
-            ok = ok_i[None, :] & (st < prep.deadline[i][None, :]) & (fires[None, :] != a[:, None])
+            st = physics.start_times(fin[:, None] + prep.travel[i, a], prep.t0[None, :])
+            ok = (ok_i[None, :] & physics.in_times(st, prep.deadline[i][None, :])
+                  & (fires[None, :] != a[:, None]))
             rows, bcol = np.nonzero(ok)
             if not rows.size:
                 continue

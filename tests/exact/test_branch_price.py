@@ -16,7 +16,7 @@ import pytest
 
 from exact import enumeration, routes
 from exact.branch_price import CompletionBound
-from exact.common import prepare
+from exact.problem import prepare
 from instances import MissionState, Plan, Status, evaluate, generators
 
 
@@ -78,7 +78,7 @@ def test_branching_closes_a_root_gap(seed):
 def test_count_phase_from_an_empty_incumbent(oracle):
     """The count phase alone, started from the empty plan, proves the oracle's count."""
     from exact.branch_price import Phase
-    from exact.common import Budget
+    from exact.problem import Budget
 
     for name, inst, mask in INSTANCES[::2]:
         prep = prepare(inst, "area", observed=mask)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from exact import cpsat, enumeration
-from exact.common import prepare
+from exact.problem import prepare
 from exact.time_network import build_network, lagrangian_prune
 from instances import Plan, Status, evaluate, generators
 
@@ -139,7 +139,7 @@ def test_pruned_network_with_coarse_multipliers_keeps_every_plan(monkeypatch):
 def test_plan_windows_hold_for_every_plan_within_the_cutoff(objective):
     # legs, start lower bounds and figure caps read off the pruned network (what milp's
     # figure phase restricts its model to) must hold for every plan within the cutoff
-    from exact.time_network import plan_windows
+    from exact.network_plans import plan_windows
 
     rng = np.random.default_rng(11)
     checked = 0
@@ -170,7 +170,7 @@ def test_plan_windows_hold_for_every_plan_within_the_cutoff(objective):
 def test_levelled_network_with_guessed_cutoffs_keeps_every_plan_within_its_cutoff(monkeypatch):
     # the levelled build (coarse LP, guided finer levels) for guessed cutoffs: the network
     # says which cutoff it holds, and every plan within that cutoff keeps its walk
-    from exact import time_network
+    from exact import network_plans, time_network
 
     monkeypatch.setattr(time_network, "DIRECT_LP_ARCS", 10)
     rng = np.random.default_rng(8)
@@ -190,6 +190,6 @@ def test_levelled_network_with_guessed_cutoffs_keeps_every_plan_within_its_cutof
                 if int(ev.mitigated) >= k and ev.area <= net.cutoff:
                     assert _walk_survives(net, prep, plan, ev)
                     held += 1
-            walks = time_network.walk_routes(net, prep, k)
+            walks = network_plans.walk_routes(net, prep, k)
             assert walks is None or all(len(set(r)) == len(r) for r in walks)
     assert held >= 8
