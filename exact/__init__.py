@@ -13,7 +13,12 @@ Backends
 ``cpsat``
     OR-Tools CP-SAT, one circuit per UAV, integer time, tangent envelopes.
 
-Every backend handles the lexicographic objective (count first, then the
-figure) in two phases and returns an :class:`instances.Result` built by the
-shared evaluator, with a proven bound (see :mod:`exact.common`).
+Every backend is a formulation behind one skeleton (:mod:`exact.backend`:
+options dataclass, prepared problem, first incumbent from the start plans,
+count phase, figure phase, result), handles the lexicographic objective
+(count first, then the figure) in two phases (:mod:`exact.driver` for the
+shared count rounds and network-guided cutoffs) and returns an
+:class:`instances.Result` built by the shared evaluator, with a proven bound
+(:mod:`exact.bounds`). Every ``solve`` takes ``start_plans``,
+``on_incumbent`` and ``on_bound`` (:mod:`exact.progress`).
 """

@@ -8,9 +8,9 @@ branching when the survivors are too many). For each phase of the
 lexicographic objective (the count, then the figure at the proven count):
 
 1. **Incumbent.** The best of the start plans (the registered heuristics'
-   plans passed as ``start_plans``), the earliest-deadline greedy plan and its
-   local search; after the root, a restricted-master MIP over the generated
-   columns and the exact pair re-optimisation (:func:`exact.lns.pair_improve`).
+   plans passed as ``start_plans``); after the root, a restricted-master MIP
+   over the generated columns and the exact pair re-optimisation
+   (:func:`exact.lns.pair_improve`).
 2. **Root column generation** over ng-routes (:func:`exact.labelling._price`).
    For any duals ``y >= 0`` of the fire rows (``<= 1``) and ``sigma >= 0`` of
    the count row (``>= k``), every plan ``x`` satisfies
@@ -66,15 +66,14 @@ import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
-from instances import physics
-
+from .bp_master import Master
+from .bp_pricing import CompletionBound, enumerate_rc
 from .incumbent import keep_better, plan_key
-from .labelling import _extend, _ng_neighbours, _pareto, _price, _route_cost, trace
+from .labelling import _ng_neighbours, _price, _route_cost
 from .lns import pair_improve
 from .options import RoutesOptions
 from .packing import _highs_packing
 from .problem import Budget, Prepared
-from .solvers import quiet
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -108,221 +107,6 @@ class Node:
         """Whether the node allows the column (every fire of the route to its UAV)."""
         i, r = column
         return all(self.allowed[i, k] for k in r)
-
-
-# ----------------------------------------------------------------------------- master LP
-class Master:
-    """Restricted master LP over route columns (highspy, warm-started as columns arrive).
-
-    Rows: one per fire (``<= 1``), one per UAV (``<= 1``) and, in the figure
-    phase, the count row ``sum |r| x_r >= k``. The objective is the route
-    figure (figure phase) or ``-|r|`` (count phase).
-    """
-
-    def __init__(self, prep: Prepared, k_min: int | None):
-        import highspy
-
-        self.prep, self.k_min = prep, k_min
-        self.count_phase = k_min is None
-        with quiet():
-            self.h = highspy.Highs()
-        for key, val in (("output_flag", False), ("presolve", "off"), ("threads", 1),
-                         ("primal_feasibility_tolerance", 1e-9), ("dual_feasibility_tolerance", 1e-9)):
-            self.h.setOptionValue(key, val)
-        nf, m = prep.nf, prep.m
-        n_rows = nf + m + (0 if self.count_phase else 1)
-        lo = np.full(n_rows, -highspy.kHighsInf)
-        hi = np.ones(n_rows)
-        if not self.count_phase:
-            lo[-1], hi[-1] = float(k_min or 0), highspy.kHighsInf
-        self.h.addRows(n_rows, lo, hi, 0, np.zeros(0, dtype=np.int32), np.zeros(0, dtype=np.int32),
-                       np.zeros(0))
-        self.cols: list[tuple[int, tuple[int, ...]]] = []
-        self.cost: list[float] = []
-        self.index: dict[tuple[int, tuple[int, ...]], int] = {}
-        self.n_art = 0
-        if not self.count_phase and (k_min or 0) > 0:
-            # artificial column covering the count row at a prohibitive cost: the LP is
-            # feasible at every node before the right columns are generated; the
-            # Lagrangian bound is valid for any duals, so it is unaffected
-            self.big = 1e3 * (1.0 + float(np.sum(prep.area(np.arange(nf), prep.deadline.max(axis=0)))
-                                            if prep.objective == "area" else
-                                            float(nf * prep.deadline.max(initial=1.0))))
-            self.h.addCols(1, np.array([self.big]), np.zeros(1), np.array([highspy.kHighsInf]), 1,
-                           np.array([0], dtype=np.int32), np.array([nf + m], dtype=np.int32),
-                           np.array([float(k_min or 0)]))
-            self.n_art = 1
-
-    def add(self, columns: list[tuple[int, tuple[int, ...]]],
-            known: dict[tuple[int, tuple[int, ...]], float] | None = None) -> int:
-        """Add the new columns (UAV, route); returns how many were new.
-
-        ``known`` may give route costs already computed (by the pricing); they only
-        shape the LP's duals, and every bound is recomputed from the duals.
-        """
-        new = [c for c in dict.fromkeys(columns) if c not in self.index]
-        if not new:
-            return 0
-        nf = self.prep.nf
-        costs: list[float] = []
-        starts: list[int] = []
-        idx: list[int] = []
-        vals: list[float] = []
-        for i, r in new:
-            self.index[(i, r)] = len(self.cols)
-            self.cols.append((i, r))
-            if self.count_phase:
-                c = -float(len(r))
-            elif known is not None and (i, r) in known:
-                c = known[(i, r)]
-            else:
-                c = _route_cost(self.prep, i, r)
-            self.cost.append(c)
-            costs.append(c)
-            starts.append(len(idx))
-            visits: dict[int, int] = {}
-            for k in r:
-                visits[k] = visits.get(k, 0) + 1
-            for k, v in sorted(visits.items()):
-                idx.append(k)
-                vals.append(float(v))
-            idx.append(nf + i)
-            vals.append(1.0)
-            if not self.count_phase:
-                idx.append(nf + self.prep.m)
-                vals.append(float(len(r)))
-        n = len(new)
-        self.h.addCols(n, np.array(costs), np.zeros(n), np.ones(n), len(idx),
-                       np.array(starts, dtype=np.int32), np.array(idx, dtype=np.int32),
-                       np.array(vals))
-        return n
-
-    def solve(self, time_limit: float) -> dict[str, Any] | None:
-        """Solve the LP; ``None`` unless optimal. Duals as penalties ``y >= 0``, ``sigma >= 0``."""
-        import highspy
-
-        self.h.setOptionValue("time_limit", max(0.05, float(time_limit)))
-        self.h.run()
-        if self.h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
-            return None
-        sol = self.h.getSolution()
-        dual = np.asarray(sol.row_dual)
-        nf = self.prep.nf
-        y = np.maximum(-dual[:nf], 0.0)
-        sigma = 0.0 if self.count_phase else max(0.0, float(dual[-1]))
-        x = np.asarray(sol.col_value)
-        return {"value": float(self.h.getInfo().objective_function_value), "y": y, "sigma": sigma,
-                "mu": dual[nf:nf + self.prep.m], "x": x[self.n_art:],
-                "artificial": float(x[: self.n_art].sum())}
-
-
-# ----------------------------------------------------------------------------- bounds
-class CompletionBound:
-    """Least reduced cost of any continuation after a fire, on a time grid (see module docstring).
-
-    ``H[g, j]`` bounds from below the reduced cost of every continuation
-    (possibly empty, fires may repeat) of a route whose last fire ``j``
-    completes at a time ``t >= g * delta``. Built once per UAV (the physics);
-    :meth:`table` evaluates it for given per-fire reduced-cost offsets.
-    """
-
-    def __init__(self, prep: Prepared, i: int, allowed: npt.NDArray[np.bool_],
-                 max_points: int = 1000):
-        nf = prep.nf
-        dl = prep.deadline[i]
-        horizon = float(np.max(np.where(allowed, dl, 0.0), initial=0.0))
-        starts0 = np.where(allowed, prep.earliest[i], np.inf)
-        tq_min = np.inf
-        if allowed.any():
-            tq_min = float(np.min(prep.quench(i, np.flatnonzero(allowed), starts0[allowed])))
-        delta = max(horizon / max_points, 1e-3)
-        if math.isfinite(tq_min):
-            delta = min(delta, 0.5 * tq_min)  # a completion index is then always > its start index
-        self.delta = delta
-        self.G = G = int(math.floor(horizon / delta)) + 1
-        g = np.arange(G + 1, dtype=float)[:, None, None] * delta
-        ts = physics.start_times(g + prep.travel[i][None, :, :], prep.t0[None, None, :])
-        feas = physics.in_times(ts, dl[None, None, :]) & allowed[None, None, :]
-        feas &= ~np.eye(nf, dtype=bool)[None, :, :]
-        kk = np.broadcast_to(np.arange(nf)[None, None, :], ts.shape)
-        tss = np.where(feas, ts, 0.0)
-        comp = tss + prep.quench(i, kk, tss)
-        self.nxt = np.where(feas, np.minimum(np.floor(comp / delta), G + 1), G + 1).astype(np.int64)
-        # the figure of each step (the count phase uses none): area or start time
-        self.fig = np.where(feas, prep.area(kk, tss), 0.0) if prep.objective == "area" else tss
-        self.feas = feas
-        ahead = np.where(feas, self.nxt - np.arange(G + 1)[:, None, None], G + 2)
-        self.step = max(1, int(ahead.min(initial=G + 2)))
-
-    def table(self, offset: FloatArray, count_only: bool = False) -> FloatArray:
-        """``H`` (shape ``(G + 2, nf)``) for per-fire reduced-cost offsets ``offset``
-        (with ``count_only``, steps cost their offset alone: the count phase).
-
-        Rows are filled from the last grid point down, ``step`` rows at a time:
-        every successor index is at least ``step`` rows ahead of its start
-        index, so a block only reads rows already filled.
-        """
-        nf = len(offset)
-        H = np.zeros((self.G + 2, nf))
-        cols = np.arange(nf)[None, None, :]
-        base = (np.broadcast_to(offset[None, None, :], self.fig.shape) if count_only
-                else self.fig + offset[None, None, :])
-        g = self.G
-        while g >= 0:
-            lo = max(0, g - self.step + 1)
-            cand = base[lo:g + 1] + H[self.nxt[lo:g + 1], cols]
-            cand = np.where(self.feas[lo:g + 1], cand, np.inf)
-            H[lo:g + 1] = np.minimum(0.0, cand.min(axis=2))
-            g = lo - 1
-        return H
-
-    def lookup(self, H: FloatArray, last: npt.NDArray[np.int64], t: FloatArray) -> FloatArray:
-        """``H`` at the labels' last fires and completion times (0 past the grid)."""
-        g = np.minimum(np.floor(t / self.delta), self.G + 1).astype(np.int64)
-        return np.asarray(H[g, last])
-
-
-def enumerate_rc(prep: Prepared, i: int, allowed: npt.NDArray[np.bool_], price: FloatArray,
-                 count_only: bool, threshold: float, cb: CompletionBound | None,
-                 H: FloatArray | None, budget: Budget, cap: int
-                 ) -> list[tuple[tuple[int, ...], float]] | None:
-    """Every elementary route of UAV ``i`` with reduced cost ``<= threshold``, best order per set.
-
-    Returns ``[(route, reduced cost)]`` (one per fire set), or ``None`` when
-    more than ``cap`` labels survive or the budget runs out.
-    """
-    cand = np.flatnonzero(allowed).astype(np.int64)
-    mask = np.zeros(1, dtype=np.int64)
-    last = np.full(1, -1, dtype=np.int64)
-    t = np.full(1, float(prep.origin_t[i]))
-    c = np.zeros(1)
-    lasts: list[npt.NDArray[np.int64]] = [last]
-    parents: list[npt.NDArray[np.int64]] = [np.full(1, -1, dtype=np.int64)]
-    best: dict[int, tuple[float, int, int]] = {}
-    total = 0
-    while len(mask):
-        li, k, tn, cn = _extend(prep, i, mask, last, t, c, cand, price, count_only)
-        ok = cn <= threshold if cb is None or H is None else cn + cb.lookup(H, k, tn) <= threshold
-        li, k, tn, cn = li[ok], k[ok], tn[ok], cn[ok]
-        nm = mask[li] | (np.int64(1) << k)
-        keep = _pareto([nm, k], tn, cn)
-        total += len(keep)
-        if total > cap or budget.expired(0.2):
-            return None
-        mask, last, t, c = nm[keep], k[keep], tn[keep], cn[keep]
-        lasts.append(last)
-        parents.append(li[keep])
-        layer = len(lasts) - 1
-        sel = np.flatnonzero(c <= threshold)
-        if sel.size:
-            order = sel[np.lexsort((c[sel], mask[sel]))]
-            first = np.ones(len(order), dtype=bool)
-            first[1:] = mask[order][1:] != mask[order][:-1]
-            for x in order[first]:
-                mk = int(mask[x])
-                if mk not in best or c[x] < best[mk][0]:
-                    best[mk] = (float(c[x]), layer, int(x))
-    return [(trace(lasts, parents, layer, x), rc) for rc, layer, x in best.values()]
 
 
 # ----------------------------------------------------------------------------- one phase

@@ -32,8 +32,8 @@ pricing with the same labelling, with duals, over ng-routes (a route may
 revisit a fire only after leaving its neighbourhood memory; elementary routes
 are a subset, so the LP over ng-routes is a relaxation). The bound reported is
 the Lagrangian bound ``b^T y + sum_i min(0, min reduced cost of UAV i)``, valid
-at every iteration, not only at convergence. The incumbent is the better of a
-greedy plan and the set-packing MILP over the elementary columns generated.
+at every iteration, not only at convergence. The incumbent is the better of the
+best start plan and the set-packing MILP over the elementary columns generated.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Exact methods never return a plan worse than a registered heuristic's (issue 10 item 2).
+"""Exact methods never return a plan worse than a registered heuristic's.
 
 On ``lib:paper`` (the paper's settings, 5 UAVs x 15-25 fires), each exact
 method is run through the registry with a short time limit, so that most

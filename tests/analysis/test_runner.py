@@ -119,7 +119,7 @@ def test_watchdog_kills_a_backend_that_ignores_its_limit(exact_fake) -> None:
 
 @needs_fork
 def test_watchdog_keeps_the_incumbent_and_the_bound_the_child_reported(exact_fake) -> None:
-    from exact.bounds import trivial_count_bound, trivial_figure_bound
+    from exact.bounds import trivial_figure_bound
     from exact.problem import prepare
 
     inst = generators.paper(12, n_uavs=3, run=2)
@@ -130,14 +130,13 @@ def test_watchdog_keeps_the_incumbent_and_the_bound_the_child_reported(exact_fak
     trivial = trivial_figure_bound(prep, ev.mitigated)
     assert trivial < ev.area
     fig_lb = 0.5 * (trivial + ev.area)
-    count_ub = trivial_count_bound(prep) - 1
-    assert count_ub >= ev.mitigated
+    count_ub = int(ev.mitigated)
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
                 observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         on_incumbent(plan)  # how a backend reports a better plan
         on_bound({"mitigated": count_ub, "area": fig_lb, "min_count": int(ev.mitigated),
-                  "count_proven": False})
+                  "count_proven": True})
         time.sleep(60)
         raise AssertionError("not reached")
 
@@ -151,7 +150,7 @@ def test_watchdog_keeps_the_incumbent_and_the_bound_the_child_reported(exact_fak
     assert res.figures["mitigated"] > 0
     assert objective_key(res.evaluation) == objective_key(ev)
     # the backend's last bound, not the trivial one
-    assert res.bound["mitigated"] == count_ub
+    assert res.bound["mitigated"] == count_ub and res.bound["count_proven"]
     assert res.bound["area"] == fig_lb
 
 
