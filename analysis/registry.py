@@ -32,10 +32,13 @@ reason, by :func:`problem`).
 wrapped (see :mod:`analysis.runner`): the heuristics of :data:`START_HEURISTICS`
 run first and their plans are handed to the backend as
 ``start_plans``, and the backend runs under a watchdog that returns within the
-time limit plus ``max(1 s, 5 %)``. So an exact method's solve function also
-takes the keywords ``start_plans`` (a list of :class:`instances.Plan`),
+time limit plus ``max(1 s, 5 %)``. An exact method whose solve function takes
+the keywords ``start_plans`` (a list of :class:`instances.Plan`),
 ``on_incumbent`` (called with each better plan) and ``on_bound`` (called with
-each bound proven on the way), as every built-in one does (:mod:`exact.backend`).
+each bound proven on the way), as every built-in one does, says so with
+:func:`exact.progress.reports_progress`; it then gets them, and the watchdog
+keeps its last incumbent and bound. Any other exact method is called without
+them (its plan is still never returned when a start plan is better).
 """
 
 from __future__ import annotations

@@ -7,13 +7,16 @@
    (``greedy``, ``creds``, ``baseline``, ``edf``, ``creds-exchange``, ``cbba``) with
    the same ``objective``,
    ``seed``, ``state`` and ``observed``, and hands their plans to the backend
-   as ``start_plans=[Plan, ...]`` (only if the caller passed none; every exact
-   backend's ``solve`` takes ``start_plans``, ``on_incumbent`` and
-   ``on_bound``). The backend takes the best of them as its first incumbent,
-   so its plan is never lexicographically worse than a start plan's (and if
-   it is, the wrapper returns the better start plan under the backend's
-   bound, or the trivial bound when it reports none; the fallback of a
-   killed backend compares every start plan too). Their time counts inside the time limit; they may
+   as ``start_plans=[Plan, ...]`` (only if the caller passed none), with the
+   ``on_incumbent`` and ``on_bound`` callbacks: every built-in exact
+   backend's ``solve`` takes the three keywords and says so
+   (:func:`exact.progress.reports_progress`); an exact plug-in that does not
+   say so is called without them. The backend takes the best start plan as its
+   first incumbent, so its plan is never lexicographically worse than a start
+   plan's (and if it is, or the backend ignores them, the wrapper returns the
+   better start plan under the backend's bound, or the trivial bound when it
+   reports none; the fallback of a killed backend compares every start plan
+   too). Their time counts inside the time limit; they may
    use at most :data:`HEURISTICS_SHARE` of it: they run in order and one is
    not started once that share is spent (``info["runner"]["start_plans"]``
    says ``skipped``). So the plan is never worse than any heuristic that ran,
@@ -349,6 +352,7 @@ def _not_worse(name: str, instance: Instance, res: Result, plans: Sequence[Plan]
 # ---------------------------------------------------------------- the wrapper
 def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Result]:
     """Wrap the exact backend ``backend`` as registry method ``name`` (module docstring)."""
+    progress = bool(getattr(backend, "reports_progress", False))
     def method(instance: Instance, /, *, objective: str = "area", time_limit: float | None = None,
                seed: int = 0, state: MissionState | None = None, observed: Any = None,
                **options: Any) -> Result:
@@ -368,15 +372,16 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
             got, run["start_plans"] = start_plans(instance, objective=objective, seed=seed,
                                                   state=state, observed=observed, time_limit=h_limit)
             plans = [p for _, p in got]
-            options["start_plans"] = plans
+            if progress:
+                options["start_plans"] = plans
         run["heuristics_s"] = time.perf_counter() - started
         left = None if limit is None else limit - (time.perf_counter() - origin)
 
         def call(on_incumbent: Callable[[Plan], None] | None = None,
                  on_bound: Callable[[dict[str, Any]], None] | None = None) -> Result:
+            callbacks = {"on_incumbent": on_incumbent, "on_bound": on_bound} if progress else {}
             return backend(instance, objective=objective, time_limit=left, seed=seed,
-                           state=state, observed=observed, on_incumbent=on_incumbent,
-                           on_bound=on_bound, **options)
+                           state=state, observed=observed, **callbacks, **options)
 
         if left is None or not _fork_available():
             run["watchdog"] = "off"

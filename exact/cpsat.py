@@ -68,7 +68,7 @@ from .options import (
     RESOLUTION,
     CpsatOptions,
 )
-from .progress import OnBound, OnIncumbent
+from .progress import OnBound, OnIncumbent, reports_progress
 from .time_network import TimeNetwork
 from .warm_start import warm_start_routes
 
@@ -318,6 +318,7 @@ class CpsatBackend:
         return res
 
 
+@reports_progress
 def solve(
     instance: Instance,
     *,

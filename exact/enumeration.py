@@ -28,7 +28,7 @@ from .backend import Search
 from .incumbent import Routes
 from .options import EnumerateOptions
 from .problem import Budget, Prepared, scalar_term
-from .progress import OnBound, OnIncumbent
+from .progress import OnBound, OnIncumbent, reports_progress
 
 MAX_FIRES = EnumerateOptions.max_fires
 
@@ -136,6 +136,7 @@ class EnumerateBackend:
         return search.result("enumerate", rel_tol=1e-9)
 
 
+@reports_progress
 def solve(
     instance: Instance,
     *,

@@ -83,7 +83,7 @@ from .options import (
     MilpOptions,
 )
 from .problem import DEADLINE_EPS, Prepared
-from .progress import OnBound, OnIncumbent
+from .progress import OnBound, OnIncumbent, reports_progress
 from .solvers import MilpOutcome, solve_highs
 from .time_network import TimeNetwork
 from .warm_start import warm_start_routes
@@ -599,6 +599,7 @@ class MilpBackend:
         return search.result("milp")
 
 
+@reports_progress
 def solve(
     instance: Instance,
     *,

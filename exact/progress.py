@@ -13,10 +13,12 @@ from __future__ import annotations
 import contextlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 if TYPE_CHECKING:
     from instances import Plan
+
+F = TypeVar("F", bound=Callable[..., Any])
 
 #: ``on_incumbent(plan)``: a better plan than every one reported before.
 OnIncumbent = Callable[["Plan"], None]
@@ -45,3 +47,14 @@ class Progress:
         if self.on_bound is not None:
             with contextlib.suppress(Exception):
                 self.on_bound(dict(bound))
+
+
+def reports_progress(solve: F) -> F:
+    """Declare that ``solve`` takes ``start_plans``, ``on_incumbent`` and ``on_bound`` (returns it).
+
+    Every built-in exact backend's ``solve`` does; the registry's runner
+    (``analysis.runner``) passes them to a solve that says so and calls any
+    other exact method without them.
+    """
+    solve.reports_progress = True  # type: ignore[attr-defined]
+    return solve

@@ -58,7 +58,7 @@ from .labelling import _columns, _Layers, _TooLarge, enumerate_routes
 from .options import RoutesOptions
 from .packing import _bits, _highs_packing
 from .problem import Budget, Prepared
-from .progress import OnBound, OnIncumbent
+from .progress import OnBound, OnIncumbent, reports_progress
 from .solvers import quiet
 
 #: Above this many free fires ``mode="auto"`` goes straight to branch-and-price (the full
@@ -375,6 +375,7 @@ class RoutesBackend:
         search.timed_out = reason.endswith("time_limit") or budget.expired(0.5)
 
 
+@reports_progress
 def solve(
     instance: Instance,
     *,

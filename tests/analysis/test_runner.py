@@ -12,6 +12,7 @@ from typing import Any
 import pytest
 
 from analysis import registry, runner
+from exact.progress import reports_progress
 from instances import Plan, evaluate, generators, make_result, objective_key
 from instances.library import load
 
@@ -23,7 +24,9 @@ def exact_fake():
     """Register fake exact backends for one test; remove them afterwards."""
     added: list[str] = []
 
-    def add(name: str, fn: Any) -> Any:
+    def add(name: str, fn: Any, progress: bool = True) -> Any:
+        if progress:  # it takes start_plans, on_incumbent and on_bound
+            fn = reports_progress(fn)
         registry.register(name, fn, kind="exact")
         added.append(name)
         return registry.get(name)
@@ -81,14 +84,14 @@ def test_callers_own_start_plans_are_kept(exact_fake) -> None:
     assert got["plans"] is mine
 
 
-def test_backend_that_ignores_its_start_plans_is_not_worse(exact_fake) -> None:
+def test_backend_without_start_plans_keyword_gets_none(exact_fake) -> None:
     inst = load("paper-example")
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
+                observed=None):
         return _empty(instance, objective, "optimal")
 
-    res = exact_fake("fake_ignores", backend)(inst)
+    res = exact_fake("fake_nokw", backend, progress=False)(inst)
     # still never worse than a heuristic; an "optimal" contradicted by a better plan is dropped
     assert objective_key(res.evaluation) == _best_heuristic_key(inst)
     assert str(res.status) != "optimal" or res.bound["area"] >= res.figures["area"] * (1 - 1e-7)
