@@ -66,7 +66,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
-from instances import Instance, MissionState, Plan, Result
+from instances import Instance, MissionState, Plan, Result, physics
 from instances.objectives import Objective
 
 from . import backend
@@ -179,7 +179,8 @@ class _Model:
                 for b in served:
                     if a == b or (windows is not None and (i, a, b) not in windows.arcs):
                         continue
-                    if max(ca + prep.travel[i, a, b], prep.t0[b]) <= tmax[(i, b)]:
+                    if physics.start_time(float(ca + prep.travel[i, a, b]),
+                                          float(prep.t0[b])) <= tmax[(i, b)]:
                         self.arcs[(i, a, b)] = nb
                         nb += 1
         self.nb = nb

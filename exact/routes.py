@@ -47,7 +47,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
-from instances import Instance, MissionState, Plan, Result
+from instances import Instance, MissionState, Plan, Result, objectives
 from instances.objectives import Objective
 
 from . import backend
@@ -68,6 +68,9 @@ ENUMERATE_MAX_FIRES = 16
 #: Default cap on the number of labels kept over all UAVs before switching to
 #: column generation.
 MAX_LABELS = RoutesOptions.max_labels
+
+#: The objectives branch-and-price knows by name (its pricing, its makespan handling).
+BUILT_IN = ("area", "sum_start", "makespan")
 
 
 def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.NDArray[np.int64],
@@ -165,17 +168,16 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
     if not out["count_proven"]:
         out["timed_out"] = True
     inc_x[:] = x1
-    if incumbent and prep.objective != "makespan":  # keep the given plan if it is better
+    additive = prep.obj.additive
+    if incumbent and additive:  # keep the given plan if it is better
         given = np.zeros(N, dtype=bool)
         given[incumbent] = True
         if cnt[given].sum() >= k1 - 1e-9 and col_cost[given].sum() < col_cost[x1].sum():
             inc_x[:] = given
-    if prep.objective == "makespan":
-        fig_cost = col_cost  # handled below by a dedicated model
+    if additive:
+        res2 = phase(col_cost, True, float(k1))
+    else:  # a maximum over the routes (the makespan): a dedicated model
         res2 = _makespan_packing(prep, rows, cols, cnt, col_uav, col_cost, k1, x1, budget, seed)
-    else:
-        fig_cost = col_cost
-        res2 = phase(fig_cost, True, float(k1))
     out["kept_figure"] = res2["kept"]
     if res2["x"] is not None and cnt[res2["x"]].sum() >= k1 - 1e-9:
         out["chosen"] = list(np.nonzero(res2["x"])[0])
@@ -192,7 +194,7 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
                       cnt: npt.NDArray[np.float64], col_uav: npt.NDArray[np.int64],
                       col_cost: npt.NDArray[np.float64], k1: int, x1: npt.NDArray[np.bool_],
                       budget: Budget, seed: int) -> dict[str, Any]:
-    """Min makespan at count >= k1: bisection-free exact MILP ``min z, z >= cost_c x_c``.
+    """Min figure of a maximum (the makespan) at count >= k1: exact MILP ``min z, z >= cost_c x_c``.
 
     Columns whose completion exceeds the incumbent's makespan are dropped
     (they cannot be in a better solution); the rest go to one MILP with the
@@ -275,12 +277,16 @@ class RoutesBackend:
     options_type = RoutesOptions
 
     def supports(self, objective: Objective) -> bool:
-        """The packing models know the built-in figures by name (area, sum_start, makespan)."""
-        return objective.name in ("area", "sum_start", "makespan")
+        """Every objective for the enumeration and packing (the labels are generic over the
+        term and its combination); branch-and-price prices the built-in ``area`` and
+        ``sum_start`` by name (:meth:`prepare` refuses the others there)."""
+        return True
 
     def prepare(self, search: Search) -> None:
         """Enumerate every UAV's routes (labels), or choose branch-and-price."""
         prep, o = search.prep, search.options
+        if o.mode == "cg" and prep.objective not in BUILT_IN:
+            raise objectives.unsupported("routes (branch-and-price)", prep.obj)
         limit = search.budget.limit
         enum_budget = Budget(None if limit is None else 0.6 * limit, search.started)
         layers: list[_Layers] = []
@@ -298,6 +304,9 @@ class RoutesBackend:
             except _TooLarge as exc:
                 mode = "cg"
                 search.info["enumeration_stopped"] = str(exc)
+        if mode == "cg" and prep.objective not in BUILT_IN:
+            raise objectives.unsupported("routes (branch-and-price, beyond the enumeration)",
+                                         prep.obj)
         search.info["mode"] = mode
         search.info["enumerate_s"] = time.perf_counter() - search.started
         search.model = layers if mode == "enumerate" else None
@@ -396,8 +405,9 @@ def solve(
     instance
         The instance.
     objective
-        ``area`` (canonical), ``sum_start`` or ``makespan``, lexicographic after
-        the count of mitigated fires.
+        ``area`` (canonical), ``sum_start``, ``makespan`` or, for the
+        enumeration and packing (not branch-and-price), a registered objective,
+        lexicographic after the count of mitigated fires.
     time_limit
         Seconds (``None``: no limit). The enumeration gets up to 60 % of it;
         past that, or past ``max_labels``, the column-generation bound is
