@@ -41,6 +41,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -73,9 +74,52 @@ MAX_LABELS = RoutesOptions.max_labels
 BUILT_IN = ("area", "sum_start", "makespan")
 
 
+@dataclass
+class _Packed:
+    """One packing phase: chosen columns (``None``: none), value, proven bound, proof, columns kept."""
+
+    x: npt.NDArray[np.bool_] | None
+    value: float
+    bound: float
+    proven: bool
+    kept: int
+
+
+@dataclass
+class Packing:
+    """The two-phase set packing's outcome (:func:`set_packing`).
+
+    Attributes
+    ----------
+    chosen
+        Indices of the chosen columns.
+    count, count_ub, count_proven
+        Free fires of the chosen columns, the proven bound on them, and
+        whether it is attained.
+    fig_lb, fig_proven
+        The proven figure bound (locked fires included; ``None``: none) and
+        whether the chosen columns attain it.
+    timed_out
+        Whether a phase ended on the budget.
+    milp_s, kept_count, kept_figure
+        Seconds in the MILPs, and columns kept by each phase's reduced-cost fixing.
+    """
+
+    chosen: list[int] = field(default_factory=list)
+    count: int = 0
+    count_ub: int = 0
+    count_proven: bool = True
+    fig_lb: float | None = None
+    fig_proven: bool = True
+    timed_out: bool = False
+    milp_s: float = 0.0
+    kept_count: int = 0
+    kept_figure: int = 0
+
+
 def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.NDArray[np.int64],
                 col_cost: npt.NDArray[np.float64], budget: Budget, seed: int,
-                reserve: float = 0.3, incumbent: list[int] | None = None) -> dict[str, Any]:
+                reserve: float = 0.3, incumbent: list[int] | None = None) -> Packing:
     """Two-phase lexicographic set packing with LP reduced-cost fixing (exact).
 
     Each phase solves the LP relaxation, takes an incumbent (the best of the
@@ -86,9 +130,7 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
     columns, the count bound and the figure bound with their proof flags.
     """
     N, nf, m = len(col_mask), prep.nf, prep.m
-    out: dict[str, Any] = {"chosen": [], "count_ub": 0, "count": 0, "fig_lb": None,
-                           "count_proven": True, "fig_proven": True, "timed_out": False,
-                           "milp_s": 0.0, "kept_count": 0, "kept_figure": 0}
+    out = Packing()
     if N == 0:
         return out
     t_in = time.perf_counter()
@@ -101,7 +143,7 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
     if incumbent:
         inc_x[incumbent] = True
 
-    def phase(cost: npt.NDArray[np.float64], extra_row: bool, k_min: float) -> dict[str, Any]:
+    def phase(cost: npt.NDArray[np.float64], extra_row: bool, k_min: float) -> _Packed:
         if extra_row:
             A = sp.csc_matrix((np.concatenate([np.ones(len(rows)), cnt]),
                                (np.concatenate([rows, np.full(N, nf + m)]),
@@ -111,14 +153,14 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
         else:
             A = sp.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(nf + m, N))
             lo, hi = np.full(nf + m, -np.inf), np.ones(nf + m)
-        res: dict[str, Any] = {"x": None, "bound": -math.inf, "proven": False, "kept": N}
+        res = _Packed(None, math.inf, -math.inf, False, N)
         lp = _highs_packing(A, lo, hi, cost, False, budget.remaining() - reserve, seed)
         best_x = inc_x.copy() if (A[:nf + m] @ inc_x <= 1 + 1e-9).all() and (
             not extra_row or cnt @ inc_x >= k_min - 1e-9) and inc_x.any() else None
         best_v = float(cost @ best_x) if best_x is not None else math.inf
         if lp["rc"] is not None:
             rc = lp["rc"]
-            res["bound"] = lp["value"]
+            res.bound = lp["value"]
             # small MILP over the most promising columns for an incumbent
             few = np.zeros(N, dtype=bool)
             few[np.argsort(rc, kind="stable")[: min(N, 40 * (nf + m))]] = True
@@ -133,40 +175,39 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
             else:
                 gap = best_v - lp["value"]
                 keep = (rc <= gap + 1e-7 * max(1.0, abs(best_v))) | best_x
-                res["kept"] = int(keep.sum())
+                res.kept = int(keep.sum())
         else:
             keep = None
         if best_x is not None and lp["rc"] is not None and \
                 best_v <= lp["value"] + 1e-9 * max(1.0, abs(best_v)):
             # the incumbent attains the LP bound: it is optimal, no MILP needed
-            res.update(x=best_x, value=best_v, bound=best_v, proven=True)
+            res.x, res.value, res.bound, res.proven = best_x, best_v, best_v, True
             return res
         full = _highs_packing(A, lo, hi, cost, True, budget.remaining() - reserve, seed, keep=keep,
                               start=best_x)
         if full["x"] is not None and full["value"] <= best_v:
             best_x, best_v = full["x"] > 0.5, full["value"]
-        res["x"] = best_x
-        res["value"] = best_v
+        res.x, res.value = best_x, best_v
         # the fixing is exact only relative to the incumbent, so the MILP's bound over the
         # kept columns is a bound over all columns up to min(bound, incumbent)
-        res["bound"] = max(res["bound"], min(full["bound"], best_v))
-        res["proven"] = full["optimal"]
+        res.bound = max(res.bound, min(full["bound"], best_v))
+        res.proven = bool(full["optimal"])
         return res
 
     p1 = phase(-cnt, False, 0.0)
-    out["kept_count"] = p1["kept"]
-    if p1["x"] is None:
-        ub = int(math.floor(-p1["bound"] + 1e-6)) if math.isfinite(p1["bound"]) else nf
-        out.update(count_ub=min(ub, nf), count_proven=False, fig_proven=False, timed_out=True,
-                   milp_s=time.perf_counter() - t_in)
+    out.kept_count = p1.kept
+    if p1.x is None:
+        ub = int(math.floor(-p1.bound + 1e-6)) if math.isfinite(p1.bound) else nf
+        out.count_ub, out.count_proven, out.fig_proven, out.timed_out = min(ub, nf), False, False, True
+        out.milp_s = time.perf_counter() - t_in
         return out
-    x1 = p1["x"]
+    x1 = p1.x
     k1 = int(round(cnt[x1].sum()))
-    ub = min(nf, int(math.floor(-p1["bound"] + 1e-6))) if math.isfinite(p1["bound"]) else nf
-    out.update(chosen=list(np.nonzero(x1)[0]), count=k1, count_ub=max(k1, ub),
-               count_proven=p1["proven"] or ub <= k1)
-    if not out["count_proven"]:
-        out["timed_out"] = True
+    ub = min(nf, int(math.floor(-p1.bound + 1e-6))) if math.isfinite(p1.bound) else nf
+    out.chosen, out.count, out.count_ub = list(np.nonzero(x1)[0]), k1, max(k1, ub)
+    out.count_proven = p1.proven or ub <= k1
+    if not out.count_proven:
+        out.timed_out = True
     inc_x[:] = x1
     additive = prep.obj.additive
     if incumbent and additive:  # keep the given plan if it is better
@@ -178,22 +219,22 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
         res2 = phase(col_cost, True, float(k1))
     else:  # a maximum over the routes (the makespan): a dedicated model
         res2 = _makespan_packing(prep, rows, cols, cnt, col_uav, col_cost, k1, x1, budget, seed)
-    out["kept_figure"] = res2["kept"]
-    if res2["x"] is not None and cnt[res2["x"]].sum() >= k1 - 1e-9:
-        out["chosen"] = list(np.nonzero(res2["x"])[0])
-        out["count"] = int(round(cnt[res2["x"]].sum()))
-    out["fig_lb"] = prep.offset + res2["bound"] if math.isfinite(res2["bound"]) else None
-    out["fig_proven"] = res2["proven"]
-    if not res2["proven"]:
-        out["timed_out"] = True
-    out["milp_s"] = time.perf_counter() - t_in
+    out.kept_figure = res2.kept
+    if res2.x is not None and cnt[res2.x].sum() >= k1 - 1e-9:
+        out.chosen = list(np.nonzero(res2.x)[0])
+        out.count = int(round(cnt[res2.x].sum()))
+    out.fig_lb = prep.offset + res2.bound if math.isfinite(res2.bound) else None
+    out.fig_proven = res2.proven
+    if not res2.proven:
+        out.timed_out = True
+    out.milp_s = time.perf_counter() - t_in
     return out
 
 
 def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDArray[np.int64],
                       cnt: npt.NDArray[np.float64], col_uav: npt.NDArray[np.int64],
                       col_cost: npt.NDArray[np.float64], k1: int, x1: npt.NDArray[np.bool_],
-                      budget: Budget, seed: int) -> dict[str, Any]:
+                      budget: Budget, seed: int) -> _Packed:
     """Min figure of a maximum (the makespan) at count >= k1: exact MILP ``min z, z >= cost_c x_c``.
 
     Columns whose completion exceeds the incumbent's makespan are dropped
@@ -261,7 +302,7 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
     bound = min(val, b) if math.isfinite(b) else -math.inf
     if optimal:
         bound = val
-    return {"x": x, "value": val, "bound": bound, "proven": optimal, "kept": n}
+    return _Packed(x, val, bound, bool(optimal), n)
 
 
 class RoutesBackend:
@@ -353,19 +394,19 @@ class RoutesBackend:
                 inc_cols = inc_cols + [int(hit[0])] if hit.size else None
         res = set_packing(prep, col_uav, col_mask, col_cost, search.budget, search.seed,
                           incumbent=inc_cols or None)
-        info["milp_s"] = res["milp_s"]
+        info["milp_s"] = res.milp_s
         routes: Routes = [[] for _ in range(prep.m)]
-        for c in res["chosen"]:
+        for c in res.chosen:
             i = int(col_uav[c])
             routes[i] = list(layers[i].sequence(int(col_layer[c]), int(col_idx[c])))
         key = plan_key(prep, routes)
         if not search.inc.key < key:  # the start is better only on a time limit
             search.inc.routes, search.inc.key = routes, key
-        search.count_ub = prep.base_count + res["count_ub"]
-        search.fig_lb = res["fig_lb"]
-        search.count_proven = bool(res["count_proven"])
-        search.fig_proven = bool(res["fig_proven"])
-        search.timed_out = bool(res["timed_out"])
+        search.count_ub = prep.base_count + res.count_ub
+        search.fig_lb = res.fig_lb
+        search.count_proven = bool(res.count_proven)
+        search.fig_proven = bool(res.fig_proven)
+        search.timed_out = bool(res.timed_out)
 
     @staticmethod
     def _branch_and_price(search: Search) -> None:
