@@ -116,7 +116,7 @@ class CircuitModel:
         return (g - beta * t) / self.h, beta
 
     def _a_tangent(self, k: int, tick: int) -> tuple[float, float]:
-        t = max(tick * self.h, float(self.prep.t0[k]))
+        t = physics.start_time(tick * self.h, float(self.prep.t0[k]))
         a = float(self.prep.area(k, t))
         d = self.prep.area_slope(k, t)
         return (a - d * t) / AREA_UNIT, d * self.h / AREA_UNIT
@@ -173,8 +173,8 @@ class CircuitModel:
         for (i, a, b), lit in arc_lit.items():
             if a >= 0 and b >= 0:
                 ea = float(prep.earliest[i, a])
-                lb = max(ea + float(prep.quench(i, a, ea)) + float(prep.travel[i, a, b]),
-                         float(prep.t0[b]))
+                lb = physics.start_time(ea + float(prep.quench(i, a, ea))
+                                        + float(prep.travel[i, a, b]), float(prep.t0[b]))
                 gain = int(math.floor(lb / h)) - self.lo[(i, b)]
                 if gain > 0:
                     into.setdefault((i, b), []).append((lit, gain))

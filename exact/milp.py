@@ -361,7 +361,7 @@ class _Model:
         return True
 
     def add_a_point(self, j: int, t: float) -> bool:
-        t = max(t, float(self.prep.t0[j]))
+        t = physics.start_time(t, float(self.prep.t0[j]))
         pts = self.a_points[j]
         if any(abs(t - u) <= 1e-9 * max(1.0, abs(t)) for u in pts):
             return False

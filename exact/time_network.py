@@ -267,7 +267,7 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
     fires = np.arange(nf)
     first_tick = np.floor(prep.earliest / D - 1e-9).astype(np.int64)
     first_cost = np.where(prep.allowed, _costs(prep, np.broadcast_to(fires, (m, nf)),
-                                               np.maximum(prep.earliest, prep.t0[None, :])), np.inf)
+                                               physics.start_times(prep.earliest, prep.t0[None, :])), np.inf)
     cmin = first_cost.min(axis=0)  # least cost of each fire over every UAV and route
     finite = np.sort(cmin[np.isfinite(cmin)])
     if k_goal > finite.size:
@@ -294,7 +294,7 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
         if not ok_i.any():
             continue
         # every transition advances at least `w` ticks (quench time at the earliest start)
-        s_min = np.maximum(prep.earliest[i, ok_i] - D, prep.t0[ok_i])
+        s_min = physics.start_times(prep.earliest[i, ok_i] - D, prep.t0[ok_i])
         q_min = float(np.min(prep.quench(i, fires[ok_i], s_min)))
         w = int(math.floor(q_min / D - 1e-9))
         if w < 1:
@@ -322,7 +322,7 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
         a_uav.append(np.full(bs.size, i, dtype=np.int64))
         a_tail.append(np.full(bs.size, -1, dtype=np.int64))
         a_head.append(np.arange(n_nodes, n_nodes + bs.size, dtype=np.int64))
-        a_start.append(np.maximum(prep.earliest[i, bs], prep.t0[bs]))
+        a_start.append(physics.start_times(prep.earliest[i, bs], prep.t0[bs]))
         a_cost.append(first_cost[i, bs].astype(float))
         n_arcs += bs.size
         pending = list(range(len(fire_l)))

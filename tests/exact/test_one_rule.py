@@ -1,0 +1,47 @@
+"""The exact package states the timing rule and the cutoff loop once: no formulation writes them again."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2] / "exact"
+
+
+def _calls(tree: ast.AST) -> list[ast.Call]:
+    return [n for n in ast.walk(tree) if isinstance(n, ast.Call)]
+
+
+def _name(call: ast.Call) -> str:
+    f = call.func
+    return f.id if isinstance(f, ast.Name) else f.attr if isinstance(f, ast.Attribute) else ""
+
+
+def _mentions_ignition(node: ast.AST) -> bool:
+    return any((isinstance(n, ast.Attribute) and n.attr in ("t0", "ignition_time"))
+               or (isinstance(n, ast.Name) and n.id in ("t0", "ignition"))
+               for n in ast.walk(node))
+
+
+def test_the_timing_rule_is_physics_start_time_everywhere():
+    # "start = max(arrival, ignition)" is instances.physics.start_time(s): a max against an
+    # ignition time written out in a formulation is a second copy of the rule
+    found = []
+    for path in sorted(ROOT.glob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for call in _calls(tree):
+            if _name(call) in ("max", "maximum") and any(map(_mentions_ignition, call.args)):
+                found.append(f"{path.name}:{call.lineno}")
+    assert not found, found
+
+
+def test_the_network_guided_cutoff_loop_lives_in_the_driver():
+    # building, coarsening and pruning the network for a cutoff: exact.driver.NetworkGuide only
+    found = []
+    for path in sorted(ROOT.glob("*.py")):
+        if path.name in ("driver.py", "time_network.py"):
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        found += [f"{path.name}:{c.lineno}" for c in _calls(tree)
+                  if _name(c) in ("pruned_network", "lagrangian_prune")]
+    assert not found, found
