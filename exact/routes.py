@@ -32,8 +32,8 @@ pricing with the same labelling, with duals, over ng-routes (a route may
 revisit a fire only after leaving its neighbourhood memory; elementary routes
 are a subset, so the LP over ng-routes is a relaxation). The bound reported is
 the Lagrangian bound ``b^T y + sum_i min(0, min reduced cost of UAV i)``, valid
-at every iteration, not only at convergence. The incumbent is the better of a
-greedy plan and the set-packing MILP over the elementary columns generated.
+at every iteration, not only at convergence. The incumbent is the better of the
+best start plan and the set-packing MILP over the elementary columns generated.
 """
 
 from __future__ import annotations
@@ -41,37 +41,26 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
-from instances import Instance, MissionState, Plan, Result
+from instances import Instance, MissionState, Plan, Result, objectives
+from instances.objectives import Objective
 
-from .branch_price import MAX_COLUMNS, solve_phases
-from .common import (
-    Budget,
-    Prepared,
-    best_start,
-    check_common_args,
-    check_start_plans,
-    finish,
-    greedy_routes,
-    improve_routes,
-    keep_better,
-    plan_key,
-    prepare,
-    quiet,
-    trivial_count_bound,
-)
-from .labelling import (
-    _columns,
-    _Layers,
-    _TooLarge,
-    enumerate_routes,
-)
+from . import backend
+from .backend import Search
+from .branch_price import solve_phases
+from .incumbent import Routes, plan_key
+from .labelling import _columns, _Layers, _TooLarge, enumerate_routes
+from .options import RoutesOptions
 from .packing import _bits, _highs_packing
+from .problem import Budget, Prepared
+from .progress import OnBound, OnIncumbent, reports_progress
+from .solvers import quiet
 
 #: Above this many free fires ``mode="auto"`` goes straight to branch-and-price (the full
 #: route enumeration of a 5x20 instance already exceeds the label cap).
@@ -79,12 +68,58 @@ ENUMERATE_MAX_FIRES = 16
 
 #: Default cap on the number of labels kept over all UAVs before switching to
 #: column generation.
-MAX_LABELS = 1_500_000
+MAX_LABELS = RoutesOptions.max_labels
+
+#: The objectives branch-and-price knows by name (its pricing, its makespan handling).
+BUILT_IN = ("area", "sum_start", "makespan")
+
+
+@dataclass
+class _Packed:
+    """One packing phase: chosen columns (``None``: none), value, proven bound, proof, columns kept."""
+
+    x: npt.NDArray[np.bool_] | None
+    value: float
+    bound: float
+    proven: bool
+    kept: int
+
+
+@dataclass
+class Packing:
+    """The two-phase set packing's outcome (:func:`set_packing`).
+
+    Attributes
+    ----------
+    chosen
+        Indices of the chosen columns.
+    count, count_ub, count_proven
+        Free fires of the chosen columns, the proven bound on them, and
+        whether it is attained.
+    fig_lb, fig_proven
+        The proven figure bound (locked fires included; ``None``: none) and
+        whether the chosen columns attain it.
+    timed_out
+        Whether a phase ended on the budget.
+    milp_s, kept_count, kept_figure
+        Seconds in the MILPs, and columns kept by each phase's reduced-cost fixing.
+    """
+
+    chosen: list[int] = field(default_factory=list)
+    count: int = 0
+    count_ub: int = 0
+    count_proven: bool = True
+    fig_lb: float | None = None
+    fig_proven: bool = True
+    timed_out: bool = False
+    milp_s: float = 0.0
+    kept_count: int = 0
+    kept_figure: int = 0
 
 
 def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.NDArray[np.int64],
                 col_cost: npt.NDArray[np.float64], budget: Budget, seed: int,
-                reserve: float = 0.3, incumbent: list[int] | None = None) -> dict[str, Any]:
+                reserve: float = 0.3, incumbent: list[int] | None = None) -> Packing:
     """Two-phase lexicographic set packing with LP reduced-cost fixing (exact).
 
     Each phase solves the LP relaxation, takes an incumbent (the best of the
@@ -95,9 +130,7 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
     columns, the count bound and the figure bound with their proof flags.
     """
     N, nf, m = len(col_mask), prep.nf, prep.m
-    out: dict[str, Any] = {"chosen": [], "count_ub": 0, "count": 0, "fig_lb": None,
-                           "count_proven": True, "fig_proven": True, "timed_out": False,
-                           "milp_s": 0.0, "kept_count": 0, "kept_figure": 0}
+    out = Packing()
     if N == 0:
         return out
     t_in = time.perf_counter()
@@ -110,7 +143,7 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
     if incumbent:
         inc_x[incumbent] = True
 
-    def phase(cost: npt.NDArray[np.float64], extra_row: bool, k_min: float) -> dict[str, Any]:
+    def phase(cost: npt.NDArray[np.float64], extra_row: bool, k_min: float) -> _Packed:
         if extra_row:
             A = sp.csc_matrix((np.concatenate([np.ones(len(rows)), cnt]),
                                (np.concatenate([rows, np.full(N, nf + m)]),
@@ -120,14 +153,14 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
         else:
             A = sp.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(nf + m, N))
             lo, hi = np.full(nf + m, -np.inf), np.ones(nf + m)
-        res: dict[str, Any] = {"x": None, "bound": -math.inf, "proven": False, "kept": N}
+        res = _Packed(None, math.inf, -math.inf, False, N)
         lp = _highs_packing(A, lo, hi, cost, False, budget.remaining() - reserve, seed)
         best_x = inc_x.copy() if (A[:nf + m] @ inc_x <= 1 + 1e-9).all() and (
             not extra_row or cnt @ inc_x >= k_min - 1e-9) and inc_x.any() else None
         best_v = float(cost @ best_x) if best_x is not None else math.inf
         if lp["rc"] is not None:
             rc = lp["rc"]
-            res["bound"] = lp["value"]
+            res.bound = lp["value"]
             # small MILP over the most promising columns for an incumbent
             few = np.zeros(N, dtype=bool)
             few[np.argsort(rc, kind="stable")[: min(N, 40 * (nf + m))]] = True
@@ -142,78 +175,74 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
             else:
                 gap = best_v - lp["value"]
                 keep = (rc <= gap + 1e-7 * max(1.0, abs(best_v))) | best_x
-                res["kept"] = int(keep.sum())
+                res.kept = int(keep.sum())
         else:
             keep = None
         if best_x is not None and lp["rc"] is not None and \
                 best_v <= lp["value"] + 1e-9 * max(1.0, abs(best_v)):
             # the incumbent attains the LP bound: it is optimal, no MILP needed
-            res.update(x=best_x, value=best_v, bound=best_v, proven=True)
+            res.x, res.value, res.bound, res.proven = best_x, best_v, best_v, True
             return res
         full = _highs_packing(A, lo, hi, cost, True, budget.remaining() - reserve, seed, keep=keep,
                               start=best_x)
         if full["x"] is not None and full["value"] <= best_v:
             best_x, best_v = full["x"] > 0.5, full["value"]
-        res["x"] = best_x
-        res["value"] = best_v
+        res.x, res.value = best_x, best_v
         # the fixing is exact only relative to the incumbent, so the MILP's bound over the
         # kept columns is a bound over all columns up to min(bound, incumbent)
-        res["bound"] = max(res["bound"], min(full["bound"], best_v))
-        res["proven"] = full["optimal"]
+        res.bound = max(res.bound, min(full["bound"], best_v))
+        res.proven = bool(full["optimal"])
         return res
 
     p1 = phase(-cnt, False, 0.0)
-    out["kept_count"] = p1["kept"]
-    if p1["x"] is None:
-        ub = int(math.floor(-p1["bound"] + 1e-6)) if math.isfinite(p1["bound"]) else nf
-        out.update(count_ub=min(ub, nf), count_proven=False, fig_proven=False, timed_out=True,
-                   milp_s=time.perf_counter() - t_in)
+    out.kept_count = p1.kept
+    if p1.x is None:
+        ub = int(math.floor(-p1.bound + 1e-6)) if math.isfinite(p1.bound) else nf
+        out.count_ub, out.count_proven, out.fig_proven, out.timed_out = min(ub, nf), False, False, True
+        out.milp_s = time.perf_counter() - t_in
         return out
-    x1 = p1["x"]
+    x1 = p1.x
     k1 = int(round(cnt[x1].sum()))
-    ub = min(nf, int(math.floor(-p1["bound"] + 1e-6))) if math.isfinite(p1["bound"]) else nf
-    out.update(chosen=list(np.nonzero(x1)[0]), count=k1, count_ub=max(k1, ub),
-               count_proven=p1["proven"] or ub <= k1)
-    if not out["count_proven"]:
-        out["timed_out"] = True
+    ub = min(nf, int(math.floor(-p1.bound + 1e-6))) if math.isfinite(p1.bound) else nf
+    out.chosen, out.count, out.count_ub = list(np.nonzero(x1)[0]), k1, max(k1, ub)
+    out.count_proven = p1.proven or ub <= k1
+    if not out.count_proven:
+        out.timed_out = True
     inc_x[:] = x1
-    if incumbent and prep.objective != "makespan":  # keep the given plan if it is better
+    additive = prep.obj.additive
+    if incumbent and additive:  # keep the given plan if it is better
         given = np.zeros(N, dtype=bool)
         given[incumbent] = True
         if cnt[given].sum() >= k1 - 1e-9 and col_cost[given].sum() < col_cost[x1].sum():
             inc_x[:] = given
-    if prep.objective == "makespan":
-        fig_cost = col_cost  # handled below by a dedicated model
+    if additive:
+        res2 = phase(col_cost, True, float(k1))
+    else:  # a maximum over the routes (the makespan): a dedicated model
         res2 = _makespan_packing(prep, rows, cols, cnt, col_uav, col_cost, k1, x1, budget, seed)
-    else:
-        fig_cost = col_cost
-        res2 = phase(fig_cost, True, float(k1))
-    out["kept_figure"] = res2["kept"]
-    if res2["x"] is not None and cnt[res2["x"]].sum() >= k1 - 1e-9:
-        out["chosen"] = list(np.nonzero(res2["x"])[0])
-        out["count"] = int(round(cnt[res2["x"]].sum()))
-    base = 0.0 if prep.objective == "makespan" else (
-        prep.base_area if prep.objective == "area" else prep.base_sum_start)
-    out["fig_lb"] = base + res2["bound"] if math.isfinite(res2["bound"]) else None
-    out["fig_proven"] = res2["proven"]
-    if not res2["proven"]:
-        out["timed_out"] = True
-    out["milp_s"] = time.perf_counter() - t_in
+    out.kept_figure = res2.kept
+    if res2.x is not None and cnt[res2.x].sum() >= k1 - 1e-9:
+        out.chosen = list(np.nonzero(res2.x)[0])
+        out.count = int(round(cnt[res2.x].sum()))
+    out.fig_lb = prep.offset + res2.bound if math.isfinite(res2.bound) else None
+    out.fig_proven = res2.proven
+    if not res2.proven:
+        out.timed_out = True
+    out.milp_s = time.perf_counter() - t_in
     return out
 
 
 def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDArray[np.int64],
                       cnt: npt.NDArray[np.float64], col_uav: npt.NDArray[np.int64],
                       col_cost: npt.NDArray[np.float64], k1: int, x1: npt.NDArray[np.bool_],
-                      budget: Budget, seed: int) -> dict[str, Any]:
-    """Min makespan at count >= k1: bisection-free exact MILP ``min z, z >= cost_c x_c``.
+                      budget: Budget, seed: int) -> _Packed:
+    """Min figure of a maximum (the makespan) at count >= k1: exact MILP ``min z, z >= cost_c x_c``.
 
     Columns whose completion exceeds the incumbent's makespan are dropped
     (they cannot be in a better solution); the rest go to one MILP with the
     extra variable ``z`` (columns ``N``) and rows ``z - c_c x_c >= 0`` per UAV.
     """
     nf, m, N = prep.nf, prep.m, len(cnt)
-    inc = max([prep.base_makespan] + [float(col_cost[c]) for c in np.nonzero(x1)[0]])
+    inc = max([prep.base] + [float(col_cost[c]) for c in np.nonzero(x1)[0]])
     keep = (col_cost <= inc + 1e-9) | x1
     idx = np.nonzero(keep)[0]
     n = len(idx)
@@ -251,7 +280,7 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
     lp = highspy.HighsLp()
     lp.num_col_, lp.num_row_ = n + 1, A.shape[0]
     lp.col_cost_ = cost
-    lp.col_lower_ = np.concatenate([np.zeros(n), [prep.base_makespan]])
+    lp.col_lower_ = np.concatenate([np.zeros(n), [prep.base]])
     lp.col_upper_ = np.concatenate([np.ones(n), [np.inf]])
     lp.row_lower_, lp.row_upper_ = lo, hi
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
@@ -273,31 +302,130 @@ def _makespan_packing(prep: Prepared, rows: npt.NDArray[np.int64], cols: npt.NDA
     bound = min(val, b) if math.isfinite(b) else -math.inf
     if optimal:
         bound = val
-    return {"x": x, "value": val, "bound": bound, "proven": optimal, "kept": n}
+    return _Packed(x, val, bound, bool(optimal), n)
 
 
-def _cg_solve(prep: Prepared, budget: Budget, seed: int, started: float,
-              info: dict[str, Any], start_plans: list[Plan] | None = None,
-              max_columns: int = MAX_COLUMNS, ng_size: int = 8) -> Result:
-    """Branch-and-price mode (:mod:`exact.branch_price`) for instances too large to enumerate."""
-    greedy = greedy_routes(prep)
-    start, start_key = best_start(prep, start_plans, greedy)
-    # local search from the best start, at most 15 % of the budget and 2 s (its moves are
-    # scored one route at a time; the root LP and the restricted-master MIP do the rest)
-    share = budget.fraction(0.15)
-    ls = improve_routes(prep, start, 2.0 if share is None else min(share, 2.0))
-    routes, _, _ = keep_better(prep, start, start_key, ls)
-    count_ub = trivial_count_bound(prep) - prep.base_count
-    routes, cub, fig_lb, proven, reason = solve_phases(prep, routes, budget, seed, count_ub, info,
-                                                       max_columns=max_columns, ng_size=ng_size)
-    base = prep.base_area if prep.objective == "area" else prep.base_sum_start
-    lb = base + fig_lb if fig_lb is not None and math.isfinite(fig_lb) else None
-    info["stop_reason"] = reason
-    return finish(prep, prep.to_plan(routes), "routes", started=started,
-                  count_ub=prep.base_count + cub, fig_lb=lb, optimal_claim=proven,
-                  timed_out=reason.endswith("time_limit") or budget.expired(0.5), info=info)
+class RoutesBackend:
+    """``routes`` behind the :class:`exact.backend.ExactBackend` skeleton.
+
+    Its models solve both phases each: the set packing's two MILPs over the
+    enumerated columns, or branch-and-price's count and figure phases
+    (:func:`exact.branch_price.solve_phases`), so ``count_phase`` runs them and
+    ``figure_phase`` has nothing left to do.
+    """
+
+    name = "routes"
+    options_type = RoutesOptions
+
+    def supports(self, objective: Objective) -> bool:
+        """Every objective for the enumeration and packing (the labels are generic over the
+        term and its combination); branch-and-price prices the built-in ``area`` and
+        ``sum_start`` by name (:meth:`prepare` refuses the others there)."""
+        return True
+
+    def prepare(self, search: Search) -> None:
+        """Enumerate every UAV's routes (labels), or choose branch-and-price."""
+        prep, o = search.prep, search.options
+        if o.mode == "cg" and prep.objective not in BUILT_IN:
+            raise objectives.unsupported("routes (branch-and-price)", prep.obj)
+        limit = search.budget.limit
+        enum_budget = Budget(None if limit is None else 0.6 * limit, search.started)
+        layers: list[_Layers] = []
+        mode = "enumerate"
+        if o.mode == "cg" or prep.nf > 62 or (o.mode == "auto" and prep.nf > ENUMERATE_MAX_FIRES):
+            mode = "cg"
+        else:
+            try:
+                total = 0
+                cap = float(o.max_labels)
+                for i in range(prep.m):
+                    lay = enumerate_routes(prep, i, enum_budget, cap - total)
+                    total += lay.n_labels()
+                    layers.append(lay)
+            except _TooLarge as exc:
+                mode = "cg"
+                search.info["enumeration_stopped"] = str(exc)
+        if mode == "cg" and prep.objective not in BUILT_IN:
+            raise objectives.unsupported("routes (branch-and-price, beyond the enumeration)",
+                                         prep.obj)
+        search.info["mode"] = mode
+        search.info["enumerate_s"] = time.perf_counter() - search.started
+        search.model = layers if mode == "enumerate" else None
+
+    def incumbent(self, search: Search) -> Sequence[Routes | None]:
+        return ()
+
+    def count_phase(self, search: Search) -> None:
+        """Both phases: the set packing over the columns, or branch-and-price."""
+        if search.model is None:
+            self._branch_and_price(search)
+        else:
+            self._packing(search, search.model)
+
+    def figure_phase(self, search: Search) -> None:
+        """Nothing left: :meth:`count_phase` ran both phases of the models."""
+
+    def finish(self, search: Search) -> Result:
+        return search.result("routes")
+
+    @staticmethod
+    def _packing(search: Search, layers: list[_Layers]) -> None:
+        prep, info = search.prep, search.info
+        info["labels"] = int(sum(lay.n_labels() for lay in layers))
+        cu, cm, cc, cl, ci = [], [], [], [], []
+        for i, lay in enumerate(layers):
+            m_, c_, l_, x_ = _columns(lay)
+            cu.append(np.full(len(m_), i, dtype=np.int64))
+            cm.append(m_)
+            cc.append(c_)
+            cl.append(l_)
+            ci.append(x_)
+        col_uav, col_mask, col_cost = np.concatenate(cu), np.concatenate(cm), np.concatenate(cc)
+        col_layer, col_idx = np.concatenate(cl), np.concatenate(ci)
+        info["columns"] = int(len(col_mask))
+        # the best start as the packing's incumbent: each of its routes is (dominated by) the
+        # column of its UAV and fire set, so the reduced-cost fixing starts from it
+        ls = search.inc.routes
+        inc_cols: list[int] | None = []
+        for i, r in enumerate(ls):
+            if r and inc_cols is not None:
+                mask = sum(1 << k for k in r)
+                hit = np.flatnonzero((col_uav == i) & (col_mask == mask))
+                inc_cols = inc_cols + [int(hit[0])] if hit.size else None
+        res = set_packing(prep, col_uav, col_mask, col_cost, search.budget, search.seed,
+                          incumbent=inc_cols or None)
+        info["milp_s"] = res.milp_s
+        routes: Routes = [[] for _ in range(prep.m)]
+        for c in res.chosen:
+            i = int(col_uav[c])
+            routes[i] = list(layers[i].sequence(int(col_layer[c]), int(col_idx[c])))
+        key = plan_key(prep, routes)
+        if not search.inc.key < key:  # the start is better only on a time limit
+            search.inc.routes, search.inc.key = routes, key
+        search.count_ub = prep.base_count + res.count_ub
+        search.fig_lb = res.fig_lb
+        search.count_proven = bool(res.count_proven)
+        search.fig_proven = bool(res.fig_proven)
+        search.timed_out = bool(res.timed_out)
+
+    @staticmethod
+    def _branch_and_price(search: Search) -> None:
+        """Branch-and-price (:mod:`exact.branch_price`) for instances too large to enumerate."""
+        prep, o, budget = search.prep, search.options, search.budget
+        count_ub = search.count_ub - prep.base_count
+        routes, cub, fig_lb, proven, reason = solve_phases(
+            prep, search.inc.routes, budget, search.seed, count_ub, search.info,
+            max_columns=int(o.max_columns), ng_size=int(o.ng_size))
+        search.inc.offer(routes)
+        search.info["stop_reason"] = reason
+        search.count_ub = prep.base_count + cub
+        search.fig_lb = (prep.offset + fig_lb if fig_lb is not None and math.isfinite(fig_lb)
+                         else None)
+        search.count_proven = search.fig_proven = proven
+        search.timed_out = reason.endswith("time_limit") or budget.expired(0.5)
 
 
+@reports_progress
 def solve(
     instance: Instance,
     *,
@@ -307,6 +435,8 @@ def solve(
     state: MissionState | None = None,
     observed: npt.NDArray[np.bool_] | None = None,
     start_plans: Sequence[Plan] | None = None,
+    on_incumbent: OnIncumbent | None = None,
+    on_bound: OnBound | None = None,
     **options: Any,
 ) -> Result:
     """Solve exactly by route enumeration and set packing (see the module docstring).
@@ -316,8 +446,9 @@ def solve(
     instance
         The instance.
     objective
-        ``area`` (canonical), ``sum_start`` or ``makespan``, lexicographic after
-        the count of mitigated fires.
+        ``area`` (canonical), ``sum_start``, ``makespan`` or, for the
+        enumeration and packing (not branch-and-price), a registered objective,
+        lexicographic after the count of mitigated fires.
     time_limit
         Seconds (``None``: no limit). The enumeration gets up to 60 % of it;
         past that, or past ``max_labels``, the column-generation bound is
@@ -332,82 +463,20 @@ def solve(
     start_plans
         Plans to start from (the registry passes every built-in heuristic's): the best
         of them is the first incumbent, so the result is never worse than any.
+    on_incumbent, on_bound
+        Called with every better plan and every bound (:mod:`exact.progress`).
     **options
         ``max_labels`` (int, default 1,500,000), ``force_cg`` (bool: skip the
-        enumeration, for testing the bound).
+        enumeration, for testing the bound), ``mode`` (``auto``, ``enumerate``
+        or ``cg``), ``max_columns`` and ``ng_size`` (branch-and-price).
 
     Returns
     -------
     Result
         ``optimal`` when enumeration and both MILPs finished; ``bound`` as in
-        :mod:`exact.common`; ``info`` has label and column counts and timings.
+        :mod:`exact.bounds`; ``info`` has label and column counts and timings.
     """
-    started = time.perf_counter()
-    plans = check_start_plans(start_plans)
-    check_common_args(seed, options, ("max_labels", "force_cg", "mode", "max_columns", "ng_size"),
-                      "routes")
-    mode_opt = str(options.get("mode", "cg" if options.get("force_cg") else "auto"))
-    if mode_opt not in ("auto", "enumerate", "cg"):
-        raise ValueError(f"routes: mode must be auto, enumerate or cg, got {mode_opt!r}")
-    budget = Budget(time_limit, started)
-    prep = prepare(instance, objective, state, observed)
-    cap = float(options.get("max_labels", MAX_LABELS))
-    info: dict[str, Any] = {}
-    if prep.nf == 0:
-        return finish(prep, prep.empty_plan(), "routes", started=started, count_ub=prep.base_count,
-                      fig_lb=None, optimal_claim=True, timed_out=False, info=info)
-    enum_budget = Budget(None if time_limit is None else 0.6 * time_limit, started)
-    layers: list[_Layers] = []
-    mode = "enumerate"
-    if mode_opt == "cg" or prep.nf > 62 or (mode_opt == "auto" and prep.nf > ENUMERATE_MAX_FIRES):
-        mode = "cg"
-    else:
-        try:
-            total = 0
-            for i in range(prep.m):
-                lay = enumerate_routes(prep, i, enum_budget, cap - total)
-                total += lay.n_labels()
-                layers.append(lay)
-        except _TooLarge as exc:
-            mode = "cg"
-            info["enumeration_stopped"] = str(exc)
-    info["mode"] = mode
-    info["enumerate_s"] = time.perf_counter() - started
-    if mode == "cg":
-        return _cg_solve(prep, budget, seed, started, info, plans,
-                         int(options.get("max_columns", MAX_COLUMNS)),
-                         int(options.get("ng_size", 8)))
-    info["labels"] = int(sum(lay.n_labels() for lay in layers))
-    cu, cm, cc, cl, ci = [], [], [], [], []
-    for i, lay in enumerate(layers):
-        m_, c_, l_, x_ = _columns(lay)
-        cu.append(np.full(len(m_), i, dtype=np.int64))
-        cm.append(m_)
-        cc.append(c_)
-        cl.append(l_)
-        ci.append(x_)
-    col_uav, col_mask, col_cost = np.concatenate(cu), np.concatenate(cm), np.concatenate(cc)
-    col_layer, col_idx = np.concatenate(cl), np.concatenate(ci)
-    info["columns"] = int(len(col_mask))
-    # a local-search plan as the packing's incumbent: each of its routes is (dominated by)
-    # the column of its UAV and fire set, so the reduced-cost fixing starts from it
-    ls = improve_routes(prep, greedy_routes(prep), budget.fraction(0.05))
-    ls, _ = best_start(prep, plans, ls)
-    inc_cols: list[int] | None = []
-    for i, r in enumerate(ls):
-        if r and inc_cols is not None:
-            mask = sum(1 << k for k in r)
-            hit = np.flatnonzero((col_uav == i) & (col_mask == mask))
-            inc_cols = inc_cols + [int(hit[0])] if hit.size else None
-    res = set_packing(prep, col_uav, col_mask, col_cost, budget, seed, incumbent=inc_cols or None)
-    info["milp_s"] = res["milp_s"]
-    routes: list[list[int]] = [[] for _ in range(prep.m)]
-    for c in res["chosen"]:
-        i = int(col_uav[c])
-        routes[i] = list(layers[i].sequence(int(col_layer[c]), int(col_idx[c])))
-    if plan_key(prep, ls) < plan_key(prep, routes):  # only possible on a time limit
-        routes = ls
-    proven = res["count_proven"] and res["fig_proven"]
-    return finish(prep, prep.to_plan(routes), "routes", started=started,
-                  count_ub=prep.base_count + res["count_ub"], fig_lb=res["fig_lb"],
-                  optimal_claim=proven, timed_out=res["timed_out"], info=info)
+    return backend.run(RoutesBackend(), instance, objective=objective, time_limit=time_limit,
+                       seed=seed, state=state, observed=observed, start_plans=start_plans,
+                       on_incumbent=on_incumbent, on_bound=on_bound, options=options,
+                       plannable=lambda prep: prep.nf > 0)

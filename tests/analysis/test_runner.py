@@ -12,6 +12,7 @@ from typing import Any
 import pytest
 
 from analysis import registry, runner
+from exact.progress import reports_progress
 from instances import Plan, evaluate, generators, make_result, objective_key
 from instances.library import load
 
@@ -23,7 +24,9 @@ def exact_fake():
     """Register fake exact backends for one test; remove them afterwards."""
     added: list[str] = []
 
-    def add(name: str, fn: Any) -> Any:
+    def add(name: str, fn: Any, progress: bool = True) -> Any:
+        if progress:  # it takes start_plans, on_incumbent and on_bound
+            fn = reports_progress(fn)
         registry.register(name, fn, kind="exact")
         added.append(name)
         return registry.get(name)
@@ -50,7 +53,7 @@ def test_start_plans_are_the_heuristics_plans(exact_fake) -> None:
     got: dict[str, Any] = {}
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         got["plans"] = start_plans
         return _empty(instance, objective)
 
@@ -71,7 +74,7 @@ def test_callers_own_start_plans_are_kept(exact_fake) -> None:
     got: dict[str, Any] = {}
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         got["plans"] = start_plans
         return _empty(instance, objective)
 
@@ -88,7 +91,7 @@ def test_backend_without_start_plans_keyword_gets_none(exact_fake) -> None:
                 observed=None):
         return _empty(instance, objective, "optimal")
 
-    res = exact_fake("fake_nokw", backend)(inst)
+    res = exact_fake("fake_nokw", backend, progress=False)(inst)
     # still never worse than a heuristic; an "optimal" contradicted by a better plan is dropped
     assert objective_key(res.evaluation) == _best_heuristic_key(inst)
     assert str(res.status) != "optimal" or res.bound["area"] >= res.figures["area"] * (1 - 1e-7)
@@ -99,7 +102,7 @@ def test_watchdog_kills_a_backend_that_ignores_its_limit(exact_fake) -> None:
     inst = generators.paper(12, n_uavs=3, run=2)
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         time.sleep(60)
         raise AssertionError("not reached")
 
@@ -118,15 +121,25 @@ def test_watchdog_kills_a_backend_that_ignores_its_limit(exact_fake) -> None:
 
 
 @needs_fork
-def test_watchdog_keeps_the_incumbent_the_child_reported(exact_fake) -> None:
-    from exact import common
+def test_watchdog_keeps_the_incumbent_and_the_bound_the_child_reported(exact_fake) -> None:
+    from exact.bounds import trivial_figure_bound
+    from exact.problem import prepare
 
     inst = generators.paper(12, n_uavs=3, run=2)
+    plan = registry.get("edf")(inst).plan
+    ev = evaluate(inst, plan)
+    prep = prepare(inst, "area")
+    # a bound between the trivial one and the plan's figure, at the plan's count
+    trivial = trivial_figure_bound(prep, ev.mitigated)
+    assert trivial < ev.area
+    fig_lb = 0.5 * (trivial + ev.area)
+    count_ub = int(ev.mitigated)
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
-        prep = common.prepare(instance, objective, state, observed)
-        common.plan_key(prep, common.greedy_routes(prep))  # how a backend scores an incumbent
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
+        on_incumbent(plan)  # how a backend reports a better plan
+        on_bound({"mitigated": count_ub, "area": fig_lb, "min_count": int(ev.mitigated),
+                  "count_proven": True})
         time.sleep(60)
         raise AssertionError("not reached")
 
@@ -135,15 +148,32 @@ def test_watchdog_keeps_the_incumbent_the_child_reported(exact_fake) -> None:
     res = fn(inst, time_limit=1.0, start_plans=[Plan.empty(inst.n_uavs)])
     assert res.info["runner"]["watchdog"] == "killed at its deadline"
     assert res.info["runner"]["incumbents_reported"] >= 1
-    prep = common.prepare(inst, "area")
+    assert res.info["runner"]["bounds_reported"] == 1
+    assert str(res.status) == "time_limit"
     assert res.figures["mitigated"] > 0
-    assert objective_key(res.evaluation) == common.plan_key(prep, common.greedy_routes(prep))
+    assert objective_key(res.evaluation) == objective_key(ev)
+    # the backend's last bound, not the trivial one
+    assert res.bound["mitigated"] == count_ub and res.bound["count_proven"]
+    assert res.bound["area"] == fig_lb
+
+
+def test_a_backends_incumbents_reach_the_callback() -> None:
+    from exact import milp
+
+    inst = load("paper-example")
+    seen: list[Plan] = []
+    bounds: list[dict[str, Any]] = []
+    res = milp.solve(inst, time_limit=30.0, on_incumbent=seen.append, on_bound=bounds.append)
+    keys = [objective_key(evaluate(inst, p)) for p in seen]
+    assert keys and all(b < a for a, b in zip(keys, keys[1:], strict=False))  # each one better
+    assert keys[-1] == objective_key(res.evaluation)
+    assert bounds and bounds[-1]["mitigated"] == res.bound["mitigated"]
 
 
 @needs_fork
 def test_errors_in_the_child_are_raised_here(exact_fake) -> None:
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None, **options):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None, **options):
         raise ValueError(f"fake does not take option(s) {', '.join(options)}")
 
     fn = exact_fake("fake_raiser", backend)
@@ -156,7 +186,7 @@ def test_ctrl_c_kills_the_child(exact_fake, tmp_path: Path) -> None:
     pidfile = tmp_path / "pid"
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         pidfile.write_text(str(os.getpid()))
         time.sleep(60)
         raise AssertionError("not reached")
@@ -215,7 +245,7 @@ def test_budget_counts_from_the_given_origin(exact_fake) -> None:
     inst = load("paper-example")
 
     def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
-                observed=None, start_plans=None):
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
         time.sleep(60)
         raise AssertionError("not reached")
 
