@@ -226,7 +226,7 @@ class _Bar:
         self.done += 1
         self.failed += int(failed)
         if self._progress is not None:
-            rate = self.done / max(time.perf_counter() - self.t0, 1e-9)
+            rate = self.done / max(time.perf_counter() - self.t0, 1e-9)  # not the timing rule: a stopwatch
             self._progress.update(self._task, advance=1, failed=self.failed,
                                   rate=f"{rate:.2f} runs/s")
 

@@ -323,7 +323,7 @@ def add_log_handler(verbose: bool) -> None:
     ``CREDS_SOLVER_LOG=1`` (inherited by worker and watchdog processes): the
     switch for a backend to turn on its own solver output (HiGHS, CP-SAT) and
     send it to stderr, so that ``--json`` output on stdout stays clean
-    (:func:`exact.common.solver_log`).
+    (:func:`exact.solvers.solver_log`).
     """
     if not verbose:
         return

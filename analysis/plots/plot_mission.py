@@ -12,7 +12,7 @@ from matplotlib.patches import Circle
 
 from analysis.plots._frame import draw_area_frame
 from creds.mission import SEARCH, TRAVEL, MissionResult
-from instances import Instance
+from instances import Instance, physics
 
 
 def plot_mission(instance: Instance, result: MissionResult, ax: Axes | None = None, *,
@@ -119,8 +119,8 @@ def _position(seg: np.ndarray, t: float) -> np.ndarray:
 def _radii_at(result: MissionResult, instance: Instance, t: float) -> np.ndarray:
     tr = result.trace
     if tr is None:  # no trace: growth only, 0 once quenched
-        r = instance.radius + instance.spread_rate * np.maximum(t - instance.ignition_time, 0)
-        r = np.where(t < instance.ignition_time, np.nan, r)
+        r = physics.radius_at(instance.radius, instance.spread_rate, instance.ignition_time, t)
+        r = np.where(t < instance.ignition_time, np.nan, r)  # not the timing rule: no fire before ignition
         return np.where(result.fire_completion <= t, 0.0, r)
     k = int(np.clip(np.searchsorted(tr.times, t, side="right") - 1, 0, len(tr.times) - 1))
     return tr.radii[k]

@@ -7,8 +7,10 @@ import numpy as np
 from ortools.sat.python import cp_model
 
 from analysis import registry
-from exact.common import prepare
-from exact.cpsat import AREA_UNIT, SCALE, _Model, _tangent_row
+from exact.cpsat_model import AREA_UNIT, SCALE
+from exact.cpsat_model import CircuitModel as _Model
+from exact.cpsat_model import tangent_row as _tangent_row
+from exact.problem import prepare
 from instances import generators
 
 NET_D = 0.1

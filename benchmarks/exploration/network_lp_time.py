@@ -5,14 +5,17 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
-from exact.common import greedy_routes, improve_routes, plan_key, prepare
+from analysis.registry import get
+from exact.incumbent import local_routes, plan_key
+from exact.problem import prepare
 from exact.time_network import build_network
 from instances import generators
 
 m, n = (int(x) for x in sys.argv[1].split("x")); r = int(sys.argv[2])
 inst = generators.paper(n, n_uavs=m, run=r)
 prep = prepare(inst, "area")
-g = improve_routes(prep, greedy_routes(prep)); key = plan_key(prep, g); k_goal = -key[0]
+# the incumbent: creds-exchange's plan (exact/ has no heuristic of its own)
+g = local_routes(prep, get("creds-exchange")(inst, objective="area").plan); key = plan_key(prep, g); k_goal = -key[0]
 net = build_network(prep, 0.1, key[1], k_goal, 10**7)
 E, N, nf = net.n_arcs, int(net.node_uav.size), prep.nf
 idx = np.arange(E); fire = net.arc_fire(); real = net.arc_tail >= 0

@@ -8,7 +8,7 @@ import scipy.sparse as sp
 from scipy.optimize import Bounds, LinearConstraint, milp
 
 from analysis import registry
-from exact.common import prepare
+from exact.problem import prepare
 from instances import generators
 
 run=int(sys.argv[1]); m,n=int(sys.argv[2]),int(sys.argv[3]); D=float(sys.argv[4]); integral = len(sys.argv)>5

@@ -94,7 +94,7 @@ def detection_times(pos: FloatArray, p0: FloatArray, p1: FloatArray, s0: FloatAr
                 else:
                     s_in = (-aw - sq) / ww
                 s_out = (-aw + sq) / ww
-            s_first = max(max(s_in, 0.0), t0[j] - t)
+            s_first = max(max(s_in, 0.0), t0[j] - t)  # not the timing rule: sensed once ignited
             s_end = min(s_out, end)
             if s_first <= s_end:
                 tt = t + s_first

@@ -115,7 +115,8 @@ def knowledge(result: MissionResult, instance: Instance) -> np.ndarray:
     m, n = instance.n_uavs, instance.n_fires
     known = np.full((m, n), math.inf)
     if result.observability == "full":
-        known[:, :] = np.maximum(np.asarray(instance.ignition_time, dtype=float), 0.0)[None, :]
+        ign = np.asarray(instance.ignition_time, dtype=float)
+        known[:, :] = np.maximum(ign, 0.0)[None, :]  # not the timing rule: FO knows a fire once ignited
         return known
     for t, kind, i, j in result.events:
         if kind in ("detect", "receive") and i >= 0 and j >= 0 and t < known[i, j]:

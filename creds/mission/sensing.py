@@ -60,7 +60,7 @@ class Sensing:
             return math.inf, np.zeros((self.m, 0), dtype=bool)
         if not self.partial:
             unk = (self.status == ACTIVE) & ~self.known[0]
-            times = np.where(unk, np.maximum(self.t0, t), np.inf)
+            times = np.where(unk, np.maximum(self.t0, t), np.inf)  # not the timing rule: known at ignition
             tau = float(times.min())
             pairs = np.broadcast_to(times <= tau, (self.m, n)) if math.isfinite(tau) else None
             return tau, (pairs if pairs is not None else np.zeros((self.m, n), dtype=bool))

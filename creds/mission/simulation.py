@@ -173,7 +173,8 @@ class _Sim(SearchLoop, Sensing, Sharing):
         self._k_spread = np.require(inst.spread_rate, dtype=np.float64, requirements=("C", "W"))
         self._idx_buf = np.empty(m, dtype=np.int64)
         self.deadlines = inst.deadlines
-        self.lost_at = np.maximum(self.deadlines.max(axis=0), self.t0) if n else np.zeros(0)
+        latest = self.deadlines.max(axis=0) if n else np.zeros(0)
+        self.lost_at = np.maximum(latest, self.t0)  # not the timing rule: lost at its latest deadline
         # UAV state
         self.mode = np.full(m, IDLE, dtype=np.int8)
         self.target = np.full(m, -1, dtype=np.int64)
@@ -388,7 +389,7 @@ class _Sim(SearchLoop, Sensing, Sharing):
             levels[:, i] = np.where(seg[:, 6] == SEARCH, seg[:, 7], -1).astype(np.int8)
         tt = times[:, None]
         grow = physics.radius_at(inst.radius[None, :], inst.spread_rate[None, :], self.t0[None, :], tt)
-        radii = np.where(tt < self.t0[None, :], np.nan, grow)
+        radii = np.where(tt < self.t0[None, :], np.nan, grow)  # not the timing rule: no fire before ignition
         started = np.isfinite(self.start)
         if started.any():
             js = np.flatnonzero(started)

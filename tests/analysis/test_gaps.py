@@ -19,7 +19,8 @@ def test_rel_gap_is_relative_to_the_reference() -> None:
 
 def test_exact_info_gap_rel_divides_by_the_bound() -> None:
     """``info["gap_rel"]`` of an exact result is (figure - bound) / bound, as in reports."""
-    from exact.common import finish, prepare
+    from exact.bounds import finish
+    from exact.problem import prepare
 
     inst = generators.uniform(2, 4, seed=3, spread_rate=0.1)
     prep = prepare(inst, "area")

@@ -1,4 +1,4 @@
-"""The exact package states the timing rule and the cutoff loop once: no formulation writes them again."""
+"""The network-guided cutoff loop is written once, in the driver (the timing rule: ``tests/test_one_rule.py``)."""
 
 from __future__ import annotations
 
@@ -21,18 +21,6 @@ def _mentions_ignition(node: ast.AST) -> bool:
     return any((isinstance(n, ast.Attribute) and n.attr in ("t0", "ignition_time"))
                or (isinstance(n, ast.Name) and n.id in ("t0", "ignition"))
                for n in ast.walk(node))
-
-
-def test_the_timing_rule_is_physics_start_time_everywhere():
-    # "start = max(arrival, ignition)" is instances.physics.start_time(s): a max against an
-    # ignition time written out in a formulation is a second copy of the rule
-    found = []
-    for path in sorted(ROOT.glob("*.py")):
-        tree = ast.parse(path.read_text(encoding="utf-8"))
-        for call in _calls(tree):
-            if _name(call) in ("max", "maximum") and any(map(_mentions_ignition, call.args)):
-                found.append(f"{path.name}:{call.lineno}")
-    assert not found, found
 
 
 def test_the_network_guided_cutoff_loop_lives_in_the_driver():
