@@ -272,7 +272,7 @@ def write_page(a: Any, surface: list[dict[str, Any]], best: dict[str, Any],
           "Success pooled over the sets, its mean and standard deviation across sets, the "
           "paper's, the two-sided Fisher exact test against the paper's 100 runs and its Holm "
           "adjustment over the 12 cells of one scenario; losses: share (%) of the failed "
-          "missions' lost fires by reason (`creds.loss_anatomy`).", "",
+          "missions' lost fires by reason (`creds.mission.loss_anatomy`).", "",
           "| spread | layout | team | method | fires | runs | success % | sets mean (sd) | "
           "paper % | p | p Holm | completion (min) | paper | "
           + " | ".join(REASONS) + " |",

@@ -7,7 +7,7 @@ fires, both teams, CREDS and the baseline) under each reading of
 :data:`READINGS` on several fire-centre sets, and prints per reading and
 cell: the success rate, the two-sided Fisher test against the paper's 100
 runs (Holm-adjusted over the cells of the reading) and the loss anatomy
-(:mod:`creds.loss_anatomy`) of the failed missions.
+(:mod:`creds.mission.loss_anatomy`) of the failed missions.
 
 Readings
 --------

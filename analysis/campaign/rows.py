@@ -157,7 +157,7 @@ def mission_row(inst: Instance, out: Any) -> dict[str, Any]:
     if not met["success"]:
         from creds.mission.loss_anatomy import loss_anatomy
 
-        # why the mission failed (creds.loss_anatomy): read by the paper's loss table
+        # why the mission failed (creds.mission.loss_anatomy): read by the paper's loss table
         info["losses"] = [{k: rec[k] for k in ("fire", "reason", "slack", "other_could")}
                           for rec in loss_anatomy(out, inst)]
     # messages and bytes of the planner calls (decentralized methods report them)

@@ -103,7 +103,7 @@ def command(instance: str, planner: str | None, observability: str, seed: int, o
         from creds.mission.loss_anatomy import loss_anatomy
 
         doc = res.to_dict(inst, trace=not no_trace)
-        doc["losses"] = loss_anatomy(res, inst)  # why each lost fire was lost (creds.loss_anatomy)
+        doc["losses"] = loss_anatomy(res, inst)  # why each lost fire was lost (creds.mission.loss_anatomy)
         print_json(doc)
     else:
         _print(inst, res)

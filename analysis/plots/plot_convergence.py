@@ -18,7 +18,7 @@ def plot_convergence(info: Mapping[str, Any], ax: Axes | None = None, *,
     Parameters
     ----------
     info
-        ``Result.info`` (or ``CredsRun.info``) of ``creds`` / ``baseline``: its
+        ``Result.info`` (or ``PlannerRun.info``) of ``creds`` / ``baseline``: its
         ``stats`` lists ``assigned`` and ``conflicts`` are drawn against the
         iteration number, the cap (``max_iter``) as a dotted line, and the
         iteration that decided the plan is marked (a star if the run

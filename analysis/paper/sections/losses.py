@@ -14,7 +14,7 @@ def loss_table(df: pd.DataFrame) -> pd.DataFrame:
     """Loss anatomy per cell: the share (%) of the failed missions' lost fires by reason.
 
     Read from each failed mission's stored ``info["losses"]``
-    (:func:`creds.loss_anatomy.loss_anatomy`); missions stored before the
+    (:func:`creds.mission.loss_anatomy.loss_anatomy`); missions stored before the
     anatomy existed have none and are counted under ``unrecorded``.
     """
     from creds.mission.loss_anatomy import shares
@@ -45,7 +45,7 @@ def write(page: Page) -> list[str]:
     page.csv(lt, "paper_losses.csv")
     return ["## Loss anatomy: why the failed missions failed", "",
             "For every fire a failed mission lost, its reason from the mission's own record "
-            "(`creds.loss_anatomy`; a mission stops at its first loss): `never_detected`, "
+            "(`creds.mission.loss_anatomy`; a mission stops at its first loss): `never_detected`, "
             "`known_too_late` (no UAV that knew it could still start it in time), "
             "`never_planned` (a knower could have, no replan routed it), `dropped` (routed "
             "once, left out by a later replan), `skipped` (its UAV reached it too late), "
