@@ -30,14 +30,14 @@ import math
 
 import numpy as np
 
+from creds.kernels.costs import PRUNE_WORK
 from instances.physics import in_time, quench_time_coef, radius_scalar, start_time
 
 from .jit import kernel, tiny_problem, warm_up
 
 #: Candidates x path length from which :func:`move_tables` computes the latest feasible start
-#: of every task (the pruning threshold of :func:`creds.kernels.insertion`): below it the bound
-#: saves less than it costs. It changes the work, never a table.
-PRUNE_WORK = 160
+#: of every task: the threshold of :func:`creds.kernels.insertion`, ``creds.kernels.PRUNE_WORK``.
+#: It changes the work, never a table.
 
 
 @kernel

@@ -44,13 +44,13 @@ from typing import Any
 
 from .cbba import cbba_gains, cbba_times
 from .consensus import cbba_round, paper_round
-from .costs import _PRUNE_WORK as _PRUNE_WORK
 from .costs import (
     BASELINE,
     COMPILED_OBJECTIVES,
     DPMC,
     KINDS,
     OBJECTIVE,
+    PRUNE_WORK,
     SLACK,
     SQRT_PI,
     insertion,
@@ -109,7 +109,7 @@ from .registry import NONE, BoolArray, FloatArray, IntArray
 
 __all__ = [
     "BASELINE", "COMPILED_OBJECTIVES", "DPMC", "GROUPS", "KINDS", "MODES", "MODE_ENV", "NONE",
-    "OBJECTIVE", "PYTHON_WORK", "SLACK", "SQRT_PI", "BoolArray", "FloatArray", "IntArray",
+    "OBJECTIVE", "PRUNE_WORK", "PYTHON_WORK", "SLACK", "SQRT_PI", "BoolArray", "FloatArray", "IntArray",
     "KProblem", "KState", "active", "add_one", "as_kproblem", "boundary_room", "bundle_phase",
     "cbba_gains", "cbba_round", "cbba_times", "compiled", "conflicts", "current_mode", "detection_times", "ended",
     "field_gradient", "flights_finish", "greedy", "insertion", "iteration", "levy_chain", "mode",

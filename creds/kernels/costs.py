@@ -37,8 +37,9 @@ KINDS = {"dpmc": DPMC, "baseline": BASELINE, "slack": SLACK,
 _SLACK_MARGIN = 1e-6
 #: Halvings of the latest-start bisection (intervals of hours end below 1e-9 s).
 _BISECT = 56
-#: Candidates x path length above which the latest starts are computed.
-_PRUNE_WORK = 160
+#: Candidates x path length above which the latest starts are computed (also by
+#: :mod:`creds.exchange`'s move tables): below it the bound saves less than it costs.
+PRUNE_WORK = 160
 
 
 def objective_kind(objective: objectives.Objective) -> int:
@@ -176,7 +177,7 @@ def insertion(P: KProblem, i: int, path: IntArray, L: int, before: FloatArray,
         p_start[kk] = _start(before[kk] + p_tt[kk], p_ign[kk])
     for kk in range(L - 1, -1, -1):
         nowait[kk] = nowait[kk + 1] and not before[kk] + p_tt[kk] < p_ign[kk]
-    if L >= 2 and P.ncand[i] * L > _PRUNE_WORK:
+    if L >= 2 and P.ncand[i] * L > PRUNE_WORK:
         latest[L - 1] = p_dl[L - 1]
         for kk in range(L - 2, -1, -1):
             target = latest[kk + 1] - p_tt[kk + 1]  # completion of kk must be before this

@@ -1,4 +1,4 @@
-"""The compiled kernels against the reference formulas, on random inputs (issue 13).
+"""The compiled kernels against the reference formulas, on random inputs.
 
 Each kernel is compared with a plain-Python statement of its rule: the
 physics of ``instances.physics`` (and a numerical ODE integration), the
@@ -212,7 +212,7 @@ def test_insertion_pruning_changes_no_cost() -> None:
     kernels.insertion(prob.kp, 0, np.array(path, dtype=np.int64), len(path), sc.before,
                       np.vstack([sc.prefix, np.zeros((2 - cost.n_terms, len(path) + 1))]),
                       sc.cost, np.isin(np.arange(inst.n_fires), path), C, eta)
-    assert len(a.candidates) * len(path) > kernels._PRUNE_WORK  # the bound is in use
+    assert len(a.candidates) * len(path) > kernels.PRUNE_WORK  # the bound is in use
     for k, j in enumerate(a.candidates):
         if j in path:
             continue
