@@ -2,13 +2,34 @@
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from .labelling import _route_cost
 from .problem import Prepared
 from .solvers import quiet
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class MasterLP:
+    """The master LP's optimum (:meth:`Master.solve`): value, column values and duals as penalties.
+
+    ``y`` (per fire, ``>= 0``) and ``sigma`` (the count row, ``>= 0``; 0 in
+    the count phase) price a route; ``mu`` are the per-UAV convexity duals;
+    ``x`` the real columns' values and ``artificial`` the artificial
+    columns' total.
+    """
+
+    value: float
+    y: FloatArray
+    sigma: float
+    mu: FloatArray
+    x: FloatArray
+    artificial: float
 
 
 class Master:
@@ -97,7 +118,7 @@ class Master:
                        np.array(vals))
         return n
 
-    def solve(self, time_limit: float) -> dict[str, Any] | None:
+    def solve(self, time_limit: float) -> MasterLP | None:
         """Solve the LP; ``None`` unless optimal. Duals as penalties ``y >= 0``, ``sigma >= 0``."""
         import highspy
 
@@ -111,6 +132,6 @@ class Master:
         y = np.maximum(-dual[:nf], 0.0)
         sigma = 0.0 if self.count_phase else max(0.0, float(dual[-1]))
         x = np.asarray(sol.col_value)
-        return {"value": float(self.h.getInfo().objective_function_value), "y": y, "sigma": sigma,
-                "mu": dual[nf:nf + self.prep.m], "x": x[self.n_art:],
-                "artificial": float(x[: self.n_art].sum())}
+        return MasterLP(value=float(self.h.getInfo().objective_function_value), y=y, sigma=sigma,
+                        mu=dual[nf:nf + self.prep.m], x=x[self.n_art:],
+                        artificial=float(x[: self.n_art].sum()))

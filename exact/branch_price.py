@@ -95,6 +95,32 @@ DEEP_GAP = 0.003
 
 
 @dataclass
+class NodeBound:
+    """What a node's column generation proved (:meth:`Phase.column_generation`).
+
+    Attributes
+    ----------
+    lb
+        The best Lagrangian bound found (valid at any duals).
+    y, sigma, m
+        The duals at that bound (``y is None``: no pricing finished) and the
+        per-UAV least reduced costs there.
+    converged
+        The bound reached the last master LP's value.
+    lp_value, x
+        The last master LP's value and column values.
+    """
+
+    lb: float = -math.inf
+    y: FloatArray | None = None
+    sigma: float = 0.0
+    m: FloatArray | None = None
+    converged: bool = False
+    lp_value: float = math.nan
+    x: FloatArray | None = None
+
+
+@dataclass
 class Node:
     """A branch-and-bound node: per UAV the fires it may serve, and fires that must be served."""
 
@@ -176,7 +202,7 @@ class Phase:
         return (1.0 - y) if self.count_phase else (sigma - y)
 
     # -- the node solve
-    def column_generation(self, master: Master, node: Node, max_iter: int = 300) -> dict[str, Any]:
+    def column_generation(self, master: Master, node: Node, max_iter: int = 300) -> NodeBound:
         """Node column generation with dual smoothing; the best Lagrangian bound and its duals.
 
         Pricing runs at the smoothed duals ``alpha * best + (1 - alpha) * LP`` (Wentges),
@@ -186,8 +212,7 @@ class Phase:
         The generation ends when the bound reaches the LP value (or the incumbent).
         """
         prep = self.prep
-        best: dict[str, Any] = {"lb": -math.inf, "y": None, "sigma": 0.0, "m": None, "lp": None,
-                                "converged": False}
+        best = NodeBound()
         sub = dataclasses.replace(prep, allowed=node.allowed)
         alpha = self.smoothing
         for _ in range(max_iter):
@@ -197,39 +222,39 @@ class Phase:
             if lp is None:
                 break
             self.stats["cg_iterations"] += 1
-            best["lp_value"] = lp["value"]
-            best["x"] = lp["x"]
+            best.lp_value = lp.value
+            best.x = lp.x
             while True:
-                if best["y"] is not None and alpha > 0:
-                    y = alpha * best["y"] + (1 - alpha) * lp["y"]
-                    sigma = alpha * best["sigma"] + (1 - alpha) * lp["sigma"]
+                if best.y is not None and alpha > 0:
+                    y = alpha * best.y + (1 - alpha) * lp.y
+                    sigma = alpha * best.sigma + (1 - alpha) * lp.sigma
                 else:
-                    y, sigma = lp["y"], lp["sigma"]
+                    y, sigma = lp.y, lp.sigma
                 res = self._price_all(sub, node, y, sigma)
                 if res is None:
                     return best
                 lb, m_i, new, known = res
-                if lb > best["lb"]:
-                    best.update(lb=lb, y=y, sigma=sigma, m=m_i)
+                if lb > best.lb:
+                    best.lb, best.y, best.sigma, best.m = lb, y, sigma, m_i
                 LOG.info("%s node %d iteration %d: LP %.6g, bound %.6g, incumbent %.6g, %d columns",
                          "count" if self.count_phase else "figure", self.stats["nodes"],
-                         self.stats["cg_iterations"], lp["value"], best["lb"], self.ub,
+                         self.stats["cg_iterations"], lp.value, best.lb, self.ub,
                          len(master.cols))
                 # columns that improve the LP: negative reduced cost at the LP's own duals
-                p_out = self._price_offsets(lp["y"], lp["sigma"])
+                p_out = self._price_offsets(lp.y, lp.sigma)
                 improving = [c for c in new if c not in master.index and
-                             known[c] - float(sum(p_out[k] for k in c[1])) - lp["mu"][c[0]]
-                             < -1e-9 * max(1.0, abs(lp["value"]))]
-                if improving or alpha == 0 or best["y"] is None:
+                             known[c] - float(sum(p_out[k] for k in c[1])) - lp.mu[c[0]]
+                             < -1e-9 * max(1.0, abs(lp.value))]
+                if improving or alpha == 0 or best.y is None:
                     break
                 alpha = 0.0  # mispricing: price at the LP duals
             alpha = self.smoothing if improving else alpha
-            if best["lb"] >= self._target():
+            if best.lb >= self._target():
                 break  # early termination: the node cannot hold a better plan
             master.add(new, known)
             self.known_costs.update(known)
-            if not improving or lp["value"] - best["lb"] <= 1e-9 * max(1.0, abs(lp["value"])):
-                best["converged"] = True
+            if not improving or lp.value - best.lb <= 1e-9 * max(1.0, abs(lp.value)):
+                best.converged = True
                 break
         return best
 
@@ -268,16 +293,17 @@ class Phase:
             self._cb[i] = CompletionBound(self.prep, i, self.prep.allowed[i])
         return self._cb[i]
 
-    def _enumerate(self, node: Node, cg: dict[str, Any], gap: float, cap: int
+    def _enumerate(self, node: Node, cg: NodeBound, gap: float, cap: int
                    ) -> tuple[list[tuple[int, tuple[int, ...]]],
                               dict[tuple[int, tuple[int, ...]], float]] | None:
         """Every route with ``rc_i <= gap + m_i`` per UAV (``None`` past ``cap`` or the budget)."""
         prep = self.prep
-        price = self._price_offsets(cg["y"], cg["sigma"])
+        assert cg.y is not None and cg.m is not None, "a node bound from a finished pricing"
+        price = self._price_offsets(cg.y, cg.sigma)
         cols: list[tuple[int, tuple[int, ...]]] = []
         known: dict[tuple[int, tuple[int, ...]], float] = {}
         for i in range(prep.m):
-            thr = gap + float(cg["m"][i]) + 1e-7 * max(1.0, abs(self.ub))
+            thr = gap + float(cg.m[i]) + 1e-7 * max(1.0, abs(self.ub))
             cb = self._completion(i, node.allowed[i])
             H = cb.table(-price, self.count_phase)
             rc = enumerate_rc(prep, i, node.allowed[i], price, self.count_phase, thr, cb, H,
@@ -296,7 +322,7 @@ class Phase:
         inc = [(i, tuple(r)) for i, r in enumerate(self.routes) if r]
         return inc if all(node.admits(c) for c in inc) else None
 
-    def rc_heuristic(self, node: Node, cg: dict[str, Any]) -> None:
+    def rc_heuristic(self, node: Node, cg: NodeBound) -> None:
         """Restricted enumeration: the routes of small reduced cost, then a short MIP.
 
         Optimal plans are made mostly of routes of small reduced cost, so a MIP over
@@ -304,7 +330,7 @@ class Phase:
         incumbent shrinks the gap, hence the exact enumeration that follows.
         """
         for frac in (0.05, 0.2):
-            gap = self._target() - cg["lb"]
+            gap = self._target() - cg.lb
             if gap <= DEEP_GAP * max(1.0, abs(self.ub)) or self.budget.expired(1.0):
                 return
             out = self._enumerate(node, cg, frac * gap, max(1000, self.max_columns // 8))
@@ -318,7 +344,7 @@ class Phase:
                 self._offer(res[0])
             self.stats.setdefault("rc_heuristic_ub", []).append(self.ub)
 
-    def enumerate_and_pack(self, node: Node, cg: dict[str, Any],
+    def enumerate_and_pack(self, node: Node, cg: NodeBound,
                            cap: int | None = None, leaf: bool = False) -> tuple[str, float]:
         """Reduced-cost enumeration then the MIP; returns (outcome, bound of the node).
 
@@ -326,7 +352,7 @@ class Phase:
         on) is enumerated up to :data:`MAX_COLUMNS` routes whatever
         ``max_columns`` says: its routes are few.
         """
-        lb = cg["lb"]
+        lb = cg.lb
         if self.count_phase:
             # the count LP is degenerate (integer costs, many routes tie at the threshold):
             # the enumeration would keep almost every route, so the count is branched
@@ -408,15 +434,15 @@ class Phase:
         out = _highs_packing(A, lo, hi, cost, True, limit, self.seed,
                              start=x0, cutoff=None if x0 is not None else cutoff)
         self.stats["mip_s"] += time.perf_counter() - t
-        if out["x"] is None:
-            if out.get("infeasible"):
+        if out.x is None:
+            if out.infeasible:
                 return None, math.inf, math.inf if cutoff is None else cutoff, True
             return None
         routes: list[list[int]] = [[] for _ in range(m)]
-        for pos_ in np.flatnonzero(out["x"] > 0.5).tolist():
+        for pos_ in np.flatnonzero(out.x > 0.5).tolist():
             ui, r = cols[pos_]
             routes[ui] = list(r)
-        return routes, float(out["value"]), float(out["bound"]), bool(out["optimal"])
+        return routes, float(out.value), float(out.bound), bool(out.optimal)
 
     def heuristics(self, master: Master, deep: bool = False, lb: float = -math.inf) -> None:
         """Restricted-master MIP over the generated elementary columns; with ``deep``, also
@@ -449,8 +475,8 @@ class Phase:
         if deep and not self.count_phase:
             pairs()
 
-    def _branch_pair(self, master: Master, cg: dict[str, Any], node: Node) -> tuple[int, int] | None:
-        x = cg.get("x")
+    def _branch_pair(self, master: Master, cg: NodeBound, node: Node) -> tuple[int, int] | None:
+        x = cg.x
         if x is None:
             return None
         frac = np.zeros((self.prep.m, self.prep.nf))
@@ -492,17 +518,17 @@ class Phase:
             node.columns = []
             master.add(seed_cols, self.known_costs)
             cg = self.column_generation(master, node)
-            if cg["y"] is None:
+            if cg.y is None:
                 # no LP bound: out of time, pricing over its label cap, or HiGHS failed on the
                 # LP (every node LP is feasible, thanks to the artificial column). Either way
                 # the node stays open: no proof is claimed for it
                 reason = "time_limit" if self.budget.expired(0.5) else "no_lp_bound"
                 open_bounds.append(node.bound)
                 break
-            node.bound = max(node.bound, cg["lb"])
+            node.bound = max(node.bound, cg.lb)
             if not root_done:
-                self.stats["root_lb"] = cg["lb"]
-                self.stats["root_converged"] = cg["converged"]
+                self.stats["root_lb"] = cg.lb
+                self.stats["root_converged"] = cg.converged
                 if node.bound < self._target():
                     self.heuristics(master, lb=node.bound)
                 # a wide root gap makes the enumeration large: improve the incumbent first
@@ -524,9 +550,9 @@ class Phase:
                 self.ng_size = NG_ESCALATE
                 self.ng = _ng_neighbours(prep, NG_ESCALATE)
                 cg2 = self.column_generation(master, node)
-                if cg2["y"] is not None:
+                if cg2.y is not None:
                     cg = cg2
-                    node.bound = max(node.bound, cg["lb"])
+                    node.bound = max(node.bound, cg.lb)
                 self.stats["ng_escalated"] = NG_ESCALATE
                 if node.bound >= self._target():
                     continue

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -28,17 +29,47 @@ def _bits(masks: npt.NDArray[np.int64], nf: int) -> tuple[npt.NDArray[np.int64],
         np.concatenate(fires) if fires else np.zeros(0, dtype=np.int64)
 
 
+@dataclass
+class PackingSolve:
+    """One HiGHS solve of a set-packing model (:func:`_highs_packing`).
+
+    Attributes
+    ----------
+    x
+        The column values (``None`` when HiGHS has no primal solution).
+    value
+        The objective (``inf`` without a solution).
+    optimal
+        Proven optimal.
+    runtime
+        Seconds in HiGHS.
+    infeasible
+        HiGHS proved the model infeasible (with a cutoff: no cheaper solution).
+    bound
+        The proven lower bound (``-inf`` if none).
+    rc
+        The LP's reduced costs (an optimal LP only; ``None`` otherwise and for MILPs).
+    """
+
+    x: npt.NDArray[np.float64] | None
+    value: float
+    optimal: bool
+    runtime: float
+    infeasible: bool
+    bound: float = -math.inf
+    rc: npt.NDArray[np.float64] | None = None
+
+
 def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: npt.NDArray[np.float64],
                    cost: npt.NDArray[np.float64], integer: bool, time_limit: float,
                    seed: int, keep: npt.NDArray[np.bool_] | None = None,
                    start: npt.NDArray[np.bool_] | None = None,
-                   cutoff: float | None = None) -> dict[str, Any]:
+                   cutoff: float | None = None) -> PackingSolve:
     """One HiGHS solve of ``min cost x, row_lo <= A x <= row_hi, 0 <= x <= 1`` (highspy).
 
     ``keep`` restricts the columns (others fixed to 0); ``start`` is a feasible
-    0/1 solution handed to the MILP as its first incumbent. Returns the solution
-    (``x`` or ``None`` when HiGHS has no primal solution), objective, proven
-    lower bound, optimality flag and, for LPs, the reduced costs.
+    0/1 solution handed to the MILP as its first incumbent. Returns a
+    :class:`PackingSolve`.
     """
     import highspy
 
@@ -51,20 +82,16 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
         sub = _highs_packing(A[:, idx], row_lo, row_hi, np.asarray(cost)[idx], True, time_limit,
                              seed, start=None if start is None else np.asarray(start)[idx],
                              cutoff=cutoff)
-        if sub["x"] is not None:
+        if sub.x is not None:
             x = np.zeros(A.shape[1])
-            x[idx] = sub["x"]
-            sub["x"] = x
+            x[idx] = sub.x
+            sub.x = x
         return sub
     N = A.shape[1]
     if integer and N * MIP_SETUP_S_PER_COLUMN > time_limit:
         time_limit = 0.0  # HiGHS would overrun the limit before it first checks it
     if time_limit <= 0.0:  # no time left: passing a large model alone can take a second
-        skipped: dict[str, Any] = {"x": None, "value": math.inf, "optimal": False, "runtime": 0.0,
-                                   "bound": -math.inf, "infeasible": False}
-        if not integer:
-            skipped["rc"] = None
-        return skipped
+        return PackingSolve(x=None, value=math.inf, optimal=False, runtime=0.0, infeasible=False)
     with quiet():
         h = highspy.Highs()
     for k, v in (("output_flag", bool(integer and solver_log())), ("mip_rel_gap", 0.0),
@@ -116,18 +143,18 @@ def _highs_packing(A: sp.csc_matrix, row_lo: npt.NDArray[np.float64], row_hi: np
     has = int(info.primal_solution_status) == 2
     optimal = status == highspy.HighsModelStatus.kOptimal and has
     sol = h.getSolution()
-    out: dict[str, Any] = {"x": np.asarray(sol.col_value) if has else None,
-                           "value": float(info.objective_function_value) if has else math.inf,
-                           "optimal": optimal, "runtime": time.perf_counter() - t,
-                           "infeasible": status == highspy.HighsModelStatus.kInfeasible}
+    out = PackingSolve(x=np.asarray(sol.col_value) if has else None,
+                       value=float(info.objective_function_value) if has else math.inf,
+                       optimal=optimal, runtime=time.perf_counter() - t,
+                       infeasible=status == highspy.HighsModelStatus.kInfeasible)
     if integer:
         b = float(info.mip_dual_bound)
-        out["bound"] = b if math.isfinite(b) else -math.inf
+        out.bound = b if math.isfinite(b) else -math.inf
         if optimal:
-            out["bound"] = min(out["value"], max(out["bound"], out["value"] - 1e-9 * max(1.0, abs(out["value"]))))
+            out.bound = min(out.value, max(out.bound, out.value - 1e-9 * max(1.0, abs(out.value))))
     else:
-        out["bound"] = out["value"] if optimal else -math.inf
-        out["rc"] = np.asarray(sol.col_dual) if optimal else None
+        out.bound = out.value if optimal else -math.inf
+        out.rc = np.asarray(sol.col_dual) if optimal else None
     return out
 
 

@@ -158,9 +158,9 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
         best_x = inc_x.copy() if (A[:nf + m] @ inc_x <= 1 + 1e-9).all() and (
             not extra_row or cnt @ inc_x >= k_min - 1e-9) and inc_x.any() else None
         best_v = float(cost @ best_x) if best_x is not None else math.inf
-        if lp["rc"] is not None:
-            rc = lp["rc"]
-            res.bound = lp["value"]
+        if lp.rc is not None:
+            rc = lp.rc
+            res.bound = lp.value
             # small MILP over the most promising columns for an incumbent
             few = np.zeros(N, dtype=bool)
             few[np.argsort(rc, kind="stable")[: min(N, 40 * (nf + m))]] = True
@@ -168,30 +168,30 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
                 few |= best_x
             sub = _highs_packing(A, lo, hi, cost, True, min(budget.remaining() - reserve, 5.0),
                                  seed, keep=few)
-            if sub["x"] is not None and sub["value"] < best_v:
-                best_x, best_v = sub["x"] > 0.5, sub["value"]
+            if sub.x is not None and sub.value < best_v:
+                best_x, best_v = sub.x > 0.5, sub.value
             if best_x is None:
                 keep = None
             else:
-                gap = best_v - lp["value"]
+                gap = best_v - lp.value
                 keep = (rc <= gap + 1e-7 * max(1.0, abs(best_v))) | best_x
                 res.kept = int(keep.sum())
         else:
             keep = None
-        if best_x is not None and lp["rc"] is not None and \
-                best_v <= lp["value"] + 1e-9 * max(1.0, abs(best_v)):
+        if best_x is not None and lp.rc is not None and \
+                best_v <= lp.value + 1e-9 * max(1.0, abs(best_v)):
             # the incumbent attains the LP bound: it is optimal, no MILP needed
             res.x, res.value, res.bound, res.proven = best_x, best_v, best_v, True
             return res
         full = _highs_packing(A, lo, hi, cost, True, budget.remaining() - reserve, seed, keep=keep,
                               start=best_x)
-        if full["x"] is not None and full["value"] <= best_v:
-            best_x, best_v = full["x"] > 0.5, full["value"]
+        if full.x is not None and full.value <= best_v:
+            best_x, best_v = full.x > 0.5, full.value
         res.x, res.value = best_x, best_v
         # the fixing is exact only relative to the incumbent, so the MILP's bound over the
         # kept columns is a bound over all columns up to min(bound, incumbent)
-        res.bound = max(res.bound, min(full["bound"], best_v))
-        res.proven = bool(full["optimal"])
+        res.bound = max(res.bound, min(full.bound, best_v))
+        res.proven = bool(full.optimal)
         return res
 
     p1 = phase(-cnt, False, 0.0)
