@@ -81,7 +81,8 @@ def cpsat_solver(workers: int, seed: int, time_limit: float) -> Any:
     """A CP-SAT solver set up as every backend here uses it.
 
     ``workers`` search threads, the seed reduced to CP-SAT's range, the time
-    limit when it is finite, and with :func:`solver_log` the search log
+    limit when it is finite, Python's Ctrl-C handling left in place (a
+    ``KeyboardInterrupt`` once the solve returns), and with :func:`solver_log` the search log
     (``log_search_progress``) sent to stderr through a callback, never to
     stdout.
     """
@@ -90,6 +91,9 @@ def cpsat_solver(workers: int, seed: int, time_limit: float) -> Any:
     from ortools.sat.python import cp_model
 
     solver = cp_model.CpSolver()
+    # CP-SAT's own SIGINT handler stays installed after the solve and then ends the process
+    # at the next Ctrl-C (exit 130, no KeyboardInterrupt, no clean-up): Python keeps its own
+    solver.parameters.catch_sigint_signal = False
     solver.parameters.num_workers = int(workers)
     solver.parameters.random_seed = int(seed) % (2**31)
     if math.isfinite(time_limit):

@@ -33,3 +33,21 @@ def test_without_log_stderr_stays_quiet():
     assert p.returncode == 0, p.stderr[-500:]
     json.loads(p.stdout)
     assert "MIP" not in p.stderr and "iteration" not in p.stderr
+
+
+def test_ctrl_c_after_a_cpsat_solve_is_a_keyboard_interrupt() -> None:
+    """CP-SAT's own SIGINT handler would outlive the solve and end the process at the next Ctrl-C."""
+    import subprocess
+    import sys
+
+    code = ("import os, signal, time\n"
+            "from exact import cpsat\n"
+            "from instances import generators\n"
+            "cpsat.solve(generators.paper(6, n_uavs=2, run=0), time_limit=5)\n"
+            "try:\n"
+            "    os.kill(os.getpid(), signal.SIGINT)\n"
+            "    time.sleep(2)\n"
+            "except KeyboardInterrupt:\n"
+            "    print('interrupted')\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.strip() == "interrupted", (proc.returncode, proc.stderr)
