@@ -120,7 +120,7 @@ BUILTINS: tuple[MethodSpec, ...] = (EDF, CREDS, BASELINE, GREEDY, EXCHANGE, CBBA
 #: Heuristics whose plans start every exact method (those registered here): every built-in
 #: heuristic (milliseconds each at the paper's size), so that an exact method's plan is
 #: never lexicographically worse than any of theirs.
-START_HEURISTICS = ("greedy", "creds", "baseline", "edf", "creds-exchange", "cbba")
+START_HEURISTICS = ("creds-exchange", "edf", "greedy", "creds", "baseline", "cbba")
 
 _specs: dict[str, MethodSpec] | None = None
 _problems: dict[str, str] = {}
