@@ -17,12 +17,6 @@ def _name(call: ast.Call) -> str:
     return f.id if isinstance(f, ast.Name) else f.attr if isinstance(f, ast.Attribute) else ""
 
 
-def _mentions_ignition(node: ast.AST) -> bool:
-    return any((isinstance(n, ast.Attribute) and n.attr in ("t0", "ignition_time"))
-               or (isinstance(n, ast.Name) and n.id in ("t0", "ignition"))
-               for n in ast.walk(node))
-
-
 def test_the_network_guided_cutoff_loop_lives_in_the_driver():
     # building, coarsening and pruning the network for a cutoff: exact.driver.NetworkGuide only
     found = []
