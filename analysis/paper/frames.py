@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -47,14 +48,27 @@ def cell_base(team: str, obs: str, n: int, m: str, g: pd.DataFrame) -> dict[str,
     return base
 
 
+#: The paper's order of the values of a column, where it is not the natural one.
+RANKS: dict[str, tuple[str, ...]] = {"team": tuple(TEAMS), "obs": tuple(OBS_ORDER)}
+
+
+def sort_rows(t: pd.DataFrame, cols: Sequence[str],
+              ranks: Mapping[str, Sequence[str]] = RANKS) -> pd.DataFrame:
+    """``t`` sorted by ``cols``, a column of ``ranks`` in its listed order, the others as they are."""
+    def key(s: pd.Series) -> pd.Series:
+        if s.name in ranks:
+            return s.map({v: i for i, v in enumerate(ranks[str(s.name)])})
+        return s
+
+    return t.sort_values(list(cols), key=key).reset_index(drop=True)
+
+
 def order(t: pd.DataFrame) -> pd.DataFrame:
     """Rows in the paper's order: homogeneous first, FO before PO, fires, baseline before CREDS."""
     if t.empty:
         return t
-    key = {"team": list(TEAMS), "obs": list(OBS_ORDER), "method": list(DEFAULT_METHODS)}
     cols = [c for c in ("team", "obs", "n_fires", "method") if c in t.columns]
-    return t.sort_values(cols, key=lambda s: s.map(
-        {v: i for i, v in enumerate(key[s.name])}) if s.name in key else s).reset_index(drop=True)
+    return sort_rows(t, cols, {**RANKS, "method": tuple(DEFAULT_METHODS)})
 
 
 def infos(d: pd.DataFrame) -> pd.Series:

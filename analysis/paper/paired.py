@@ -10,8 +10,7 @@ import pandas as pd
 
 from analysis.stats import holm, mcnemar_exact, mcnemar_paired, wilcoxon_paired
 
-from .constants import OBS_ORDER
-from .frames import order, split_group
+from .frames import RANKS, order, sort_rows, split_group
 
 
 def paired_table(df: pd.DataFrame, first: str, second: str) -> pd.DataFrame:
@@ -93,5 +92,4 @@ def paired_stats(df: pd.DataFrame, ref: str = "creds") -> pd.DataFrame:
             for _, g in out.groupby("a"):
                 adj.loc[g.index] = holm(g[col].astype(float).tolist())
             out[f"{col} Holm"] = adj
-    out["_o"] = out["obs"].map({o: i for i, o in enumerate(OBS_ORDER)})
-    return out.sort_values(["_o", "a", "team", "n_fires"]).drop(columns="_o").reset_index(drop=True)
+    return sort_rows(out, ["obs", "a", "team", "n_fires"], {"obs": RANKS["obs"]})

@@ -13,8 +13,8 @@ from analysis.report import to_markdown
 from analysis.stats import wilson
 from instances import generators
 
-from ..constants import MISSION, OBS, OBS_ORDER, TEAMS
-from ..frames import split_group
+from ..constants import MISSION, OBS, TEAMS
+from ..frames import sort_rows, split_group
 from ..paired import paired_row
 from ..section import Page, Section, Study
 from ..tasks import paper_options, spread_rate_of
@@ -81,10 +81,7 @@ def ablation_table(df: pd.DataFrame) -> pd.DataFrame:
                             "p completion (Wilcoxon)": pr.get("p completion (Wilcoxon)")})
             rows.append(rec)
     out = pd.DataFrame(rows)
-    out["_o"] = out["obs"].map({o: i for i, o in enumerate(OBS_ORDER)})
-    out["_t"] = out["team"].map({t: i for i, t in enumerate(TEAMS)})
-    return out.sort_values(["_o", "_t", "n_fires"], kind="stable").drop(columns=["_o", "_t"]) \
-        .reset_index(drop=True)
+    return sort_rows(out, ["obs", "team", "n_fires"])
 
 
 def write(page: Page) -> list[str]:

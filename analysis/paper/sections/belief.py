@@ -13,6 +13,7 @@ from analysis.stats import wilson
 from instances import generators
 
 from ..constants import MISSION, SWEEP_METHODS, TEAMS
+from ..frames import sort_rows
 from ..section import Page, Section, Study
 from ..tasks import method_options, spread_rate_of
 
@@ -60,9 +61,7 @@ def belief_table(df: pd.DataFrame) -> pd.DataFrame:
                      "completion_min": float(good["completion_time"].mean()) / 60.0 if len(good) else np.nan,
                      "fer": float(good["fer"].mean()) if len(good) else np.nan})
     out = pd.DataFrame(rows)
-    out["_t"] = out["team"].map({t: i for i, t in enumerate(TEAMS)})
-    return out.sort_values(["_t", "n_fires", "method", "factor"]).drop(columns="_t") \
-        .reset_index(drop=True)
+    return sort_rows(out, ["team", "n_fires", "method", "factor"])
 
 
 def write(page: Page) -> list[str]:

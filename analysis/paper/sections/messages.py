@@ -6,8 +6,7 @@ import pandas as pd
 
 from analysis.report import to_markdown
 
-from ..constants import OBS_ORDER
-from ..frames import infos, split_group
+from ..frames import infos, sort_rows, split_group
 from ..section import Page, Section
 
 
@@ -34,8 +33,7 @@ def messages_table(df: pd.DataFrame) -> pd.DataFrame:
     out = pd.DataFrame(rows)
     if out.empty:
         return out
-    out["_o"] = out["obs"].map({o: i for i, o in enumerate(OBS_ORDER)})
-    return out.sort_values(["_o", "n_fires", "method"]).drop(columns="_o").reset_index(drop=True)
+    return sort_rows(out, ["obs", "n_fires", "method"])
 
 
 def write(page: Page) -> list[str]:

@@ -12,7 +12,7 @@ from analysis.stats import wilson
 from instances import generators
 
 from ..constants import FIRES, MISSION, SWEEP_METHODS, TEAMS
-from ..frames import order
+from ..frames import order, sort_rows
 from ..section import Page, Section, Study
 from ..tasks import method_options
 
@@ -69,9 +69,7 @@ def sweep_table(df: pd.DataFrame) -> pd.DataFrame:
                      "sets": int(g["set"].nunique()), "runs": len(g),
                      "success_pct": 100.0 * k / len(g), "ci95_low": lo, "ci95_high": hi})
     out = pd.DataFrame(rows)
-    out["_t"] = out["team"].map({t: i for i, t in enumerate(TEAMS)})
-    return out.sort_values(["_t", "n_fires", "method", "spread_rate"]).drop(columns="_t") \
-        .reset_index(drop=True)
+    return sort_rows(out, ["team", "n_fires", "method", "spread_rate"])
 
 
 def sweep_convergence(df: pd.DataFrame) -> pd.DataFrame:
