@@ -50,7 +50,7 @@ import numpy as np
 import numpy.typing as npt
 
 from instances import Instance, MissionState, Plan, Result
-from instances.objectives import Objective
+from instances.objectives import OBJECTIVES, Objective
 
 from . import backend
 from .backend import Search
@@ -70,7 +70,7 @@ from .options import (
 )
 from .progress import OnBound, OnIncumbent, reports_progress
 from .time_network import TimeNetwork
-from .warm_start import warm_start_routes
+from .warm_start import warm_start_incumbent
 
 __all__ = ["AREA_UNIT", "LINEARIZATION", "NETWORK_GUESS", "NETWORK_MARGINS", "NETWORK_MAX_ARCS",
            "NETWORK_RESOLUTION", "RESOLUTION", "SCALE", "CircuitModel", "solve", "tangent_row"]
@@ -264,7 +264,7 @@ class CpsatBackend:
 
     def supports(self, objective: Objective) -> bool:
         """The circuit model knows the built-in figures by name (area, sum_start, makespan)."""
-        return objective.name in ("area", "sum_start", "makespan")
+        return objective.name in OBJECTIVES
 
     def prepare(self, search: Search) -> None:
         o: CpsatOptions = search.options
@@ -274,11 +274,7 @@ class CpsatBackend:
         search.model = CircuitModel(search.prep, o.resolution)
 
     def incumbent(self, search: Search) -> Sequence[Routes | None]:
-        if not search.options.warm_start:
-            return ()
-        # the routes backend's plan (not its bound): hint and area cutoff of the figure phase
-        return (warm_start_routes(search.prep, search.budget.fraction(0.25), search.seed,
-                                  search.observed),)
+        return warm_start_incumbent(search)
 
     def count_phase(self, search: Search) -> None:
         o: CpsatOptions = search.options

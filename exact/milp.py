@@ -67,7 +67,7 @@ import numpy.typing as npt
 import scipy.sparse as sp
 
 from instances import Instance, MissionState, Plan, Result, physics
-from instances.objectives import Objective
+from instances.objectives import OBJECTIVES, Objective
 
 from . import backend
 from .backend import Search
@@ -86,7 +86,7 @@ from .problem import DEADLINE_EPS, Prepared
 from .progress import OnBound, OnIncumbent, reports_progress
 from .solvers import MilpOutcome, solve_highs
 from .time_network import TimeNetwork
-from .warm_start import warm_start_routes
+from .warm_start import warm_start_incumbent
 
 __all__ = ["NETWORK_GUESS", "NETWORK_MARGINS", "NETWORK_MAX_ARCS", "NETWORK_RESOLUTION", "solve"]
 
@@ -562,17 +562,13 @@ class MilpBackend:
 
     def supports(self, objective: Objective) -> bool:
         """The arc-flow model knows the built-in figures by name (area, sum_start, makespan)."""
-        return objective.name in ("area", "sum_start", "makespan")
+        return objective.name in OBJECTIVES
 
     def prepare(self, search: Search) -> None:
         search.info.update({"rounds": [0, 0], "deadline_eps": DEADLINE_EPS})
 
     def incumbent(self, search: Search) -> Sequence[Routes | None]:
-        if not search.options.warm_start:
-            return ()
-        # the routes backend's plan (not its bound) as one more start
-        return (warm_start_routes(search.prep, search.budget.fraction(0.25), search.seed,
-                                  search.observed),)
+        return warm_start_incumbent(search)
 
     def count_phase(self, search: Search) -> None:
         model = search.model = _Model(search.prep)

@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 from . import routes
 from .problem import BoolArray, Prepared
+
+if TYPE_CHECKING:
+    from .backend import Search
 
 
 def warm_start_routes(prep: Prepared, time_limit: float | None, seed: int,
@@ -28,3 +34,12 @@ def warm_start_routes(prep: Prepared, time_limit: float | None, seed: int,
             return None
         out.append([local[g] for g in rest])
     return out if len(out) == prep.m else None
+
+
+def warm_start_incumbent(search: Search) -> Sequence[list[list[int]] | None]:
+    """The ``incumbent`` step of ``milp`` and ``cpsat``: with their option ``warm_start``, the
+    ``routes`` plan found in a quarter of the budget (hint and cutoff of the figure phase)."""
+    if not search.options.warm_start:
+        return ()
+    return (warm_start_routes(search.prep, search.budget.fraction(0.25), search.seed,
+                              search.observed),)
