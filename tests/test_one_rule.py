@@ -8,7 +8,9 @@ The rules and their one home:
   (array forms beside them);
 * the radius rule ``r0 + s * max(t - t0, 0)``: :func:`instances.physics.radius_scalar`
   and :func:`~instances.physics.radius_at`;
-* the fire expansion ratio: :func:`instances.evaluate.expansion_ratio`.
+* the fire expansion ratio: :func:`instances.evaluate.expansion_ratio`;
+* the network-guided cutoff loop of the exact solvers (build, coarsen and
+  prune the time network for a cutoff): ``exact.driver``.
 
 The scan reads the syntax tree of every module of the four packages, so a
 copy is found whatever its names' spelling in the surrounding code, as long
@@ -128,3 +130,12 @@ def test_the_fire_expansion_ratio_is_computed_once() -> None:
     hits = [str(m) for m in _modules()
             if m != Path("instances/evaluate.py") and pattern.search((ROOT / m).read_text())]
     assert not hits, f"the FER is computed again in {hits}; call instances.evaluate.expansion_ratio"
+
+
+def test_the_network_guided_cutoff_loop_lives_in_the_driver() -> None:
+    """Only ``exact/driver.py`` (and the network itself) builds and prunes a network for a cutoff."""
+    homes = {Path("exact/driver.py"), Path("exact/time_network.py")}
+    found = [f"{m}:{node.lineno}" for m in _modules() if m.parts[0] == "exact" and m not in homes
+             for node in ast.walk(ast.parse((ROOT / m).read_text(), str(m)))
+             if isinstance(node, ast.Call) and _callee(node) in ("pruned_network", "lagrangian_prune")]
+    assert not found, f"the cutoff loop is written again at {found}; use exact.driver"
