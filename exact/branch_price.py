@@ -80,6 +80,10 @@ FloatArray = npt.NDArray[np.float64]
 #: Progress log (``creds solve --log`` shows it on stderr).
 LOG = logging.getLogger(__name__)
 
+#: Labels per layer of the heuristic pricing (``None``: exact pricing only). Column
+#: generation prices with this beam first and exactly only when it finds nothing.
+BEAM: int | None = 64
+
 #: Default cap on the columns surviving the reduced-cost enumeration of one
 #: node; above it the node is branched.
 MAX_COLUMNS = RoutesOptions.max_columns
@@ -153,7 +157,8 @@ class Phase:
 
     def __init__(self, prep: Prepared, k_min: int | None, incumbent: list[list[int]],
                  budget: Budget, seed: int, ng_size: int = 8, max_columns: int = MAX_COLUMNS,
-                 smoothing: float = 0.5, cb_cache: dict[int, CompletionBound] | None = None):
+                 smoothing: float = 0.5, cb_cache: dict[bytes, CompletionBound] | None = None,
+                 beam: int | None = BEAM):
         self.prep, self.k_min, self.budget, self.seed = prep, k_min, budget, seed
         self.count_phase = k_min is None
         self.ng = _ng_neighbours(prep, ng_size)
@@ -161,11 +166,12 @@ class Phase:
         self.max_columns = max_columns
         self.smoothing = smoothing
         self.columns_per_layer, self.columns_per_uav = 8, 20
+        self.beam = beam
         self.known_costs: dict[tuple[int, tuple[int, ...]], float] = {}
         self.routes = [list(r) for r in incumbent]
         self.ub = self._cost(self.routes)
         self.stats: dict[str, Any] = {"nodes": 0, "cg_iterations": 0, "enumerated": [], "mip_s": 0.0}
-        self._cb: dict[int, CompletionBound] = {} if cb_cache is None else cb_cache
+        self._cb: dict[bytes, CompletionBound] = {} if cb_cache is None else cb_cache
 
     # -- helpers
     def _cost(self, routes: list[list[int]]) -> float:
@@ -224,6 +230,22 @@ class Phase:
             self.stats["cg_iterations"] += 1
             best.lp_value = lp.value
             best.x = lp.x
+            if self.beam:
+                # heuristic pricing first (a beam of labels per layer): columns fast, no bound;
+                # the exact pricing below runs only when it finds no improving column
+                res = self._price_all(sub, node, lp.y, lp.sigma, beam=self.beam)
+                if res is None:
+                    return best
+                new, known = res[2], res[3]
+                p_lp = self._price_offsets(lp.y, lp.sigma)
+                better = [c for c in new if c not in master.index and
+                          known[c] - float(sum(p_lp[k] for k in c[1])) - lp.mu[c[0]]
+                          < -1e-9 * max(1.0, abs(lp.value))]
+                if better:
+                    self.stats["heuristic_pricings"] = self.stats.get("heuristic_pricings", 0) + 1
+                    master.add(better, known)
+                    self.known_costs.update(known)
+                    continue
             while True:
                 if best.y is not None and alpha > 0:
                     y = alpha * best.y + (1 - alpha) * lp.y
@@ -258,22 +280,31 @@ class Phase:
                 break
         return best
 
-    def _price_all(self, sub: Prepared, node: Node, y: FloatArray, sigma: float
+    def _price_all(self, sub: Prepared, node: Node, y: FloatArray, sigma: float,
+                   beam: int | None = None,
                    ) -> tuple[float, FloatArray, list[tuple[int, tuple[int, ...]]],
                               dict[tuple[int, tuple[int, ...]], float]] | None:
-        """Price every UAV at duals ``(y, sigma)``: the Lagrangian bound, per-UAV minima, columns."""
+        """Price every UAV at duals ``(y, sigma)``: the Lagrangian bound, per-UAV minima, columns.
+
+        With ``beam`` the pricing is heuristic (:func:`exact.labelling._price`): its bound and
+        minima are not valid and must not be used as such.
+        """
         prep = self.prep
         price = self._price_offsets(y, sigma)
         D = -float(y.sum()) + (0.0 if self.count_phase else sigma * float(self.k_min or 0))
         m_i = np.zeros(prep.m)
         new: list[tuple[int, tuple[int, ...]]] = []
         known: dict[tuple[int, tuple[int, ...]], float] = {}
+        tables: dict[int, FloatArray] = {}  # one table per shared completion bound
         for i in range(prep.m):
             cb = self._completion(i, node.allowed[i])
-            H = cb.table(-price, self.count_phase)
+            if id(cb) not in tables:
+                tables[id(cb)] = cb.table(-price, self.count_phase)
+            H = tables[id(cb)]
             pr = _price(sub, i, price, self.ng, self.budget, 2_000_000, self.count_phase,
                         functools.partial(cb.lookup, H), with_rc=True,
-                        per_layer=self.columns_per_layer, max_routes=self.columns_per_uav)
+                        per_layer=self.columns_per_layer, max_routes=self.columns_per_uav,
+                        beam=beam)
             if pr is None:
                 return None
             m_i[i] = min(0.0, pr[0])
@@ -289,9 +320,7 @@ class Phase:
         is still a lower bound at every node; one table per UAV keeps the memory
         flat however deep the tree grows.
         """
-        if i not in self._cb:
-            self._cb[i] = CompletionBound(self.prep, i, self.prep.allowed[i])
-        return self._cb[i]
+        return CompletionBound.shared(self.prep, self.prep.allowed, self._cb, i)
 
     def _enumerate(self, node: Node, cg: NodeBound, gap: float, cap: int
                    ) -> tuple[list[tuple[int, tuple[int, ...]]],
@@ -302,10 +331,13 @@ class Phase:
         price = self._price_offsets(cg.y, cg.sigma)
         cols: list[tuple[int, tuple[int, ...]]] = []
         known: dict[tuple[int, tuple[int, ...]], float] = {}
+        tables: dict[int, FloatArray] = {}  # one table per shared completion bound
         for i in range(prep.m):
             thr = gap + float(cg.m[i]) + 1e-7 * max(1.0, abs(self.ub))
             cb = self._completion(i, node.allowed[i])
-            H = cb.table(-price, self.count_phase)
+            if id(cb) not in tables:
+                tables[id(cb)] = cb.table(-price, self.count_phase)
+            H = tables[id(cb)]
             rc = enumerate_rc(prep, i, node.allowed[i], price, self.count_phase, thr, cb, H,
                               self.budget, cap - len(cols))
             if rc is None:
@@ -609,7 +641,7 @@ def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, see
     key = plan_key(prep, routes)
     k_inc = -key[0] - prep.base_count
     count_proven = k_inc >= count_ub
-    cb_cache: dict[int, CompletionBound] = {}  # the physics tables, shared by both phases
+    cb_cache: dict[bytes, CompletionBound] = {}  # the physics tables, shared by both phases
     if not count_proven and not budget.expired(0.5):
         # exact pair moves first: they usually recover the fire the heuristics lost, and then
         # the count is proven by the trivial bound without a count phase

@@ -22,6 +22,8 @@ import pandas as pd
 
 from instances import physics
 
+from . import fireset
+from .fireset import Sets
 from .problem import Budget, Prepared
 
 
@@ -33,7 +35,7 @@ class _TooLarge(Exception):
 class _Layers:
     """Labels of one UAV, one array set per route length (layer)."""
 
-    mask: list[npt.NDArray[np.int64]]
+    mask: list[Sets]
     last: list[npt.NDArray[np.int64]]
     t: list[npt.NDArray[np.float64]]
     c: list[npt.NDArray[np.float64]]
@@ -51,13 +53,15 @@ class _Layers:
         return tuple(reversed(seq))
 
 
-def _pareto(keys: list[npt.NDArray[Any]], t: npt.NDArray[np.float64],
+def _pareto(sets: Sets, last: npt.NDArray[np.int64], t: npt.NDArray[np.float64],
             c: npt.NDArray[np.float64]) -> npt.NDArray[np.int64]:
-    """Indices of the labels not dominated on ``(t, c)`` within equal ``keys`` groups."""
+    """Indices of the labels not dominated on ``(t, c)`` within equal ``(set, last)`` groups."""
     if len(t) == 0:
         return np.zeros(0, dtype=np.int64)
-    if len(keys) == 2 and int(keys[1].max()) < 64 and int(keys[0].max()) < 2**56:
-        keys = [(keys[0] << 6) | keys[1]]  # one composite key: a cheaper sort
+    keys: list[npt.NDArray[Any]] = [*fireset.keys(sets), last]
+    if sets.shape[1] == 1 and int(last.max()) < 64 and int(sets.min()) >= 0 and \
+            int(sets.max()) < 2**56:
+        keys = [(sets[:, 0] << 6) | last]  # one composite key: a cheaper sort
     order = np.lexsort((c, t, *reversed(keys)))
     ks = [k[order] for k in keys]
     new_group = np.ones(len(order), dtype=bool)
@@ -76,7 +80,7 @@ def _pareto(keys: list[npt.NDArray[Any]], t: npt.NDArray[np.float64],
     return np.asarray(order[keep], dtype=np.int64)
 
 
-def _extend(prep: Prepared, i: int, mask: npt.NDArray[np.int64], last: npt.NDArray[np.int64],
+def _extend(prep: Prepared, i: int, mask: Sets, last: npt.NDArray[np.int64],
             t: npt.NDArray[np.float64], c: npt.NDArray[np.float64], cand: npt.NDArray[np.int64],
             price: npt.NDArray[np.float64] | None = None,
             count_only: bool = False) -> tuple[npt.NDArray[Any], ...]:
@@ -90,13 +94,11 @@ def _extend(prep: Prepared, i: int, mask: npt.NDArray[np.int64], last: npt.NDArr
     if L == 0 or K == 0:
         e = np.zeros(0)
         return e.astype(np.int64), e.astype(np.int64), e, e
-    kk = np.broadcast_to(cand[None, :], (L, K))
     has_last = last >= 0
     fly = np.where(has_last[:, None], prep.travel[i][np.where(has_last, last, 0)][:, cand],
                    prep.travel0[i, cand][None, :])
     ts = physics.start_times(t[:, None] + fly, prep.t0[cand][None, :])
-    free_bit = ((mask[:, None] >> kk) & 1) == 0
-    ok = free_bit & physics.in_times(ts, prep.deadline[i, cand][None, :])
+    ok = ~fireset.has(mask, cand) & physics.in_times(ts, prep.deadline[i, cand][None, :])
     li, ci = np.nonzero(ok)
     k = cand[ci]
     tsv = ts[li, ci]
@@ -119,7 +121,7 @@ def enumerate_routes(prep: Prepared, i: int, budget: Budget, label_cap: float) -
     """All non-dominated labels of UAV ``i`` (raises :class:`_TooLarge` past the caps)."""
     cand = np.nonzero(prep.allowed[i])[0].astype(np.int64)
     c0 = prep.obj.identity
-    lay = _Layers([np.zeros(1, dtype=np.int64)], [np.full(1, -1, dtype=np.int64)],
+    lay = _Layers([fireset.empty(1, prep.nf)], [np.full(1, -1, dtype=np.int64)],
                   [np.full(1, float(prep.origin_t[i]))], [np.full(1, c0)],
                   [np.full(1, -1, dtype=np.int64)])
     total = 1
@@ -139,8 +141,8 @@ def enumerate_routes(prep: Prepared, i: int, budget: Budget, label_cap: float) -
         k = np.concatenate([p[1] for p in parts])
         tn = np.concatenate([p[2] for p in parts])
         cn = np.concatenate([p[3] for p in parts])
-        nm = mask[li] | (np.int64(1) << k)
-        keep = _pareto([nm, k], tn, cn)
+        nm = fireset.add(mask[li], k)
+        keep = _pareto(nm, k, tn, cn)
         total += len(keep)
         if total > label_cap:
             raise _TooLarge("labels")
@@ -152,40 +154,35 @@ def enumerate_routes(prep: Prepared, i: int, budget: Budget, label_cap: float) -
     return lay
 
 
-def _columns(lay: _Layers) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64],
+def _columns(lay: _Layers) -> tuple[Sets, npt.NDArray[np.float64],
                                      npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    """Best label per fire set: ``(mask, cost, layer, index)``, empty set excluded."""
+    """Best label per fire set: ``(sets, cost, layer, index)``, empty set excluded."""
     masks, costs, layers, idxs = [], [], [], []
     for L in range(1, len(lay.mask)):
         if not len(lay.mask[L]):
             continue
         m, c = lay.mask[L], lay.c[L]
-        order = np.lexsort((c, m))
-        first = np.ones(len(order), dtype=bool)
-        first[1:] = m[order][1:] != m[order][:-1]
-        sel = order[first]
+        order = np.lexsort((c, *fireset.keys(m)))
+        sel = order[fireset.changes(m[order])]
         masks.append(m[sel])
         costs.append(c[sel])
         layers.append(np.full(len(sel), L, dtype=np.int64))
         idxs.append(sel.astype(np.int64))
     if not masks:
         z = np.zeros(0)
-        return z.astype(np.int64), z, z.astype(np.int64), z.astype(np.int64)
+        return (np.zeros((0, lay.mask[0].shape[1]), dtype=np.int64), z, z.astype(np.int64),
+                z.astype(np.int64))
     return (np.concatenate(masks), np.concatenate(costs), np.concatenate(layers),
             np.concatenate(idxs))
 
 
 # ---------------------------------------------------------------- column generation
-def _ng_neighbours(prep: Prepared, size: int) -> npt.NDArray[np.int64]:
-    """Per free fire, a bitmask of its ``size`` nearest fires (itself included)."""
+def _ng_neighbours(prep: Prepared, size: int) -> Sets:
+    """Per free fire, the set of its ``size`` nearest fires (itself included), one row each."""
     nf = prep.nf
     d = prep.travel[0] * prep.instance.speed[0]
-    out = np.zeros(nf, dtype=np.int64)
-    for k in range(nf):
-        for j in np.argsort(d[k], kind="stable")[:size]:
-            out[k] |= np.int64(1) << np.int64(j)
-        out[k] |= np.int64(1) << np.int64(k)
-    return out
+    return np.stack([fireset.of([*np.argsort(d[k], kind="stable")[:size], k], nf)
+                     for k in range(nf)]) if nf else fireset.empty(0, nf)
 
 
 def trace(lasts: list[npt.NDArray[np.int64]], parents: list[npt.NDArray[np.int64]], layer: int,
@@ -200,12 +197,12 @@ def trace(lasts: list[npt.NDArray[np.int64]], parents: list[npt.NDArray[np.int64
     return tuple(reversed(seq))
 
 
-def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArray[np.int64],
+def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: Sets,
            budget: Budget, cap: int, count_only: bool,
            completion: Callable[[npt.NDArray[np.int64], npt.NDArray[np.float64]],
                                 npt.NDArray[np.float64]] | None = None,
            with_rc: bool = False, per_layer: int = 8, max_routes: int = 20,
-           ) -> tuple[float, list[Any]] | None:
+           beam: int | None = None) -> tuple[float, list[Any]] | None:
     """Min reduced cost (without the UAV's own dual) over ng-routes of UAV ``i``.
 
     Labels ``(memory, last, t, rc)``; ``memory`` is the ng-memory bitmask. A
@@ -221,9 +218,13 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
     a smaller one and is dropped (bounded pricing; the minimum stays exact).
     With ``with_rc`` the routes come as ``(route, reduced cost)`` pairs; at most
     ``per_layer`` routes per route length and ``max_routes`` in all are returned.
+
+    With ``beam``, only the ``beam`` labels of least reduced cost (plus completion
+    bound) survive each layer: a heuristic pricing that finds columns fast; its
+    minimum is then not a bound.
     """
     cand = np.nonzero(prep.allowed[i])[0].astype(np.int64)
-    mem = np.zeros(1, dtype=np.int64)
+    mem = fireset.empty(1, prep.nf)
     last = np.full(1, -1, dtype=np.int64)
     t = np.full(1, float(prep.origin_t[i]))
     c = np.zeros(1)
@@ -237,8 +238,11 @@ def _price(prep: Prepared, i: int, price: npt.NDArray[np.float64], ng: npt.NDArr
         if completion is not None and len(k):
             ok = cn + completion(k, tn) <= best + 1e-9
             li, k, tn, cn = li[ok], k[ok], tn[ok], cn[ok]
-        nm = (mem[li] & ng[k]) | (np.int64(1) << k)
-        keep = _pareto([nm, k], tn, cn)
+        nm = fireset.add(mem[li] & ng[k], k)  # the new memory: (memory & ng[k]) | {k}
+        keep = _pareto(nm, k, tn, cn)
+        if beam is not None and len(keep) > beam:
+            score = cn[keep] + (0.0 if completion is None else completion(k[keep], tn[keep]))
+            keep = keep[np.argpartition(score, beam)[:beam]]
         total += len(keep)
         if total > cap or budget.expired(0.2):
             return None

@@ -18,17 +18,6 @@ import scipy.sparse as sp
 MIP_SETUP_S_PER_COLUMN = 1e-5
 
 
-def _bits(masks: npt.NDArray[np.int64], nf: int) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    """(column, fire) index pairs of the set bits."""
-    cols, fires = [], []
-    for k in range(nf):
-        sel = np.nonzero((masks >> k) & 1)[0]
-        cols.append(sel)
-        fires.append(np.full(len(sel), k, dtype=np.int64))
-    return np.concatenate(cols) if cols else np.zeros(0, dtype=np.int64), \
-        np.concatenate(fires) if fires else np.zeros(0, dtype=np.int64)
-
-
 @dataclass
 class PackingSolve:
     """One HiGHS solve of a set-packing model (:func:`_highs_packing`).

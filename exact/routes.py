@@ -51,13 +51,13 @@ import scipy.sparse as sp
 from instances import Instance, MissionState, Plan, Result, objectives
 from instances.objectives import Objective
 
-from . import backend
+from . import backend, fireset
 from .backend import Search
 from .branch_price import solve_phases
 from .incumbent import Routes, plan_key
 from .labelling import _columns, _Layers, _TooLarge, enumerate_routes
 from .options import RoutesOptions
-from .packing import _bits, _highs_packing
+from .packing import _highs_packing
 from .problem import Budget, Prepared
 from .progress import OnBound, OnIncumbent, reports_progress
 from .solvers import quiet
@@ -117,7 +117,7 @@ class Packing:
     kept_figure: int = 0
 
 
-def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.NDArray[np.int64],
+def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: fireset.Sets,
                 col_cost: npt.NDArray[np.float64], budget: Budget, seed: int,
                 reserve: float = 0.3, incumbent: list[int] | None = None) -> Packing:
     """Two-phase lexicographic set packing with LP reduced-cost fixing (exact).
@@ -135,7 +135,7 @@ def set_packing(prep: Prepared, col_uav: npt.NDArray[np.int64], col_mask: npt.ND
         return out
     t_in = time.perf_counter()
     cnt = np.zeros(N)
-    cc, ff = _bits(col_mask, nf)
+    cc, ff = fireset.members(col_mask, nf)
     np.add.at(cnt, cc, 1.0)
     rows = np.concatenate([ff, nf + col_uav])
     cols = np.concatenate([cc, np.arange(N)])
@@ -332,7 +332,7 @@ class RoutesBackend:
         enum_budget = Budget(None if limit is None else 0.6 * limit, search.started)
         layers: list[_Layers] = []
         mode = "enumerate"
-        if o.mode == "cg" or prep.nf > 62 or (o.mode == "auto" and prep.nf > ENUMERATE_MAX_FIRES):
+        if o.mode == "cg" or (o.mode == "auto" and prep.nf > ENUMERATE_MAX_FIRES):
             mode = "cg"
         else:
             try:
@@ -389,8 +389,7 @@ class RoutesBackend:
         inc_cols: list[int] | None = []
         for i, r in enumerate(ls):
             if r and inc_cols is not None:
-                mask = sum(1 << k for k in r)
-                hit = np.flatnonzero((col_uav == i) & (col_mask == mask))
+                hit = np.flatnonzero((col_uav == i) & fireset.equal(col_mask, fireset.of(r, prep.nf)))
                 inc_cols = inc_cols + [int(hit[0])] if hit.size else None
         res = set_packing(prep, col_uav, col_mask, col_cost, search.budget, search.seed,
                           incumbent=inc_cols or None)
