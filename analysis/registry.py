@@ -118,9 +118,10 @@ BUILTINS: tuple[MethodSpec, ...] = (EDF, CREDS, BASELINE, GREEDY, EXCHANGE, CBBA
                                     ROUTES, ENUMERATE)
 
 #: Heuristics whose plans start every exact method (those registered here): every built-in
-#: heuristic (milliseconds each at the paper's size), so that an exact method's plan is
-#: never lexicographically worse than any of theirs.
-START_HEURISTICS = ("creds-exchange", "edf", "greedy", "creds", "baseline", "cbba")
+#: heuristic, so that an exact method's plan is never lexicographically worse than any of
+#: theirs. The cheap ones first (milliseconds even at 500 fires, no compiled kernels), then
+#: the strongest, then the rest (:func:`analysis.runner.start_plans`).
+START_HEURISTICS = ("greedy", "edf", "creds-exchange", "creds", "baseline", "cbba")
 
 _specs: dict[str, MethodSpec] | None = None
 _problems: dict[str, str] = {}

@@ -4,7 +4,7 @@
 ``enumerate`` or a plug-in of kind ``exact``) so that a call
 
 1. first runs the heuristics :data:`~analysis.registry.START_HEURISTICS`
-   (``greedy``, ``creds``, ``baseline``, ``edf``, ``creds-exchange``, ``cbba``) with
+   (``greedy``, ``edf``, ``creds-exchange``, ``creds``, ``baseline``, ``cbba``) with
    the same ``objective``,
    ``seed``, ``state`` and ``observed``, and hands their plans to the backend
    as ``start_plans=[Plan, ...]`` (only if the caller passed none), with the
@@ -16,14 +16,14 @@
    plan's (and if it is, or the backend ignores them, the wrapper returns the
    better start plan under the backend's bound, or the trivial bound when it
    reports none; the fallback of a killed backend compares every start plan
-   too). Their time counts inside the time limit; they may
-   use at most :data:`HEURISTICS_SHARE` of it: they run in order and one is
-   not started once that share is spent (``info["runner"]["start_plans"]``
-   says ``skipped``). So the plan is never worse than any heuristic that ran,
-   which without a time limit is every one of them; at a short limit on a
-   large instance it is not (``routes`` with 2 s on
-   ``lib:scale/scale-50x500-s0`` runs ``greedy`` only, 333 fires, where
-   ``creds-exchange`` alone, in 1.2 s, mitigates 356);
+   too). Their time counts inside the time limit: each is given what is left of
+   :data:`HEURISTICS_SHARE` of it (at least :data:`MIN_SLICE_S`), and one is
+   skipped only once the whole limit is spent (:func:`start_plans`;
+   ``info["runner"]["start_plans"]`` gives each one's figures and seconds, or
+   ``skipped``). The cheap ones come first (milliseconds even at 500 fires), so
+   the plan is never worse than theirs at any limit; an anytime heuristic given
+   the whole limit alone can do better than its share here, at a short limit on
+   a large instance;
 2. with a time limit ``L``, runs the backend in a forked child process
    (:func:`run_watched`) told the time that is left, and kills it if it is
    still running at ``L + KILL_SHARE * max(1 s, 5 % of L)`` after the call
@@ -70,10 +70,17 @@ KILL_SHARE = 0.25
 #: Below this many seconds left after the heuristics, the backend is not started.
 MIN_BACKEND_S = 0.05
 
-#: Share of the time left at the call that the start heuristics may use (they run in
-#: order and the next one is skipped once it is spent: on the largest instances the time
-#: limit wins over the start plans).
+#: Share of the time left at the call that the start heuristics are given (each runs while
+#: the whole limit is not spent: :func:`start_plans`).
 HEURISTICS_SHARE = 0.5
+
+#: A start heuristic is not started with less than this many seconds left of the whole
+#: limit (loading a compiled planner's kernels alone takes a few tenths of a second).
+MIN_HEURISTIC_S = 0.25
+
+#: Least time limit a start heuristic is given (an anytime heuristic returns its plan at
+#: its limit, however short).
+MIN_SLICE_S = 0.05
 
 
 _ORIGIN: contextvars.ContextVar[float | None] = contextvars.ContextVar("creds_budget_origin",
@@ -259,25 +266,32 @@ def _reap(pid: int) -> None:
 # ---------------------------------------------------------------- start plans
 def start_plans(instance: Instance, *, objective: str, seed: int, state: MissionState | None,
                 observed: Any, time_limit: float | None,
-                heuristics: Sequence[str] | None = None) -> tuple[list[tuple[str, Plan]], dict[str, Any]]:
+                heuristics: Sequence[str] | None = None,
+                hard_limit: float | None = None) -> tuple[list[tuple[str, Plan]], dict[str, Any]]:
     """The plans of the registered start heuristics, and what happened (for ``info``).
 
-    They run in order while ``time_limit`` seconds (from this call) are not
-    spent; the others are skipped (on the largest instances the time limit
-    wins over the start plans). A heuristic that is not registered or fails
-    is skipped too (its error is in the returned info).
+    They run in order, each with what is left of ``time_limit`` seconds (from
+    this call), and at least :data:`MIN_SLICE_S`: an anytime heuristic returns
+    its best plan at its limit, the others finish in milliseconds. One is
+    skipped only once less than :data:`MIN_HEURISTIC_S` is left of ``hard_limit``
+    seconds (the call's whole limit; default ``time_limit``), so a short share
+    does not cost the fast ones their turn. A heuristic that is not registered or fails is skipped too (its
+    error is in the returned info).
     """
     from . import registry
 
     out: list[tuple[str, Plan]] = []
     info: dict[str, Any] = {}
     began = time.perf_counter()
+    hard = time_limit if hard_limit is None else hard_limit
     for h in registry.START_HEURISTICS if heuristics is None else heuristics:
         t = time.perf_counter()
-        left = None if time_limit is None else time_limit - (t - began)
-        if left is not None and left < MIN_BACKEND_S:
-            info[h] = {"skipped": "no time left"}
-            continue
+        left = None
+        if time_limit is not None:
+            if hard is not None and hard - (t - began) < MIN_HEURISTIC_S:
+                info[h] = {"skipped": "no time left"}
+                continue
+            left = max(MIN_SLICE_S, time_limit - (t - began))
         try:
             fn = registry.get(h)
             res = fn(instance, objective=objective, time_limit=left, seed=seed,
@@ -367,10 +381,10 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
             plans: list[Plan] = list(options["start_plans"] or [])
         else:
             # at most half of what is left: the backend (and a fallback) need the rest
-            h_limit = (None if limit is None
-                       else HEURISTICS_SHARE * (limit - (time.perf_counter() - origin)))
-            got, run["start_plans"] = start_plans(instance, objective=objective, seed=seed,
-                                                  state=state, observed=observed, time_limit=h_limit)
+            rest = None if limit is None else limit - (time.perf_counter() - origin)
+            got, run["start_plans"] = start_plans(
+                instance, objective=objective, seed=seed, state=state, observed=observed,
+                time_limit=None if rest is None else HEURISTICS_SHARE * rest, hard_limit=rest)
             plans = [p for _, p in got]
             if progress:
                 options["start_plans"] = plans

@@ -194,13 +194,22 @@ def test_ctrl_c_kills_the_child(exact_fake, tmp_path: Path) -> None:
     fn = exact_fake("fake_interrupted", backend)
     if threading.current_thread() is not threading.main_thread():
         pytest.skip("signals go to the main thread")
-    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
+    def interrupt_once_the_child_runs() -> None:
+        # the start heuristics run first, in this process (a second or more on a loaded
+        # machine): Ctrl-C is pressed once the child is running the backend
+        end = time.perf_counter() + 20
+        while not pidfile.exists() and time.perf_counter() < end:
+            time.sleep(0.02)
+        time.sleep(0.2)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    timer = threading.Thread(target=interrupt_once_the_child_runs, daemon=True)
     t = time.perf_counter()
+    timer.start()
     with pytest.raises(KeyboardInterrupt):
         fn(load("paper-example"), time_limit=30.0)
-    timer.cancel()
-    assert time.perf_counter() - t < 10
+    timer.join()
+    assert time.perf_counter() - t < 25
     pid = int(pidfile.read_text())
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)  # killed and reaped
