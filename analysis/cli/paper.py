@@ -50,10 +50,13 @@ rerunning the command only runs what is missing.""")
               help="Rerun this many random stored missions and compare (reproducibility).")
 @click.option("--progress/--no-progress", default=None, help="Progress bar on stderr.")
 @click.option("--exact", "exact", default=None, metavar="METHOD",
-              help="Also solve every FO study instance with this exact method (e.g. routes): "
-                   "the optimal ceiling table.")
+              help="Also solve every FO study instance and every instance of the scalability "
+                   "figure with this exact method (e.g. routes): the optimal ceiling.")
 @click.option("--exact-time-limit", type=FiniteFloat(min=0, min_open=True, max=1e6),
               default=60.0, show_default=True, help="Seconds per exact solve.")
+@click.option("--exact-scal-runs", type=click.IntRange(min=0), default=None,
+              help="With --exact: solve the first this many runs per point of the scalability "
+                   "figure exactly (its optimal ceiling) [default: all --scal-runs]; 0 skips it.")
 @click.option("--methods", default="baseline,creds,creds-exchange,cbba", show_default=True,
               help="Planners of the study missions: the paper's two (the reproduction), "
                    "creds-exchange and the CBBA peer beside them (paired against CREDS); any "
@@ -73,8 +76,8 @@ rerunning the command only runs what is missing.""")
 def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: int | None,
             scheduler: str | None, spread_rate: float | None, name: str, notes: str | None,
             no_run: bool, verify: int, progress: bool | None, exact: str | None,
-            exact_time_limit: float, methods: str, range_runs: int | None,
-            ablation_runs: int | None, sweep_runs: int | None, belief_runs: int | None) -> None:
+            exact_time_limit: float, exact_scal_runs: int | None, methods: str,
+            range_runs: int | None, ablation_runs: int | None, sweep_runs: int | None, belief_runs: int | None) -> None:
     from analysis import registry
     from analysis.paper import DEFAULT_METHODS, run_study, write_outputs
 
@@ -108,6 +111,8 @@ def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: in
             raise ValueError(f"--exact: {exact!r} is not an exact method; choose one of "
                              f"{', '.join(registry.names('exact'))}")
         cmd += f" --exact {exact} --exact-time-limit {exact_time_limit:g}"
+        if exact_scal_runs is not None:
+            cmd += f" --exact-scal-runs {exact_scal_runs}"
     info = None
     if scheduler is not None and not no_run:
         from analysis.campaign import check_scheduler
@@ -117,7 +122,8 @@ def command(runs: int, scal_runs: int | None, out: str, db: str | None, jobs: in
         Path(out).mkdir(parents=True, exist_ok=True)
         info = run_study(dbp, runs=runs, scal_runs=scal, jobs=jobs or os.cpu_count() or 1,
                          scheduler=scheduler, progress=progress, spread_rate=spread_rate,
-                         exact=exact, exact_time_limit=exact_time_limit, methods=chosen,
+                         exact=exact, exact_time_limit=exact_time_limit,
+                         exact_scal_runs=exact_scal_runs, methods=chosen,
                          range_runs=range_runs, ablation_runs=ablation_runs,
                          sweep_runs=sweep_runs, belief_runs=belief_runs)
         click.echo(f"study: {info['run_now']} runs now, {info['already_stored']} already stored, "

@@ -98,10 +98,13 @@ from .sections.losses import loss_table
 from .sections.messages import messages_table
 from .sections.po_sharing import po_sharing_table
 from .sections.scalability import (
+    SCAL_METHODS,
     SCAL_QUENCH,
     SCAL_RATIOS,
     SCAL_SPEED,
     scalability_cap,
+    scalability_exact_tasks,
+    scalability_instances,
     scalability_table,
     scalability_tasks,
 )
@@ -125,14 +128,15 @@ __all__ = [
     "ABLATION_COSTS", "ABLATION_FIRES", "BELIEF_FACTORS", "BELIEF_FIRES", "CAL_FIT_SET", "CAL_SETS",
     "CHI2_95_2DOF", "COMM_RANGE", "DEADLOCK_FIRES", "DEADLOCK_VARIANTS", "DEFAULT_METHODS",
     "EXCHANGE", "FIRES", "HOP_DT", "METHODS", "MISSION", "OBS", "OBS_ORDER", "PAPER_RUNS", "PEER",
-    "PUBLISHED", "RANGE", "RANGE_METHODS", "SCAL_QUENCH", "SCAL_RATIOS", "SCAL_SPEED",
+    "PUBLISHED", "RANGE", "RANGE_METHODS", "SCAL_QUENCH", "SCAL_METHODS", "SCAL_RATIOS", "SCAL_SPEED",
     "SCENARIO_LAYOUTS", "SCENARIO_RATES", "SECTIONS", "SHARED", "STUDY_SETS", "SWEEP_METHODS",
     "SWEEP_RATES", "TABLES", "TEAMS", "Page", "Section", "Study", "ablation_table",
     "ablation_tasks", "belief_table", "belief_tasks", "calibration", "cell_figures",
     "centre_sets", "claims", "convergence_figures", "convergence_table", "deadlock_claims",
     "deadlock_tasks", "grid", "indices_table", "layout_tag", "loss_table", "machine",
     "messages_table", "method_options", "paired_stats", "paired_table", "paper_options",
-    "po_sharing_table", "published", "run_study", "scalability_cap", "scalability_table",
-    "scalability_tasks", "scenario_fit", "scenario_tasks", "scenario_zscores", "study_tasks",
+    "po_sharing_table", "published", "run_study", "scalability_cap", "scalability_exact_tasks",
+    "scalability_instances", "scalability_table", "scalability_tasks", "scenario_fit",
+    "scenario_tasks", "scenario_zscores", "study_tasks",
     "success_table", "sweep_convergence", "sweep_table", "sweep_tasks", "tables", "wilson",
     "write_outputs"]

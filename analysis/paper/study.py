@@ -14,6 +14,7 @@ from analysis.store import ResultsStore
 from .constants import DEFAULT_METHODS
 from .section import Study
 from .sections import SECTIONS
+from .sections.scalability import EXACT_PART
 from .tasks import spread_rate_of
 
 
@@ -21,7 +22,8 @@ def grid(runs: int, scal_runs: int, *, range_runs: int | None = None,
          ablation_runs: int | None = None, sweep_runs: int | None = None,
          belief_runs: int | None = None, spread_rate: float | None = None,
          methods: Sequence[str] = DEFAULT_METHODS, exact: str | None = None,
-         exact_time_limit: float = 60.0) -> tuple[list[Task], dict[str, int]]:
+         exact_time_limit: float = 60.0,
+         exact_scal_runs: int | None = None) -> tuple[list[Task], dict[str, int]]:
     """Every mission of the study, and the runs per cell of each part.
 
     Defaults from ``runs`` (the main tables' runs per cell, FO of every
@@ -36,14 +38,18 @@ def grid(runs: int, scal_runs: int, *, range_runs: int | None = None,
     section of :data:`~analysis.paper.sections.SECTIONS` gives its parts'
     sizes and its tasks; with ``exact`` (an exact method, e.g. ``routes``),
     every FO study instance is also solved exactly with ``exact_time_limit``
-    seconds (:mod:`analysis.ceiling`).
+    seconds (:mod:`analysis.ceiling`), and so is every instance of the
+    scalability figure, or its first ``exact_scal_runs`` runs per point
+    (:func:`~analysis.paper.scalability_exact_tasks`).
     """
     study = Study(runs, scal_runs, spread_rate=spread_rate, methods=tuple(methods), exact=exact,
                   exact_time_limit=exact_time_limit)
     for section in SECTIONS:
         study.counts.update(section.sizes(study))
     given = {"range": range_runs, "ablation": ablation_runs, "sweep": sweep_runs,
-             "belief": belief_runs}
+             "belief": belief_runs,
+             EXACT_PART: min(exact_scal_runs, scal_runs) if exact and exact_scal_runs is not None
+             else None}
     study.counts.update({k: v for k, v in given.items() if v is not None})
     tasks = [t for section in SECTIONS for t in section.tasks(study)]
     return tasks, study.counts
@@ -52,7 +58,7 @@ def grid(runs: int, scal_runs: int, *, range_runs: int | None = None,
 def run_study(db: str | os.PathLike[str], *, runs: int, scal_runs: int, jobs: int = 1,
               scheduler: Any = None, resume: bool = True, progress: bool | None = None,
               spread_rate: float | None = None, exact: str | None = None,
-              exact_time_limit: float = 60.0,
+              exact_time_limit: float = 60.0, exact_scal_runs: int | None = None,
               methods: Sequence[str] = DEFAULT_METHODS, range_runs: int | None = None,
               ablation_runs: int | None = None, sweep_runs: int | None = None,
               belief_runs: int | None = None) -> dict[str, Any]:
@@ -63,11 +69,13 @@ def run_study(db: str | os.PathLike[str], *, runs: int, scal_runs: int, jobs: in
     With ``exact`` (an exact method, e.g. ``routes``), every FO study
     instance is also solved exactly with ``exact_time_limit`` seconds, beside
     the static plans of CREDS, the baseline and the other ``methods``
-    (:mod:`analysis.ceiling`): the optimal ceiling.
+    (:mod:`analysis.ceiling`): the optimal ceiling; so is every instance of
+    the scalability figure, or its first ``exact_scal_runs`` runs per point.
     """
     tasks, counts = grid(runs, scal_runs, range_runs=range_runs, ablation_runs=ablation_runs,
                          sweep_runs=sweep_runs, belief_runs=belief_runs, spread_rate=spread_rate,
-                         methods=methods, exact=exact, exact_time_limit=exact_time_limit)
+                         methods=methods, exact=exact, exact_time_limit=exact_time_limit,
+                         exact_scal_runs=exact_scal_runs)
     t0 = time.perf_counter()
     sr = spread_rate_of(spread_rate)
     with ResultsStore(db) as st:
