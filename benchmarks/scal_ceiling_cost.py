@@ -6,9 +6,9 @@ per ratio, fire centres of set 1) through the campaign runner, one process,
 into a temporary store: first the heuristics' static plans (their total time
 is printed), then the exact solves, printing per instance the status, the
 fires mitigated, the count bound, the wall time and the start heuristics'
-time, then per ratio the proven
-count and the median and maximum time. The load average (``os.getloadavg``)
-is printed before and after every run, since the machine is shared.
+time, then per ratio the proven count and the median and maximum time. The
+load average (``os.getloadavg``) is printed before and after every run, since
+the machine is shared.
 
 Run::
 
@@ -17,7 +17,14 @@ Run::
         --speeds 30 --quench 30
 
 Results are also written as JSON to ``benchmarks/results/scal_ceiling_cost.json``
-(``--out``), one object per instance and the settings.
+(``--out``), one object per instance and the settings. ``--estimate FILE ...``
+runs nothing: it reads such files and estimates the wall time of the whole
+grid's exact runs (7 configurations x 10 ratios x ``--grid-runs`` runs on
+``--jobs`` workers) from the mean time per ratio over the measured instances
+(ratios not measured: the time limit)::
+
+    .venv/bin/python benchmarks/scal_ceiling_cost.py --estimate benchmarks/results/scal_ceiling_cost_*.json \\
+        --grid-runs 20 --jobs 2
 """
 
 from __future__ import annotations
@@ -46,7 +53,14 @@ def main() -> None:
     ap.add_argument("--method", default="routes")
     ap.add_argument("--limit", type=float, default=60.0, help="seconds per solve (the paper's default)")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "scal_ceiling_cost.json"))
+    ap.add_argument("--estimate", nargs="+", default=None, metavar="FILE",
+                    help="estimate the grid's wall time from these result files; run nothing")
+    ap.add_argument("--grid-runs", type=int, default=20, help="with --estimate: runs per point")
+    ap.add_argument("--jobs", type=int, default=2, help="with --estimate: parallel workers")
     a = ap.parse_args()
+    if a.estimate:
+        estimate(a.estimate, a.grid_runs, a.jobs, a.limit)
+        return
     tasks = scalability_exact_tasks(a.runs, a.method, a.limit, ratios=a.ratios,
                                     quench_rates=a.quench, speeds=a.speeds)
     exact = [t for t in tasks if t.group.startswith("scal-exact-")]
@@ -87,6 +101,22 @@ def main() -> None:
                                        "static_plans": len(static), "static_s": round(static_s, 1),
                                        "cpus": os.cpu_count(), "rows": rows}, indent=1) + "\n",
                            encoding="utf-8")
+
+
+def estimate(files: list[str], grid_runs: int, jobs: int, limit: float) -> None:
+    """Print the estimated wall time of the grid's exact runs from measured result files."""
+    rows = [r for f in files for r in json.loads(Path(f).read_text(encoding="utf-8"))["rows"]]
+    total = 0.0
+    for ratio in range(1, 11):
+        ts = [r["runtime_s"] for r in rows if r["n_fires"] == 5 * ratio]
+        proven = sum(r["mitigated"] >= math.floor(r["bound_mitigated"] + 1e-9)
+                     for r in rows if r["n_fires"] == 5 * ratio)
+        mean = statistics.mean(ts) if ts else limit
+        total += mean * 7 * grid_runs
+        print(f"ratio {ratio:2d} ({5 * ratio} fires): {len(ts)} measured, count proven on {proven}, "
+              f"mean {mean:.1f} s")
+    print(f"{7 * 10 * grid_runs} exact solves: {total:.0f} s in one process, "
+          f"about {total / jobs / 3600:.1f} h on {jobs} workers")
 
 
 if __name__ == "__main__":

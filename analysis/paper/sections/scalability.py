@@ -292,7 +292,10 @@ def _exact_lines(page: Page, scal: pd.DataFrame) -> list[str]:
         "cell then gives the band up to the best plan found (`lo-hi`; dotted band in the "
         "figure). CREDS' and the baseline's static plans on the same instances (their "
         "missions' plans, counted as if the mission went on after the first loss) give their "
-        "share of fires not saved.", "",
+        "share of fires not saved."
+        + (" The failure table's CREDS and baseline columns are over all their missions per "
+           "point, the optimum's over the solved instances only."
+           if (scal["exact_instances"] < scal["runs"]).any() else ""), "",
         "Fires not saved (%), mean over the instances: CREDS / baseline / optimum:", "",
         to_markdown(_cells(scal, ["creds_lost_pct", "baseline_lost_pct"], "optimal_lost_pct"), 0), "",
         "Instances with the count proven / instances solved, per point:", "",

@@ -158,3 +158,20 @@ def test_without_exact_runs_the_table_has_no_optimum_columns() -> None:
                                  "converged_pct", "baseline_runs", "baseline_failure_pct"]
     creds_only = paper.scalability_table(pd.DataFrame(rows[:1]))
     assert "baseline_failure_pct" not in creds_only and creds_only.iloc[0]["failure_pct"] == 100.0
+
+
+def test_page_of_a_partly_solved_grid_states_the_bound_and_the_subset(tmp_path: Path) -> None:
+    from analysis.paper.section import Page
+    from analysis.paper.sections import scalability
+
+    second = [{**r, "instance_hash": "h2"} for r in _rows(9.0, "optimal")
+              if r["instance_group"] == "scal-v20-q20"]  # a second run: missions only
+    page = Page(pd.DataFrame(_rows(9.5, "time_limit") + second), tmp_path, db=tmp_path / "x.db",
+                meta={})
+    text = "\n".join(scalability.write(page))
+    assert "proven on **0 of 1 instances**" in text and "`routes` (time limit 60 s" in text
+    assert "over the solved instances only" in text
+    assert "| 20 | 20 | 100 / 100 / 100 |" in text  # failure: CREDS / baseline / optimum
+    assert "| 20 | 20 | 40 / 50 / 10-30 |" in text  # fires not saved, the optimum's band
+    assert "| 20 | 20 | 0/1 |" in text
+    assert (tmp_path / "paper_scalability.png").stat().st_size > 0
