@@ -95,7 +95,9 @@ def main() -> None:
     for n in sorted({r["n_fires"] for r in rows}):
         g = [r for r in rows if r["n_fires"] == n]
         ts = [r["runtime_s"] for r in g]
-        print(f"{n} fires: {sum(r['status'] == 'optimal' for r in g)}/{len(g)} proven, "
+        counted = sum(r["mitigated"] >= math.floor(r["bound_mitigated"] + 1e-9) for r in g)
+        print(f"{n} fires: {sum(r['status'] == 'optimal' for r in g)}/{len(g)} optimal, "
+              f"count proven on {counted}, "
               f"median {statistics.median(ts):.1f} s, max {max(ts):.1f} s")
     Path(a.out).write_text(json.dumps({"settings": vars(a), "machine": platform.node(),
                                        "static_plans": len(static), "static_s": round(static_s, 1),
