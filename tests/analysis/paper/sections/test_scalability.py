@@ -175,3 +175,21 @@ def test_page_of_a_partly_solved_grid_states_the_bound_and_the_subset(tmp_path: 
     assert "| 20 | 20 | 40 / 50 / 10-30 |" in text  # fires not saved, the optimum's band
     assert "| 20 | 20 | 0/1 |" in text
     assert (tmp_path / "paper_scalability.png").stat().st_size > 0
+
+
+def test_cli_passes_exact_scal_runs_and_quotes_it(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    from tests.analysis.cli_helpers import one_line_error, run_cli
+
+    got: dict[str, object] = {}
+    monkeypatch.setattr(paper, "run_study", lambda db, **kw: got.update(kw) or {
+        "run_now": 0, "already_stored": 0, "failed": 0, "elapsed_s": 0.0})
+    monkeypatch.setattr(paper, "write_outputs", lambda db, out, **kw: got.update(command=kw["command"]) or {})
+    code, _, err = run_cli(["paper", "--runs", "2", "--scal-runs", "4", "--out", str(tmp_path),
+                            "--exact", "routes", "--exact-scal-runs", "3", "--no-progress"], capsys)
+    assert code == 0, err
+    assert got["exact_scal_runs"] == 3 and got["exact"] == "routes"
+    assert "--exact routes --exact-time-limit 60 --exact-scal-runs 3" in str(got["command"])
+    code, _, err = run_cli(["paper", "--out", str(tmp_path), "--exact-scal-runs", "-1"], capsys)
+    assert code == 2 and "--exact-scal-runs" in err
+    one_line_error(err)
