@@ -110,7 +110,6 @@ def scalability_cap(n_uavs: int, n_fires: int) -> int:
     return max(3 * int(n_uavs), 3 * -(-int(n_fires) // int(n_uavs)))
 
 
-
 #: A point of the figure.
 KEYS = ["speed", "quench_rate", "ratio"]
 #: Group of a scalability run: ``scal-v<speed>-q<quench>`` (missions), ``scal-exact-...`` or
@@ -218,7 +217,10 @@ EXACT_PART = "scalability exact"
 
 
 def sizes(study: Study) -> dict[str, int]:
-    """Runs per point of the figure: ``--scal-runs``; with ``--exact``, exact runs of as many (all)."""
+    """Runs per point of the figure: ``--scal-runs``, and with ``--exact`` as many exact runs.
+
+    :func:`~analysis.paper.grid` takes fewer from ``--exact-scal-runs``.
+    """
     out = {"scalability": study.scal_runs}
     if study.exact and study.scal_runs > 0:
         out[EXACT_PART] = study.scal_runs
