@@ -241,6 +241,8 @@ DECLARED: dict[str, tuple[Option, ...]] = {
                choices=("auto", "enumerate", "cg")),
         Option("max_columns", "int", 400_000, "columns of branch-and-price", lo=1, hi=_BIG),
         Option("ng_size", "int", 8, "ng-route neighbourhood size", lo=1, hi=64),
+        Option("count_only", "bool", False, "stop once the count is proven (branch-and-price: "
+               "no figure phase)"),
     ),
     "enumerate": (
         Option("max_fires", "int", 8, "free fires allowed (the run time grows factorially)",

@@ -634,6 +634,7 @@ class Phase:
 
 def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, seed: int,
                  count_ub: int, info: dict[str, Any], max_columns: int = MAX_COLUMNS,
+                 count_only: bool = False,
                  ng_size: int = 8) -> tuple[list[list[int]], int, float | None, bool, str]:
     """Both phases; returns ``(routes, count upper bound (free fires), figure lower bound
     (free part), proven, reason)``."""
@@ -663,6 +664,8 @@ def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, see
         count_proven = count_ub <= k_inc
         if not count_proven:
             return routes, count_ub, None, False, "count: " + res.reason
+    if count_only:
+        return routes, count_ub, None, False, "count only"
     if prep.objective not in ("area", "sum_start"):
         # the makespan is not priced: only the incumbent is improved (exact pair moves)
         sub = Budget(max(0.5, min(0.5 * budget.remaining(), 10.0)))

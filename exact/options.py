@@ -145,6 +145,7 @@ class RoutesOptions(BackendOptions):
     mode: str = "auto"
     max_columns: int = 400_000
     ng_size: int = 8
+    count_only: bool = False
 
     @classmethod
     def from_mapping(cls, options: Mapping[str, Any], seed: int = 0) -> RoutesOptions:

@@ -414,7 +414,7 @@ class RoutesBackend:
         count_ub = search.count_ub - prep.base_count
         routes, cub, fig_lb, proven, reason = solve_phases(
             prep, search.inc.routes, budget, search.seed, count_ub, search.info,
-            max_columns=int(o.max_columns), ng_size=int(o.ng_size))
+            max_columns=int(o.max_columns), ng_size=int(o.ng_size), count_only=bool(o.count_only))
         search.inc.offer(routes)
         search.info["stop_reason"] = reason
         search.count_ub = prep.base_count + cub
@@ -467,7 +467,9 @@ def solve(
     **options
         ``max_labels`` (int, default 1,500,000), ``force_cg`` (bool: skip the
         enumeration, for testing the bound), ``mode`` (``auto``, ``enumerate``
-        or ``cg``), ``max_columns`` and ``ng_size`` (branch-and-price).
+        or ``cg``), ``max_columns`` and ``ng_size`` (branch-and-price), ``count_only``
+        (bool: branch-and-price stops once the count is proven, without its figure
+        phase; the status is then ``feasible``, the count bound proven).
 
     Returns
     -------

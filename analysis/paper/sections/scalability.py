@@ -94,8 +94,10 @@ def scalability_exact_tasks(runs: int, method: str, time_limit: float, *,
                                                 ratios=ratios, quench_rates=quench_rates,
                                                 speeds=speeds):
         tail = group.removeprefix("scal-")
+        # the ceiling needs the count alone: routes stops once it is proven
+        exact_options = {"count_only": True} if method == "routes" else {}
         tasks.append(make_task(inst, method, kind="solve", seed=0, group=f"scal-exact-{tail}",
-                               time_limit=time_limit))
+                               time_limit=time_limit, options=exact_options))
         tasks += [make_task(inst, m, kind="solve", seed=k, group=f"scal-static-{tail}",
                             options=_options(m, inst)) for m in methods]
     return tasks
