@@ -25,6 +25,9 @@ Sets (each a folder with the instance files, ``index.csv`` in the format of
     10 UAVs x 50 fires at the paper's density (a square of side 1000 sqrt(2) m),
     both teams, runs 0-4 each (10 instances); best values from the heuristics
     and ``routes`` (run with ``--exact-time-limit``; the shipped set: 300 s).
+``paper-xl``
+    20 UAVs x 100 fires at the paper's density (a 2000 m square), both teams,
+    runs 0-4 each (10 instances); best values from the heuristics and ``routes``.
 ``scale``
     Large instances for runtime studies: 5x50, 10x100, 20x200 and 50x500
     (UAVs x fires), 3 seeds each, the area growing with the team so that the
@@ -34,7 +37,10 @@ Sets (each a folder with the instance files, ``index.csv`` in the format of
 ``best.csv`` has one row per instance: the best plan found by any method run
 (``best_method``, its figures and routes as JSON), whether it is a proven
 optimum (``proven``), and the tightest bound proven (``bound_mitigated``,
-``bound_area``). The canonical objective is used throughout (most fires
+``bound_area``); for a proven one the exact methods whose runs proved it
+(``certified_by``) and the fastest proof's seconds (``proof_s``), for an open
+one the count bound's gap to the best plan (``count_gap``) and the exact runs'
+longest seconds (``exact_s``). The canonical objective is used throughout (most fires
 mitigated, then least destroyed area). Runs are stored in ``--db``
 (resumable: rerunning only runs what is missing).
 """
@@ -91,6 +97,17 @@ def paper_large() -> list[Instance]:
     return out
 
 
+def paper_xl() -> list[Instance]:
+    """20 UAVs x 100 fires at the paper's density (four times the team and the area), 5 runs per team."""
+    side = 1000.0 * math.sqrt(4.0)
+    out = []
+    for team in ("homogeneous", "heterogeneous"):
+        for r in range(5):
+            out.append(generators.paper(100, team, run=r, set_seed=0, n_uavs=20, width=side,
+                                        height=side))
+    return out
+
+
 def scale() -> list[Instance]:
     out = []
     for m, n in ((5, 50), (10, 100), (20, 200), (50, 500)):
@@ -106,8 +123,9 @@ SETS: dict[str, tuple[Callable[[], list[Instance]], tuple[str, ...], tuple[str, 
     "tiny": (tiny, HEURISTICS, EXACT, "Tiny instances, 2-3 UAVs x 4-6 fires, every optimum certified by enumeration"),
     "paper": (paper, HEURISTICS, ("routes", "cpsat"), f"The CREDS paper's Monte-Carlo settings, spread rate {generators.PAPER_SPREAD_RATE:g} m/s (PAPER_SPREAD_RATE at build time)"),
     "paper-large": (paper_large, HEURISTICS, ("routes",), f"The paper's settings at twice the size: 10 UAVs x 50 fires in a {1000 * math.sqrt(2):.0f} m square (the paper's density), both teams, spread rate {generators.PAPER_SPREAD_RATE:g} m/s; best known values from the heuristics and `routes` (branch-and-price)"),
-    "scale": (scale, ("edf", "creds", "baseline", "greedy", "creds-exchange", "cbba"), (),
-              "Scale set, 5x50 up to 50x500 (UAVs x fires), best known values from heuristics only"),
+    "paper-xl": (paper_xl, HEURISTICS + ("creds-exchange", "cbba"), ("routes",), f"The paper's settings at four times the size: 20 UAVs x 100 fires in a 2000 m square (the paper's density), both teams, spread rate {generators.PAPER_SPREAD_RATE:g} m/s; best known values from the heuristics and `routes` (branch-and-price)"),
+    "scale": (scale, ("edf", "creds", "baseline", "greedy", "creds-exchange", "cbba"), ("routes",),
+              "Scale set, 5x50 up to 50x500 (UAVs x fires), best known values from the heuristics and `routes` (branch-and-price; proven or bounded)"),
 }
 
 
@@ -173,6 +191,13 @@ def best_index(name: str, insts: list[Instance], db: Path) -> list[dict[str, Any
             "bound_method": "" if ref is None else ref["ref_method"],
             "methods_run": ",".join(sorted(g["method"].unique())),
             "exact_runs": int(len(b)),
+            # every exact method whose run proved the optimum, and the fastest proof
+            "certified_by": ",".join(sorted(opt["method"].unique())) if proven else "",
+            "proof_s": repr(round(float(opt["runtime_s"].min()), 3)) if proven and len(opt) else "",
+            # unproven: the count bound's gap to the best plan, and the exact runs' longest time
+            "count_gap": "" if proven or ref is None or best is None
+            else int(ref["ref_mitigated"]) - int(best.mitigated),
+            "exact_s": repr(round(float(b["runtime_s"].max()), 3)) if len(b) else "",
             "best_routes": "" if best is None else json.dumps(best.routes, sort_keys=True),
         })
     return rows
@@ -194,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"build_library: unknown set {name!r}; choose from {', '.join(SETS)}", file=sys.stderr)
             return 2
         make, heur, exact, desc = SETS[name]
-        if name in ("paper", "paper-large") and args.exact is not None:
+        if name in ("paper", "paper-large", "paper-xl", "scale") and args.exact is not None:
             exact = () if args.exact == "none" else tuple(args.exact.split(","))
         insts = make()
         folder = write_set(name, insts)
