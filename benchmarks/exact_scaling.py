@@ -39,7 +39,7 @@ import time
 from pathlib import Path
 
 from analysis import registry
-from instances import generators, objectives
+from instances import evaluate, generators, objectives
 
 #: backend -> largest number of fires it is run on by default (beyond, it is hopeless
 #: within the limit and would only burn shared CPU)
@@ -87,7 +87,7 @@ def main() -> None:
                 if n > (DEFAULT_MAX_FIRES[backend] if args.max_fires is None else args.max_fires):
                     continue
                 fn = registry.get(backend)
-                times, gaps, proven, counts = [], [], 0, []
+                times, gaps, proven, counts, valid = [], [], 0, [], 0
                 loads = []
                 for r, inst in enumerate(insts):
                     load0 = os.getloadavg()[0]
@@ -101,12 +101,18 @@ def main() -> None:
                     g = _gap(res)
                     gaps.append(g)
                     counts.append(f"{res.figures['mitigated']}/{res.bound['mitigated']}")
+                    # the plan re-scored by the evaluator, every fire served at most once
+                    served = [k for route in res.plan.routes for k in route]
+                    ok_plan = (evaluate(inst, res.plan).figures() == res.figures
+                               and len(served) == len(set(served)))
+                    valid += ok_plan
                     rec = {"backend": backend, "size": size, "team": team, "run": r,
                            "status": str(res.status), "load_before": load0,
                            "load_after": os.getloadavg()[0],
                            "wall_s": wall, "mitigated": res.figures["mitigated"],
                            "area": res.figures["area"], "bound": res.bound, "gap": g,
-                           "limit": args.limit, "machine": machine, "info_mode": res.info.get("mode")}
+                           "limit": args.limit, "machine": machine, "info_mode": res.info.get("mode"),
+                           "valid_plan": ok_plan}
                     fh.write(json.dumps(rec, default=float) + "\n")
                     fh.flush()
                     b = best.setdefault(r, {"key": (1, math.inf), "bound": None})
@@ -120,7 +126,7 @@ def main() -> None:
                 mg = statistics.median(finite) if finite else math.nan
                 line = (f"{backend:10} {size:6} {proven:>3}/{len(insts):<3} "
                         f"{statistics.median(times):>9.2f} {mg:>11.2e} {','.join(counts):>10}"
-                        f"  {team} times {','.join(f'{x:.1f}' for x in times)}"
+                        f"  {team} valid {valid}/{len(insts)} times {','.join(f'{x:.1f}' for x in times)}"
                         f" load {min(loads):.1f}-{max(loads):.1f}")
                 print(line, flush=True)
                 rows.append(line)

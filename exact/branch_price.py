@@ -66,6 +66,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
+from .bounds import Bound, trivial_figure_bound
 from .bp_master import Master
 from .bp_pricing import CompletionBound, enumerate_rc
 from .incumbent import keep_better, plan_key
@@ -258,6 +259,8 @@ class Phase:
                 lb, m_i, new, known = res
                 if lb > best.lb:
                     best.lb, best.y, best.sigma, best.m = lb, y, sigma, m_i
+                    if self.stats["nodes"] == 1:
+                        self._report_root_bound(lb)
                 LOG.info("%s node %d iteration %d: LP %.6g, bound %.6g, incumbent %.6g, %d columns",
                          "count" if self.count_phase else "figure", self.stats["nodes"],
                          self.stats["cg_iterations"], lp.value, best.lb, self.ub,
@@ -279,6 +282,22 @@ class Phase:
                 best.converged = True
                 break
         return best
+
+    def _report_root_bound(self, lb: float) -> None:
+        """Send the root's Lagrangian bound to the solve's ``on_bound`` as it improves.
+
+        It bounds the whole phase: in the count phase the count (the figure part is
+        the trivial bound at the incumbent's count), in the figure phase the figure
+        at the proven count. A run killed later keeps it.
+        """
+        prep = self.prep
+        inc = prep.base_count + sum(len(r) for r in self.routes)
+        if self.count_phase:
+            count = prep.base_count + max(0, int(math.floor(-lb + 1e-6)))
+            b = Bound(max(count, inc), trivial_figure_bound(prep, inc), inc)
+        else:
+            b = Bound(inc, prep.offset + lb, inc)
+        prep.progress.bound(b.as_dict(prep.objective))
 
     def _price_all(self, sub: Prepared, node: Node, y: FloatArray, sigma: float,
                    beam: int | None = None,

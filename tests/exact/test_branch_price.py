@@ -178,3 +178,25 @@ def test_late_ignitions_waits_and_unsavable_fires():
         for cap in (400_000, 1):
             res = routes.solve(inst, observed=mask, mode="cg", max_columns=cap, time_limit=30)
             _same_optimum(res, ref, inst, f"{name} cap {cap}")
+
+
+def test_root_bounds_are_reported_as_they_improve_and_are_valid():
+    """Branch-and-price sends each better root bound to ``on_bound`` (a killed run keeps the
+    last one); every one holds against the optimum of the full route enumeration."""
+    # fast fires: not every one can be saved, so the count phase runs too
+    inst = generators.paper(10, "heterogeneous", run=2, n_uavs=3, spread_rate=0.15)
+    ref = routes.solve(inst, mode="enumerate")  # the set packing over every route
+    assert ref.status == Status.OPTIMAL and ref.info["mode"] == "enumerate"
+    opt_count, opt_area = ref.figures["mitigated"], ref.figures["area"]
+    assert opt_count < inst.n_fires
+    seen: list[dict] = []
+    res = routes.solve(inst, mode="cg", time_limit=120, on_bound=seen.append)
+    assert res.info["mode"] == "cg"
+    assert len(seen) > 2  # more than the two phase-end reports of the skeleton
+    for b in seen:
+        assert b["mitigated"] >= opt_count
+        if b["count_proven"] and b["min_count"] >= opt_count:
+            assert b["area"] <= opt_area * (1 + 1e-9)
+    if res.status == Status.OPTIMAL:
+        assert res.figures["mitigated"] == opt_count
+        assert abs(res.figures["area"] - opt_area) <= 1e-6 * opt_area
