@@ -232,6 +232,10 @@ DECLARED: dict[str, tuple[Option, ...]] = {
         _NETWORK[2],
         Option("network_margins", "pair", [0.08, 0.03], "guessed cutoffs of the finer levels "
                "of a large network (relative)", lo=0.0, hi=10.0, lo_open=True),
+        Option("network_memory", "bool", True, "network walks remember the fire they left "
+               "(no immediate return): tighter bound"),
+        Option("cutoff", "bool", False, "certify the best start plan: prove that no plan "
+               "is better (optimal) or report the bound reached"),
     ),
     "routes": (
         Option("max_labels", "int", 1_500_000, "labels enumerated before column generation",

@@ -137,6 +137,8 @@ class NetworkGuide:
         self.guess = float(options.network_guess)
         self.margins = margins
         self.stop_reserve = stop_reserve
+        #: fire-remembering walks (exact.network_memory), for a backend whose options ask for them
+        self.memory = bool(getattr(options, "network_memory", False))
         self.cache: dict[float, dict[str, TimeNetwork]] = {}  # coarse levels, kept across rebuilds
         #: the network of every plan within the incumbent (or the cutoff it holds), or None
         self.net: TimeNetwork | None = None
@@ -156,7 +158,7 @@ class NetworkGuide:
             got = pruned_network(s.prep, res, incumbent, s.k_goal, self.max_arcs,
                                  time_limit=s.budget.remaining() * 0.5,
                                  margins=(self.margins[0], self.margins[1]),
-                                 cache=self.cache.setdefault(res, {}))
+                                 cache=self.cache.setdefault(res, {}), memory=self.memory)
             if got is not None or s.budget.expired(self.stop_reserve):
                 break
         if got is None or got.lagrangian_bound is None:

@@ -119,7 +119,7 @@ class MilpOptions(NetworkOptions):
 
 @dataclass(frozen=True)
 class CpsatOptions(NetworkOptions):
-    """``cpsat``: time resolution, tolerance, threads, rounds, warm start, the network."""
+    """``cpsat``: time resolution, tolerance, threads, rounds, warm start, the network, cutoff mode."""
 
     method: ClassVar[str] = "cpsat"
     resolution: float = RESOLUTION
@@ -129,6 +129,8 @@ class CpsatOptions(NetworkOptions):
     warm_start: bool = False
     linearization_level: int | None = LINEARIZATION
     network_margins: tuple[float, float] = NETWORK_MARGINS
+    network_memory: bool = True
+    cutoff: bool = False
 
     def check(self) -> None:
         _positive("resolution", self.resolution)

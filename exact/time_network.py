@@ -66,6 +66,7 @@ import numpy.typing as npt
 
 from instances import physics
 
+from .network_memory import memory_multipliers, memory_paths, memory_seconds
 from .problem import Prepared
 
 IntArray = npt.NDArray[np.int64]
@@ -103,6 +104,9 @@ class TimeNetwork:
     cutoff
         The cutoff the network holds every plan within (``None``: the one it was
         built for; :func:`pruned_network` may build for a lower, guessed one).
+    memory
+        Whether its bound and prunings use the fire-remembering walks of
+        :mod:`exact.network_memory` (no immediate return to the fire left).
     """
 
     resolution: float
@@ -118,6 +122,7 @@ class TimeNetwork:
     lagrangian_bound: float | None
     multipliers: tuple[FloatArray, float] | None = None
     cutoff: float | None = None
+    memory: bool = False
 
     @property
     def n_arcs(self) -> int:
@@ -209,7 +214,7 @@ def make_guide(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int) -> 
     if net.multipliers is None:
         return None
     lam, mu = net.multipliers
-    L, sp_i, g = _reduced_paths(net, prep, lam, mu, k_goal, want_g=True)
+    L, sp_i, g = _paths(net, prep, lam, mu, k_goal, want_g=True)
     ticks: dict[tuple[int, int], IntArray] = {}
     gmin: dict[tuple[int, int], FloatArray] = {}
     order = np.lexsort((net.node_tick, net.node_fire, net.node_uav))
@@ -389,16 +394,14 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
         n_tick.append(np.asarray(tick_l, dtype=np.int64))
         n_nodes += len(fire_l)
 
-    cat_i = (lambda parts: np.concatenate(parts).astype(np.int64) if parts  # noqa: E731
-             else np.zeros(0, dtype=np.int64))
-    cat_f = (lambda parts: np.concatenate(parts).astype(float) if parts  # noqa: E731
-             else np.zeros(0))
+    def cat(parts: list[npt.NDArray[np.generic]], kind: type) -> npt.NDArray[np.generic]:
+        return np.concatenate(parts).astype(kind) if parts else np.zeros(0, dtype=kind)
+
     return TimeNetwork(
-        resolution=D, arc_uav=cat_i(a_uav), arc_tail=cat_i(a_tail), arc_head=cat_i(a_head),
-        arc_start=cat_f(a_start), arc_cost=cat_f(a_cost), node_uav=cat_i(n_uav),
-        node_fire=cat_i(n_fire), node_tick=cat_i(n_tick), built_arcs=n_arcs,
-        lagrangian_bound=None,
-    )
+        resolution=D, arc_uav=cat(a_uav, np.int64), arc_tail=cat(a_tail, np.int64),
+        arc_head=cat(a_head, np.int64), arc_start=cat(a_start, float), arc_cost=cat(a_cost, float),
+        node_uav=cat(n_uav, np.int64), node_fire=cat(n_fire, np.int64),
+        node_tick=cat(n_tick, np.int64), built_arcs=n_arcs, lagrangian_bound=None)
 
 
 def _multipliers(net: TimeNetwork, prep: Prepared, k_goal: int,
@@ -478,23 +481,36 @@ def _reduced_paths(net: TimeNetwork, prep: Prepared, lam: FloatArray, mu: float,
     return L, sp_i, through
 
 
+def _paths(net: TimeNetwork, prep: Prepared, lam: FloatArray, mu: float, k_goal: int,
+           want_g: bool = False) -> tuple[float, FloatArray, FloatArray]:
+    """:func:`_reduced_paths`, over the fire-remembering walks when ``net.memory``."""
+    if net.memory:
+        return memory_paths(net, lam, mu, prep.m, k_goal, want_g=want_g)
+    return _reduced_paths(net, prep, lam, mu, k_goal, want_g=want_g)
+
+
 def lagrangian_prune(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
                      time_limit: float | None = None,
-                     multipliers: tuple[FloatArray, float] | None = None) -> TimeNetwork:
+                     multipliers: tuple[FloatArray, float] | None = None,
+                     memory: bool | None = None) -> TimeNetwork:
     """Remove the arcs that no plan within ``cutoff`` uses (module docstring).
 
     Returns the network unchanged (without a bound) when the LP fails or
     exceeds ``time_limit`` seconds. The multipliers of an already pruned
     network, or ``multipliers`` when given, are used instead of the LP's
-    (any non-negative multipliers give a valid bound).
+    (any non-negative multipliers give a valid bound). ``memory`` (default:
+    the network's own setting) bounds and prunes with the fire-remembering
+    walks of :mod:`exact.network_memory`, which the result keeps.
     """
+    if memory is not None and memory != net.memory:
+        net = replace(net, memory=memory)
     mult = multipliers if multipliers is not None else net.multipliers
     if mult is None:
         mult = _multipliers(net, prep, k_goal, time_limit) if net.n_arcs else (np.zeros(prep.nf), 0.0)
     if mult is None:
         return net
     lam, mu = mult
-    L, sp_i, through = _reduced_paths(net, prep, lam, mu, k_goal)
+    L, sp_i, through = _paths(net, prep, lam, mu, k_goal)
     keep = L - sp_i[net.arc_uav] + through <= cutoff + ABS_MARGIN + REL_MARGIN * abs(cutoff)
     # renumber the nodes still entered by a kept arc
     used = np.zeros(int(net.node_uav.size), dtype=bool)
@@ -511,7 +527,7 @@ def lagrangian_prune(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: in
         arc_head=new_id[net.arc_head[keep_idx]], arc_start=net.arc_start[keep_idx],
         arc_cost=net.arc_cost[keep_idx], node_uav=net.node_uav[used],
         node_fire=net.node_fire[used], node_tick=net.node_tick[used],
-        built_arcs=net.built_arcs, lagrangian_bound=L, multipliers=(lam, mu),
+        built_arcs=net.built_arcs, lagrangian_bound=L, multipliers=(lam, mu), memory=net.memory,
     )
 
 
@@ -530,26 +546,46 @@ MIDDLE_LEVEL = 5.0
 BUILD_MAX_ARCS = 3_000_000
 
 
+def _ascend(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
+            time_limit: float | None) -> TimeNetwork:
+    """``net`` pruned with remembering multipliers raised by subgradient, when they bound better."""
+    if not net.memory or net.multipliers is None or not net.n_arcs:
+        return net
+    lam, mu, L = memory_multipliers(net, prep.m, k_goal, net.multipliers, cutoff,
+                                    memory_seconds(time_limit))
+    if L <= (net.lagrangian_bound if net.lagrangian_bound is not None else -math.inf) + 1e-9:
+        return net
+    return lagrangian_prune(net, prep, cutoff, k_goal, multipliers=(lam, mu))
+
+
 def _bound_level(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
                  guide: Guide | None, time_limit: float | None) -> TimeNetwork | None:
-    """Prune a level by the guide's multipliers, then by those of its own LP (the better)."""
+    """Prune a level by the guide's multipliers, then by those of its own LP (the better).
+
+    With the remembering walks (``net.memory``) a guided level too large for
+    the simplex skips its LP (the guide's multipliers start the ascent
+    instead), and the best multipliers are then raised by :func:`_ascend`.
+    """
     best: TimeNetwork | None = None
     if guide is not None:
         best = lagrangian_prune(net, prep, cutoff, k_goal, multipliers=(guide.lam, guide.mu))
         net = best
     method = "highs" if net.n_arcs <= DIRECT_LP_ARCS else "highs-ipm"
-    mult = _multipliers(net, prep, k_goal, time_limit, method=method) if net.n_arcs else None
+    skip_lp = net.memory and guide is not None and net.n_arcs > DIRECT_LP_ARCS
+    mult = (_multipliers(net, prep, k_goal, time_limit, method=method)
+            if net.n_arcs and not skip_lp else None)
     if mult is not None:
         own = lagrangian_prune(net, prep, cutoff, k_goal, multipliers=mult)
         if best is None or (own.lagrangian_bound or -math.inf) > (best.lagrangian_bound or -math.inf):
             best = own
-    return best
+    return None if best is None else _ascend(best, prep, cutoff, k_goal, time_limit)
 
 
 def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
                    max_arcs: int, time_limit: float | None = None,
                    margins: tuple[float, float] | None = None,
-                   cache: dict[str, TimeNetwork] | None = None) -> TimeNetwork | None:
+                   cache: dict[str, TimeNetwork] | None = None,
+                   memory: bool = False) -> TimeNetwork | None:
     """Build, bound and prune the network for every plan within ``cutoff``.
 
     A network of at most :data:`DIRECT_LP_ARCS` arcs (after the excess pruning)
@@ -578,6 +614,10 @@ def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int
     ``k_goal``) holds the bounded coarse level: a later call for a cutoff at
     most the one it was built for prunes it instead of building it again (its
     LP is the slowest step).
+
+    With ``memory`` every level is bounded and pruned with the fire-remembering
+    walks of :mod:`exact.network_memory`, their multipliers raised by
+    subgradient ascent (:func:`_ascend`).
     """
     stop = math.inf if time_limit is None else time.perf_counter() + max(0.0, time_limit)
 
@@ -595,9 +635,10 @@ def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int
     net: TimeNetwork | None
     cut = cutoff
     if raw is not None:
-        net = lagrangian_prune(raw, prep, cutoff, k_goal, left())
+        net = lagrangian_prune(raw, prep, cutoff, k_goal, left(), memory=memory)
         if net.lagrangian_bound is None:
             return None
+        net = _ascend(net, prep, cutoff, k_goal, left())
         built = raw.n_arcs
     else:
         held = cache.get("coarse") if cache is not None else None
@@ -614,7 +655,7 @@ def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int
                     break
             if coarse is None:
                 return None
-            net = _bound_level(coarse, prep, cutoff, k_goal, None, left())
+            net = _bound_level(replace(coarse, memory=memory), prep, cutoff, k_goal, None, left())
             if net is None:
                 return None
             if cache is not None:
@@ -636,8 +677,10 @@ def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int
             if lvl is None or time.perf_counter() > stop:
                 return None
             built = lvl.n_arcs
+            lvl = replace(lvl, memory=memory)
             if d == resolution:
                 net = lagrangian_prune(lvl, prep, cut, k_goal, multipliers=(guide.lam, guide.mu))
+                net = _ascend(net, prep, cut, k_goal, left())
             else:
                 net = _bound_level(lvl, prep, cut, k_goal, guide, left())
             if net is None or time.perf_counter() > stop:
