@@ -394,14 +394,15 @@ def build_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
         n_tick.append(np.asarray(tick_l, dtype=np.int64))
         n_nodes += len(fire_l)
 
-    def cat(parts: list[npt.NDArray[np.generic]], kind: type) -> npt.NDArray[np.generic]:
-        return np.concatenate(parts).astype(kind) if parts else np.zeros(0, dtype=kind)
+    def ci(parts: list[IntArray]) -> IntArray:
+        return np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, dtype=np.int64)
+    def cf(parts: list[FloatArray]) -> FloatArray:
+        return np.concatenate(parts).astype(float) if parts else np.zeros(0)
 
     return TimeNetwork(
-        resolution=D, arc_uav=cat(a_uav, np.int64), arc_tail=cat(a_tail, np.int64),
-        arc_head=cat(a_head, np.int64), arc_start=cat(a_start, float), arc_cost=cat(a_cost, float),
-        node_uav=cat(n_uav, np.int64), node_fire=cat(n_fire, np.int64),
-        node_tick=cat(n_tick, np.int64), built_arcs=n_arcs, lagrangian_bound=None)
+        resolution=D, arc_uav=ci(a_uav), arc_tail=ci(a_tail), arc_head=ci(a_head),
+        arc_start=cf(a_start), arc_cost=cf(a_cost), node_uav=ci(n_uav), node_fire=ci(n_fire),
+        node_tick=ci(n_tick), built_arcs=n_arcs, lagrangian_bound=None)
 
 
 def _multipliers(net: TimeNetwork, prep: Prepared, k_goal: int,
@@ -498,12 +499,10 @@ def lagrangian_prune(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: in
     Returns the network unchanged (without a bound) when the LP fails or
     exceeds ``time_limit`` seconds. The multipliers of an already pruned
     network, or ``multipliers`` when given, are used instead of the LP's
-    (any non-negative multipliers give a valid bound). ``memory`` (default:
-    the network's own setting) bounds and prunes with the fire-remembering
-    walks of :mod:`exact.network_memory`, which the result keeps.
+    (any non-negative multipliers give a valid bound). ``memory``: use the fire-remembering
+    walks of :mod:`exact.network_memory` (default: as the network does; the result keeps it).
     """
-    if memory is not None and memory != net.memory:
-        net = replace(net, memory=memory)
+    net = net if memory is None else replace(net, memory=memory)
     mult = multipliers if multipliers is not None else net.multipliers
     if mult is None:
         mult = _multipliers(net, prep, k_goal, time_limit) if net.n_arcs else (np.zeros(prep.nf), 0.0)
