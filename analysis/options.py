@@ -230,7 +230,7 @@ DECLARED: dict[str, tuple[Option, ...]] = {
         Option("network_max_arcs", "int", 150_000, "largest network used (coarser beyond)",
                lo=1, hi=_BIG),
         _NETWORK[2],
-        Option("network_margins", "pair", [0.08, 0.03], "guessed cutoffs of the finer levels "
+        Option("network_margins", "pair", [1.0, 0.03], "guessed cutoffs of the finer levels "
                "of a large network (relative)", lo=0.0, hi=10.0, lo_open=True),
         Option("network_memory", "bool", True, "network walks remember the fire they left "
                "(no immediate return): tighter bound"),

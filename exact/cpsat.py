@@ -62,7 +62,6 @@ from .network_plans import walk_routes
 from .options import (
     LINEARIZATION,
     NETWORK_GUESS,
-    NETWORK_MARGINS,
     NETWORK_MAX_ARCS,
     NETWORK_RESOLUTION,
     RESOLUTION,
@@ -75,10 +74,15 @@ from .warm_start import warm_start_incumbent
 __all__ = ["AREA_UNIT", "LINEARIZATION", "NETWORK_GUESS", "NETWORK_MARGINS", "NETWORK_MAX_ARCS",
            "NETWORK_RESOLUTION", "RESOLUTION", "SCALE", "CircuitModel", "solve", "tangent_row"]
 
+#: cpsat's default guessed cutoffs of the finer levels of a large network (``network_margins``)
+NETWORK_MARGINS: tuple[float, float] = CpsatOptions.network_margins
 #: a figure-phase CP-SAT solve over a network gets this share of the remaining time (at
 #: least NETWORK_SOLVE_MIN_S) while it may still find a better plan (see solve)
 NETWORK_SOLVE_SHARE = 0.3
 NETWORK_SOLVE_MIN_S = 3.0
+#: the share of the time left a network build may take: at the paper's size nothing proves
+#: without the network (the circuits' LP is that of big-M sequencing)
+NETWORK_BUILD_SHARE = 0.85
 #: seconds kept back from every CP-SAT solve for re-scoring and the result
 RESERVE_S = 0.2
 
@@ -102,7 +106,7 @@ class _FigureSearch:
         self.cuts = obj in ("area", "sum_start")
         self.use_net = bool(o.network) and self.cuts
         self.guide = NetworkGuide(search, o, (o.network_margins[0], o.network_margins[1]),
-                                  RESERVE_S)
+                                  RESERVE_S, NETWORK_BUILD_SHARE)
         self.net: TimeNetwork | None = None  # the network pruned to net_cut
         self.net_cut: float | None = None
         self.uncapped = False  # the next circuit solve is not capped
@@ -115,6 +119,12 @@ class _FigureSearch:
         s = self.s
         return s.fig_lb is not None and s.gap() <= self.o.tolerance * abs(s.inc.figure) + 1e-9
 
+    def target(self) -> float:
+        """Cutoff mode's cutoff (free part): a plan below it beats the incumbent by more than
+        the tolerance, so proving that none exists certifies the incumbent."""
+        s = self.s
+        return s.inc.figure - s.prep.offset - self.o.tolerance * abs(s.inc.figure)
+
     def run(self) -> None:
         s = self.s
         self.model.refine(s.inc.routes, None)
@@ -125,13 +135,15 @@ class _FigureSearch:
             s.info["rounds"][1] += 1
             incumbent = s.inc.figure - s.prep.offset  # figure of the free fires
             cut = incumbent if self.cuts else None
-            if self.use_net and self.guide.net is None:
-                self.network()
+            if self.o.cutoff and cut is not None:
+                cut = self.target()
+            if not self.closed() and self.use_net and self.guide.net is None:
+                self.network(cut if self.o.cutoff else None)
             if self.closed():
                 s.fig_proven = True
                 return
             if cut is not None and self.guide.net is not None:
-                cut = self.guess()
+                cut = self.guess(cut if self.o.cutoff else None)
             step = self.network_only(cut, incumbent)
             if step == "proven":
                 s.fig_proven = True
@@ -141,18 +153,22 @@ class _FigureSearch:
             if self.circuits(cut, incumbent):
                 return
 
-    def network(self) -> None:
-        """Build the network for the plans within the incumbent; its bound; or give it up."""
-        if self.guide.build() is None:
+    def network(self, cutoff: float | None = None) -> None:
+        """Build the network for the plans within the incumbent (or ``cutoff``); its bound; or give it up."""
+        if self.guide.build(cutoff) is None:
             # no network from here on: never solve with one pruned for another cutoff
             self.use_net, self.net, self.net_cut = False, None, None
             return
         self.s.raise_lb(self.guide.bound())  # every plan within its cutoff; the others exceed it
         self.net_cut = None
 
-    def guess(self) -> float:
-        """The guessed cutoff; the network pruned to it and its Lagrangian walks offered."""
-        s, cut = self.s, self.guide.cutoff()
+    def guess(self, fixed: float | None = None) -> float:
+        """The guessed cutoff (or ``fixed``, at most the network's), the network pruned to it
+        and its Lagrangian walks offered."""
+        s = self.s
+        cut = self.guide.cutoff()
+        if fixed is not None and self.guide.net is not None:
+            cut = min(fixed, self.guide.held(s.inc.figure - s.prep.offset, self.guide.net))
         if cut != self.net_cut:
             t = time.perf_counter()
             self.net, self.net_cut = self.guide.prune(cut), cut
@@ -190,7 +206,7 @@ class _FigureSearch:
             # plans excluded by a no-good are no better than the incumbent (see network_ip)
             held = min(cut, s.inc.figure - base) if self.ip_nogoods else cut
             if ip.status == "INFEASIBLE":
-                if self.guide.nothing_within(held):
+                if self.guide.nothing_within(held) or self.closed():
                     return "proven"
                 if self.guide.net is None:
                     self.net, self.net_cut = None, None
@@ -231,7 +247,8 @@ class _FigureSearch:
         self.uncapped = False
         if r.status == "INFEASIBLE" and cut is not None:
             # no plan's image lies within the cutoff: every plan's figure exceeds it
-            if self.guide.nothing_within(cut, incumbent):
+            if self.guide.nothing_within(cut, incumbent) or self.closed():
+                s.fig_proven = True
                 return True
             if self.guide.net is None:
                 self.net, self.net_cut = None, None

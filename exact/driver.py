@@ -127,16 +127,19 @@ class NetworkGuide:
         The guessed cutoffs of the finer levels of a large network.
     stop_reserve
         No coarser network is tried once the budget has less than this left.
+    build_share
+        The share of the time left a build may take.
     """
 
     def __init__(self, search: Search, options: NetworkOptions, margins: tuple[float, float],
-                 stop_reserve: float):
+                 stop_reserve: float, build_share: float = 0.5):
         self.search = search
         self.resolution = float(options.network_resolution)
         self.max_arcs = int(options.network_max_arcs)
         self.guess = float(options.network_guess)
         self.margins = margins
         self.stop_reserve = stop_reserve
+        self.build_share = build_share
         #: fire-remembering walks (exact.network_memory), for a backend whose options ask for them
         self.memory = bool(getattr(options, "network_memory", False))
         self.cache: dict[float, dict[str, TimeNetwork]] = {}  # coarse levels, kept across rebuilds
@@ -148,16 +151,20 @@ class NetworkGuide:
         """``info["network"]`` of the solve."""
         return self.search.info.setdefault("network", {})
 
-    def build(self) -> TimeNetwork | None:
-        """The network for the plans within the incumbent (``None``: too large, slow or cyclic)."""
+    def build(self, cutoff: float | None = None) -> TimeNetwork | None:
+        """The network for the plans within the incumbent (``None``: too large, slow or cyclic).
+
+        ``cutoff`` (free part, at most the incumbent's): the plans within it
+        instead, built for it at every level (no guessed cutoffs).
+        """
         s = self.search
         t = time.perf_counter()
         incumbent = s.inc.figure - s.prep.offset
         got = None
         for res in (self.resolution, 5.0 * self.resolution, 10.0 * self.resolution):
-            got = pruned_network(s.prep, res, incumbent, s.k_goal, self.max_arcs,
-                                 time_limit=s.budget.remaining() * 0.5,
-                                 margins=(self.margins[0], self.margins[1]),
+            got = pruned_network(s.prep, res, incumbent if cutoff is None else cutoff, s.k_goal,
+                                 self.max_arcs, time_limit=s.budget.remaining() * self.build_share,
+                                 margins=None if cutoff is not None else self.margins,
                                  cache=self.cache.setdefault(res, {}), memory=self.memory)
             if got is not None or s.budget.expired(self.stop_reserve):
                 break
@@ -165,6 +172,10 @@ class NetworkGuide:
             s.info["network"] = {"used": False, "resolution_s": self.resolution,
                                  "reason": "too large, too slow or not acyclic"}
             self.net = None
+            for level in self.cache.values():  # a bounded coarse level still bounds every plan
+                c = level.get("coarse")
+                if c is not None and c.lagrangian_bound is not None and c.cutoff is not None:
+                    s.raise_lb(s.prep.offset + min(c.lagrangian_bound, c.cutoff))
         else:
             s.info["network"] = {
                 "used": True, "resolution_s": got.resolution, "arcs_built": got.built_arcs,

@@ -38,9 +38,12 @@ IntArray = npt.NDArray[np.int64]
 FloatArray = npt.NDArray[np.float64]
 
 #: Subgradient iterations per level of a levelled build and the share of the time left they
-#: may take (:func:`memory_multipliers`, :func:`memory_seconds`).
+#: may take (:func:`memory_multipliers`, :func:`memory_seconds`); the ``first`` ascent of a
+#: level, which replaces its LP, gets more.
 MEMORY_ITERATIONS = 60
 MEMORY_SHARE = 0.15
+FIRST_ITERATIONS = 150
+FIRST_SHARE = 0.4
 
 #: the label of "the walk stops here" in the backward pass (never a fire, never the origin's -1)
 _STOP = -3
@@ -78,13 +81,12 @@ def _best_two(n: int, idx: IntArray, val: FloatArray, lab: IntArray,
     return b1, l1, e1, b2, e2
 
 
-class _Passes:
-    """The forward and backward remembering passes of one network at one set of multipliers."""
+class _Structure:
+    """What the passes over one network share, whatever the multipliers: arcs grouped in windows."""
 
-    def __init__(self, net: Any, lam: FloatArray, mu: float, forward: bool = True):
-        n_nodes = int(net.node_uav.size)
+    def __init__(self, net: Any):
+        self.net = net
         self.fire = net.arc_fire()
-        self.rc = net.arc_cost - (mu - lam[self.fire])
         self.real = net.arc_tail >= 0
         self.tail = np.maximum(net.arc_tail, 0)
         self.head = net.arc_head
@@ -95,14 +97,31 @@ class _Passes:
         w = int((head_tick[self.real] - tail_tick[self.real]).min()) if self.real.any() else 1
         if w < 1:
             raise ValueError("time network is not acyclic")
+        # forward: every arc into a node lies in the window of the node's tick
+        self.fwd = [(es, *np.unique(self.head[es], return_inverse=True))
+                    for es in _windows(head_tick // w)]
+        self.bwd = []
+        for es in _windows(-np.where(self.real, tail_tick // w, -1)):
+            es = es[self.real[es]]
+            if es.size:
+                self.bwd.append((es, *np.unique(self.tail[es], return_inverse=True)))
+
+
+class _Passes:
+    """The forward and backward remembering passes of one network at one set of multipliers."""
+
+    def __init__(self, st: _Structure, lam: FloatArray, mu: float, forward: bool = True):
+        net = st.net
+        n_nodes = int(net.node_uav.size)
+        self.fire, self.real, self.tail, self.head, self.came = (st.fire, st.real, st.tail,
+                                                                 st.head, st.came)
+        self.rc = net.arc_cost - (mu - lam[self.fire])
         if forward:
             self.f1 = np.full(n_nodes, np.inf)
             self.p1 = np.full(n_nodes, _NONE, dtype=np.int64)
             self.f2 = np.full(n_nodes, np.inf)
-            for es in _windows(head_tick // w):
+            for es, uh, inv in st.fwd:
                 pre = np.where(self.real[es], self.prefix(self.tail[es], self.fire[es]), 0.0)
-                # every arc into a node lies in the window of the node's tick
-                uh, inv = np.unique(self.head[es], return_inverse=True)
                 b1, l1, _, b2, _ = _best_two(uh.size, inv, pre + self.rc[es], self.came[es], es)
                 self.f1[uh], self.p1[uh], self.f2[uh] = b1, l1, b2
         self.g1 = np.zeros(n_nodes)
@@ -110,12 +129,8 @@ class _Passes:
         self.g2 = np.full(n_nodes, np.inf)
         self.a1 = np.full(n_nodes, -1, dtype=np.int64)
         self.a2 = np.full(n_nodes, -1, dtype=np.int64)
-        for es in _windows(-np.where(self.real, tail_tick // w, -1)):
-            es = es[self.real[es]]
-            if not es.size:
-                continue
+        for es, uu, inv in st.bwd:
             val = self.rc[es] + self.suffix(self.head[es], self.came[es])
-            uu, inv = np.unique(self.tail[es], return_inverse=True)
             n = uu.size
             stop = np.arange(n)  # stopping at the node: value 0
             b1, l1, e1, b2, e2 = _best_two(
@@ -145,7 +160,7 @@ def memory_paths(net: Any, lam: FloatArray, mu: float, m: int, k_goal: int,
     walk through it (with ``want_g``: per node the least reduced cost of a walk
     after it, from whichever fire it was entered).
     """
-    p = _Passes(net, lam, mu, forward=not want_g)
+    p = _Passes(_Structure(net), lam, mu, forward=not want_g)
     src = ~p.real
     sp = np.zeros(m)
     np.minimum.at(sp, net.arc_uav[src], p.rc[src] + p.g1[p.head[src]])
@@ -156,9 +171,11 @@ def memory_paths(net: Any, lam: FloatArray, mu: float, m: int, k_goal: int,
     return L, sp, pre + p.rc + p.suffix(p.head, p.came)
 
 
-def _least_walks(net: Any, lam: FloatArray, mu: float, m: int) -> tuple[FloatArray, FloatArray, int]:
+def _least_walks(st: _Structure, lam: FloatArray, mu: float,
+                 m: int) -> tuple[FloatArray, FloatArray, int]:
     """Per UAV the least reduced cost of a remembering walk; how often they enter each fire; their arcs."""
-    p = _Passes(net, lam, mu, forward=False)
+    net = st.net
+    p = _Passes(st, lam, mu, forward=False)
     src = np.flatnonzero(~p.real)
     val = p.rc[src] + p.g1[p.head[src]]
     sp = np.zeros(m)
@@ -180,7 +197,7 @@ def _least_walks(net: Any, lam: FloatArray, mu: float, m: int) -> tuple[FloatArr
 
 def memory_multipliers(net: Any, m: int, k_goal: int, start: tuple[FloatArray, float],
                        target: float, time_limit: float,
-                       iterations: int = MEMORY_ITERATIONS) -> tuple[FloatArray, float, float]:
+                       first: bool = False) -> tuple[FloatArray, float, float]:
     """Multipliers raising the remembering bound, by projected subgradient ascent.
 
     Starts from ``start`` (e.g. the plain network's LP duals); a step is the
@@ -194,8 +211,9 @@ def memory_multipliers(net: Any, m: int, k_goal: int, start: tuple[FloatArray, f
     lam, mu = np.maximum(0.0, np.asarray(start[0], dtype=float)), max(0.0, float(start[1]))
     best = (lam.copy(), mu, -math.inf)
     theta, stale = 1.0, 0
-    for _ in range(iterations):
-        sp, counts, arcs = _least_walks(net, lam, mu, m)
+    st = _Structure(net)
+    for _ in range(FIRST_ITERATIONS if first else MEMORY_ITERATIONS):
+        sp, counts, arcs = _least_walks(st, lam, mu, m)
         L = mu * k_goal - float(lam.sum()) + float(sp.sum())
         if L > best[2] + 1e-9 * max(1.0, abs(L)):
             best, stale = (lam.copy(), mu, L), 0
@@ -219,6 +237,8 @@ def memory_multipliers(net: Any, m: int, k_goal: int, start: tuple[FloatArray, f
     return best
 
 
-def memory_seconds(time_limit: float | None) -> float:
+def memory_seconds(time_limit: float | None, first: bool = False) -> float:
     """Seconds the ascent of one level may take, of ``time_limit`` left (``None``: no limit)."""
-    return 10.0 if time_limit is None else MEMORY_SHARE * time_limit
+    if time_limit is None:
+        return 60.0 if first else 10.0
+    return (FIRST_SHARE if first else MEMORY_SHARE) * time_limit

@@ -128,7 +128,9 @@ class CpsatOptions(NetworkOptions):
     max_rounds: int = 30
     warm_start: bool = False
     linearization_level: int | None = LINEARIZATION
-    network_margins: tuple[float, float] = NETWORK_MARGINS
+    # the middle level for the incumbent itself (2 x the bound): the first level's bound,
+    # at 30 x the resolution, is too far below the optimum to guess from at 5x25
+    network_margins: tuple[float, float] = (1.0, NETWORK_MARGINS[1])
     network_memory: bool = True
     cutoff: bool = False
 

@@ -546,38 +546,39 @@ BUILD_MAX_ARCS = 3_000_000
 
 
 def _ascend(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
-            time_limit: float | None) -> TimeNetwork:
-    """``net`` pruned with remembering multipliers raised by subgradient, when they bound better."""
+            time_limit: float | None, first: bool = False) -> TimeNetwork:
+    """``net`` pruned by remembering multipliers raised by subgradient (``first``: longer)."""
     if not net.memory or net.multipliers is None or not net.n_arcs:
         return net
     lam, mu, L = memory_multipliers(net, prep.m, k_goal, net.multipliers, cutoff,
-                                    memory_seconds(time_limit))
-    if L <= (net.lagrangian_bound if net.lagrangian_bound is not None else -math.inf) + 1e-9:
-        return net
-    return lagrangian_prune(net, prep, cutoff, k_goal, multipliers=(lam, mu))
+                                    memory_seconds(time_limit, first), first=first)
+    better = L > (net.lagrangian_bound if net.lagrangian_bound is not None else -math.inf) + 1e-9
+    return lagrangian_prune(net, prep, cutoff, k_goal, multipliers=(lam, mu)) if better else net
 
 
 def _bound_level(net: TimeNetwork, prep: Prepared, cutoff: float, k_goal: int,
                  guide: Guide | None, time_limit: float | None) -> TimeNetwork | None:
     """Prune a level by the guide's multipliers, then by those of its own LP (the better).
 
-    With the remembering walks (``net.memory``) a guided level too large for
-    the simplex skips its LP (the guide's multipliers start the ascent
-    instead), and the best multipliers are then raised by :func:`_ascend`.
+    With ``net.memory`` a level too large for the simplex skips its LP: :func:`_ascend` starts
+    from the guide's multipliers (first level: ``lambda = 0``, ``mu`` the mean figure per fire).
     """
     best: TimeNetwork | None = None
     if guide is not None:
         best = lagrangian_prune(net, prep, cutoff, k_goal, multipliers=(guide.lam, guide.mu))
         net = best
+    skip_lp = net.memory and net.n_arcs > DIRECT_LP_ARCS
+    if skip_lp and best is None:
+        start = (np.zeros(prep.nf), max(0.0, cutoff) / max(1, k_goal))
+        best = lagrangian_prune(net, prep, cutoff, k_goal, multipliers=start)
     method = "highs" if net.n_arcs <= DIRECT_LP_ARCS else "highs-ipm"
-    skip_lp = net.memory and guide is not None and net.n_arcs > DIRECT_LP_ARCS
     mult = (_multipliers(net, prep, k_goal, time_limit, method=method)
             if net.n_arcs and not skip_lp else None)
     if mult is not None:
         own = lagrangian_prune(net, prep, cutoff, k_goal, multipliers=mult)
         if best is None or (own.lagrangian_bound or -math.inf) > (best.lagrangian_bound or -math.inf):
             best = own
-    return None if best is None else _ascend(best, prep, cutoff, k_goal, time_limit)
+    return None if best is None else _ascend(best, prep, cutoff, k_goal, time_limit, skip_lp)
 
 
 def pruned_network(prep: Prepared, resolution: float, cutoff: float, k_goal: int,
