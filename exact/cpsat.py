@@ -123,7 +123,7 @@ class _FigureSearch:
         """Cutoff mode's cutoff (free part): a plan below it beats the incumbent by more than
         the tolerance, so proving that none exists certifies the incumbent."""
         s = self.s
-        return s.inc.figure - s.prep.offset - self.o.tolerance * abs(s.inc.figure)
+        return s.inc.figure - s.prep.offset - (1.0 - 1e-9) * self.o.tolerance * abs(s.inc.figure)
 
     def run(self) -> None:
         s = self.s
