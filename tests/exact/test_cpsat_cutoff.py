@@ -7,8 +7,7 @@ import json
 import pytest
 
 from exact import cpsat, enumeration
-from instances import Plan, Status, evaluate
-from instances import library
+from instances import Plan, Status, evaluate, library
 
 TINY = sorted(p.stem for p in (library.ROOT / "tiny").glob("*.json"))
 

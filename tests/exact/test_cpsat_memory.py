@@ -32,7 +32,7 @@ def _explicit(net, lam, mu, m):
             out.setdefault(int(net.arc_tail[e]), []).append(e)
     sys.setrecursionlimit(10_000)
 
-    @functools.lru_cache(maxsize=None)
+    @functools.cache
     def after(v: int, came: int) -> float:  # node v entered from fire `came`
         best = 0.0
         for e in out.get(v, []):
@@ -44,7 +44,7 @@ def _explicit(net, lam, mu, m):
     for e in range(net.n_arcs):
         into.setdefault(int(net.arc_head[e]), []).append(e)
 
-    @functools.lru_cache(maxsize=None)
+    @functools.cache
     def before(v: int, not_from: int) -> float:  # least walk to v not entered from `not_from`
         best = math.inf
         for e in into.get(v, []):
