@@ -36,7 +36,9 @@ cutoff, and solved *alone* by CP-SAT (:func:`_network_ip`: a binary walk
 flow, each fire at most once, no big-M); its routes are re-timed, re-timed
 plans no better than the incumbent are excluded by no-goods, and a guess
 nothing lies within is a proven bound. Only when that does not conclude do
-the circuits run, restricted to and tied with the network's arcs.
+the circuits run, restricted to and tied with the network's arcs. With
+``cutoff`` the cutoff is the incumbent's figure less the tolerance: a proof
+that nothing lies within it certifies the best start plan.
 """
 
 from __future__ import annotations
@@ -392,7 +394,14 @@ def solve(
         cutoffs of the finer levels of a large network,
         :func:`exact.time_network.pruned_network`; doubled when no plan
         lies within the network's cutoff, which is then rebuilt from the kept
-        coarse level).
+        coarse level), ``network_memory`` (bool, default True: the network's
+        walks remember the fire they left and may not go straight back to it,
+        :mod:`exact.network_memory`, with multipliers raised by subgradient
+        ascent), ``cutoff`` (bool, default False: certify the best start plan;
+        the figure phase looks only for plans better than it by more than the
+        tolerance, with every network level built for that cutoff, so the
+        status is ``optimal`` exactly when none exists and the count is
+        proven, else ``time_limit`` or ``feasible`` with the bound reached).
 
     Returns
     -------
