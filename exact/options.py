@@ -119,7 +119,7 @@ class MilpOptions(NetworkOptions):
 
 @dataclass(frozen=True)
 class CpsatOptions(NetworkOptions):
-    """``cpsat``: time resolution, tolerance, threads, rounds, warm start, the network."""
+    """``cpsat``: time resolution, tolerance, threads, rounds, warm start, the network, cutoff mode."""
 
     method: ClassVar[str] = "cpsat"
     resolution: float = RESOLUTION
@@ -128,7 +128,11 @@ class CpsatOptions(NetworkOptions):
     max_rounds: int = 30
     warm_start: bool = False
     linearization_level: int | None = LINEARIZATION
-    network_margins: tuple[float, float] = NETWORK_MARGINS
+    # the middle level for the incumbent itself (2 x the bound): the first level's bound,
+    # at 30 x the resolution, is too far below the optimum to guess from at 5x25
+    network_margins: tuple[float, float] = (1.0, NETWORK_MARGINS[1])
+    network_memory: bool = True
+    cutoff: bool = False
 
     def check(self) -> None:
         _positive("resolution", self.resolution)
