@@ -72,7 +72,7 @@ MIN_BACKEND_S = 0.05
 
 #: Share of the time left at the call that the start heuristics are given (each runs while
 #: the whole limit is not spent: :func:`start_plans`).
-HEURISTICS_SHARE = 0.5
+HEURISTICS_SHARE = 0.8
 
 #: A start heuristic is not started with less than this many seconds left of the whole
 #: limit (loading a compiled planner's kernels alone takes a few tenths of a second).

@@ -231,9 +231,10 @@ class Phase:
             self.stats["cg_iterations"] += 1
             best.lp_value = lp.value
             best.x = lp.x
-            if self.beam:
-                # heuristic pricing first (a beam of labels per layer): columns fast, no bound;
-                # the exact pricing below runs only when it finds no improving column
+            if self.beam and best.y is not None:
+                # heuristic pricing (a beam of labels per layer): columns fast, no bound; the
+                # exact pricing below runs first (a valid bound from the start) and then only
+                # when the beam finds no improving column
                 res = self._price_all(sub, node, lp.y, lp.sigma, beam=self.beam)
                 if res is None:
                     return best
