@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import Any
 
 #: Option types.
-TYPES = ("int", "float", "bool", "choice", "list", "pair")
+TYPES = ("int", "float", "bool", "choice", "list", "pair", "str")
 
 
 @dataclass(frozen=True)
@@ -35,7 +35,8 @@ class Option:
         One of :data:`TYPES`: ``int`` (a JSON integer), ``float`` (a JSON
         number), ``bool`` (``true``/``false``), ``choice`` (one of
         ``choices``), ``list`` (a comma-separated string or a JSON list of
-        ``choices``), ``pair`` (a JSON list of two numbers).
+        ``choices``), ``pair`` (a JSON list of two numbers), ``str`` (any
+        string: a name or a path the method checks itself).
     default
         The value the method uses when the option is not given (``None``: the
         method works it out, as ``help`` says).
@@ -65,6 +66,8 @@ class Option:
         """``"1..256"``, ``"(0, 0.01]"``, ``"one of a, b"``, ``"true/false"``, ...."""
         if self.type == "bool":
             return "true or false"
+        if self.type == "str":
+            return "a string"
         if self.type == "choice":
             return "one of " + ", ".join(self.choices)
         if self.type == "list":
@@ -85,6 +88,8 @@ class Option:
     def _valid(self, value: Any) -> bool:
         if self.type == "bool":
             return isinstance(value, bool)
+        if self.type == "str":
+            return isinstance(value, str) and bool(value.strip())
         if self.type == "choice":
             return isinstance(value, str) and value in self.choices
         if self.type == "list":
@@ -213,6 +218,12 @@ DECLARED: dict[str, tuple[Option, ...]] = {
         Option("network_max_arcs", "int", 150_000, "largest network kept (coarser beyond)",
                lo=1, hi=_BIG),
         _NETWORK[2],
+        Option("solver", "str", "HIGHS", "the MIP solver: HIGHS or another MIP solver cvxpy "
+               "has installed (checked when the run starts)"),
+        Option("cutoff", "bool", False, "certificate mode: the best start plan's value is the "
+               "cutoff; prove that no better plan exists"),
+        Option("start", "str", None, "a creds-solution/1 file whose plan is also a start plan",
+               nullable=True),
     ),
     "cpsat": (
         Option("resolution", "float", 0.01, "seconds per tick of the model's times",

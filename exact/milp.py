@@ -1,4 +1,4 @@
-"""Arc-flow MILP (cvxpy + HiGHS) with tangent cuts on the convex quench time.
+"""Arc-flow MILP (cvxpy + HiGHS or another MIP solver) with tangent cuts on the convex quench time.
 
 Variables, per UAV ``i`` and fire ``j`` it may serve (observed, startable):
 
@@ -20,11 +20,13 @@ allow, ``T_b >= T_a + Q_a + tau_ab - M_ab (1 - x_ab) - e_b (1 - y_b)``,
 ``x_ab + x_ba <= y_a``; ``Q[i,j] >= (g(p) - g'(p) p) y + g'(p) T`` for tangent
 points ``p`` of the convex quench time ``g`` (valid lower bounds, exact at
 ``p``), and the same for the convex area ``pi (r0 + s (t - t0))^2``. All rows
-are assembled as scipy sparse matrices (no scalar cvxpy loops).
+are assembled as scipy sparse matrices (no scalar cvxpy loops); the model
+is :class:`exact.milp_model.Model`.
 
-Lexicographic objective in two phases: (1) maximise ``sum y`` (plus
-``eps_T sum T`` with ``eps_T sum T < 1/2``, which pulls starts early and keeps
-the count optimal); (2) with ``sum y >= k``, minimise the figure. Each phase
+Lexicographic objective in two phases: (1) maximise ``sum y``, an integral
+objective, under the cutoff ``incumbent + 1/2`` fires: only plans with more
+fires are sought, and "nothing within it" proves the incumbent's count; (2)
+with ``sum y >= k``, minimise the figure. Each phase
 runs a cut loop: solve, extract the routes, re-time them with the exact
 physics (earliest starts), and if the plan's true value differs from the
 model's, add tangents at the true and the model start times (and a no-good on
@@ -34,6 +36,15 @@ under-estimate that route's timing, so the loop ends after finitely many
 rounds. Since tangents under-estimate, every model is a relaxation (of the
 problem with the deadline margin ``eps``) and its proven MIP bound is a valid
 bound. HiGHS's primal solution status is checked before any value is read.
+
+**Count phase: the network of every plan** (``area``, ``sum_start``). When
+start windows are wide (fires igniting late, so that a UAV may wait), the
+sequencing rows alone give a weak LP (the count bound of a 1-UAV, 8-fire
+instance stays at 8 through thousands of nodes). The time-expanded network of
+:mod:`exact.time_network`, built without a cutoff at a coarse resolution
+(every plan's walk is in it), joins the count model as a continuous flow
+(:meth:`~exact.milp_model.Model._network_rows`): a time-indexed relaxation in
+which each walk waits for the ignitions and meets the deadlines.
 
 **Figure phase under a cutoff** (``area``, ``sum_start``). The time-expanded
 network of :mod:`exact.time_network` is built for every plan within the
@@ -45,36 +56,45 @@ there): only the legs with a surviving network arc, per pair a start window
 from the least relaxed start entering it to the latest start at which its
 figure stays below the figure cap, pairs without surviving arcs dropped. The
 network's surviving arcs also join the model as a continuous flow
-(:meth:`_Model._network_rows`), which makes its LP about as tight as the
+(:meth:`Model._network_rows`), which makes its LP about as tight as the
 network's. HiGHS is given ``c`` as its objective cutoff: "nothing within the
 cutoff" proves every plan's figure ``> c``; a bound from the restricted model
 is a bound on the plans within ``c``, so ``min(bound, c)`` bounds all of them.
 When ``c`` is the incumbent's figure, nothing within it proves the incumbent
 optimal. The network and its pruning are this package's own relaxation (no
 other backend's bound or plan is used for the proof); another backend's
-*plan* may only enter as a start (``start_plans``, ``warm_start``).
+*plan* may only enter as a start (``start_plans``, ``warm_start``, ``start``).
+
+**Cutoff certificate** (option ``cutoff``). The best start plan's count and
+figure are the cutoffs, with no guess below them: the count phase proves that
+no plan has one fire more, the figure phase that no plan at that count lies
+within the incumbent's figure (the network pruned to it, the model restricted
+to what those plans satisfy). ``optimal`` then certifies the start plan (or a
+better one found on the way); otherwise the bound proven so far is returned.
+
+**Solvers** (option ``solver``): :mod:`exact.milp_solvers`.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-import scipy.sparse as sp
 
-from instances import Instance, MissionState, Plan, Result, physics
+from instances import Instance, MissionState, Plan, Result
 from instances.objectives import OBJECTIVES, Objective
 
 from . import backend
 from .backend import Search
 from .bounds import REL_TOL
 from .driver import CountSolve, NetworkGuide, Phase, count_rounds
-from .incumbent import Routes
-from .network_plans import PlanWindows, plan_windows
+from .incumbent import Routes, local_routes
+from .milp_model import Model
+from .network_plans import plan_windows
 from .options import (
     NETWORK_GUESS,
     NETWORK_MARGINS,
@@ -82,405 +102,29 @@ from .options import (
     NETWORK_RESOLUTION,
     MilpOptions,
 )
-from .problem import DEADLINE_EPS, Prepared
+from .problem import DEADLINE_EPS
 from .progress import OnBound, OnIncumbent, reports_progress
-from .solvers import MilpOutcome, solve_highs
-from .time_network import TimeNetwork
+from .time_network import TimeNetwork, build_network
 from .warm_start import warm_start_incumbent
 
 __all__ = ["NETWORK_GUESS", "NETWORK_MARGINS", "NETWORK_MAX_ARCS", "NETWORK_RESOLUTION", "solve"]
 
 #: Up to this many pruned arcs the network's flow joins the model.
 NETWORK_FLOW_ARCS = 20_000
-
-
-@dataclass(frozen=True)
-class _Solved:
-    """One HiGHS solve of the model: the outcome, the routes, the start times, the count bound."""
-
-    outcome: MilpOutcome
-    routes: Routes | None
-    starts: npt.NDArray[np.float64] | None
-    count_ub: int | None
-
-
-class _Rows:
-    """Accumulates sparse rows ``lo <= Ab xb + Ac xc <= hi``."""
-
-    def __init__(self) -> None:
-        self.rb: list[int] = []
-        self.cb: list[int] = []
-        self.vb: list[float] = []
-        self.rc: list[int] = []
-        self.cc: list[int] = []
-        self.vc: list[float] = []
-        self.hi: list[float] = []
-        self.n = 0
-
-    def add(self, b: dict[int, float], c: dict[int, float], hi: float) -> None:
-        """Add ``sum b x_b + sum c x_c <= hi``."""
-        for k, v in b.items():
-            self.rb.append(self.n)
-            self.cb.append(k)
-            self.vb.append(v)
-        for k, v in c.items():
-            self.rc.append(self.n)
-            self.cc.append(k)
-            self.vc.append(v)
-        self.hi.append(hi)
-        self.n += 1
-
-    def matrices(self, nb: int, nc: int) -> tuple[sp.csr_matrix, sp.csr_matrix, npt.NDArray[np.float64]]:
-        Ab = sp.csr_matrix((self.vb, (self.rb, self.cb)), shape=(self.n, nb))
-        Ac = sp.csr_matrix((self.vc, (self.rc, self.cc)), shape=(self.n, nc))
-        return Ab, Ac, np.asarray(self.hi, dtype=float)
-
-
-class _Model:
-    """The arc-flow model's index maps, static rows and the growing set of cuts."""
-
-    def __init__(self, prep: Prepared, windows: PlanWindows | None = None,
-                 net: TimeNetwork | None = None):
-        self.prep = prep
-        self.windows = windows
-        self.net = net
-        m, nf = prep.m, prep.nf
-        # per pair the start window [lo, tmax]: from the deadlines, or tightened by the
-        # windows of every plan within the cutoff (exact.time_network.plan_windows)
-        lo: dict[tuple[int, int], float] = {}
-        tmax: dict[tuple[int, int], float] = {}
-        for i in range(m):
-            for j in range(nf):
-                if not prep.allowed[i, j]:
-                    continue
-                a, b = float(prep.earliest[i, j]), float(prep.deadline[i, j]) - DEADLINE_EPS
-                if windows is not None:
-                    if (i, j) not in windows.earliest:
-                        continue  # no plan within the cutoff has UAV i serve fire j
-                    a = max(a, windows.earliest[(i, j)])
-                    b = min(b, self._latest_start(j, windows.max_cost[(i, j)]))
-                if a <= b:
-                    lo[(i, j)], tmax[(i, j)] = a, b
-        self.pairs = sorted(lo)
-        self.lo = lo
-        self.y = {p: k for k, p in enumerate(self.pairs)}
-        nb = len(self.pairs)
-        self.arcs: dict[tuple[int, int, int], int] = {}  # (i, a, b), a/b = -1 origin, -2 end
-        for i in range(m):
-            served = [j for j in range(nf) if (i, j) in lo]
-            for b in served:
-                if windows is None or (i, -1, b) in windows.arcs:
-                    self.arcs[(i, -1, b)] = nb
-                    nb += 1
-                self.arcs[(i, b, -2)] = nb
-                nb += 1
-            for a in served:
-                ca = lo[(i, a)] + float(prep.quench(i, a, lo[(i, a)]))
-                for b in served:
-                    if a == b or (windows is not None and (i, a, b) not in windows.arcs):
-                        continue
-                    if physics.start_time(float(ca + prep.travel[i, a, b]),
-                                          float(prep.t0[b])) <= tmax[(i, b)]:
-                        self.arcs[(i, a, b)] = nb
-                        nb += 1
-        self.nb = nb
-        self.T = {p: k for k, p in enumerate(self.pairs)}
-        self.Q = {p: len(self.pairs) + k for k, p in enumerate(self.pairs)}
-        self.A = {j: 2 * len(self.pairs) + j for j in range(nf)}
-        self.z = 2 * len(self.pairs) + nf
-        self.zn = self.z + 1  # first network-arc flow column (continuous, in [0, 1])
-        self.nc = self.zn + (net.n_arcs if net is not None else 0)
-        self.tmax = tmax
-        self.qmax = {p: float(prep.quench(p[0], p[1], self.tmax[p])) for p in self.pairs}
-        self.static = self._static_rows()
-        self.q_points: dict[tuple[int, int], list[float]] = {p: [] for p in self.pairs}
-        self.a_points: dict[int, list[float]] = {j: [] for j in range(nf)}
-        self.nogoods: list[list[int]] = []
-        for p in self.pairs:
-            t_lo, t_hi = self.lo[p], self.tmax[p]
-            for f in (0.0, 0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 0.9, 0.95, 0.99):
-                self.add_q_point(p, t_lo + f * (t_hi - t_lo))
-        for j in range(nf):
-            ps = [p for p in self.pairs if p[1] == j]
-            if ps:
-                t_lo = min(self.lo[p] for p in ps)
-                t_hi = max(self.tmax[p] for p in ps)
-                for f in np.linspace(0.0, 1.0, 9):
-                    self.add_a_point(j, t_lo + f * (t_hi - t_lo))
-
-    def reserve(self) -> float:
-        """Seconds kept back from HiGHS's limit: cvxpy's compilation and the model set-up
-        run outside it (0.1-0.3 s per 1,000 binaries measured, plus a margin)."""
-        return 0.3 + 5e-4 * self.nb
-
-    def _latest_start(self, j: int, cap: float) -> float:
-        """The latest start at which fire ``j``'s figure is at most ``cap``."""
-        prep = self.prep
-        if prep.objective == "sum_start":
-            return cap
-        if prep.objective != "area":
-            return math.inf
-        s, r0 = float(prep.spread[j]), float(prep.radius[j])
-        if s <= 0:  # a constant area: any start or none
-            return math.inf if cap >= math.pi * r0 * r0 else -math.inf
-        # pi (r0 + s (t - t0))^2 <= cap; below t0 the window is empty (every start is >= t0)
-        return float(prep.t0[j]) + (math.sqrt(max(cap, 0.0) / math.pi) - r0) / s
-
-    def _static_rows(self) -> _Rows:
-        prep, R = self.prep, _Rows()
-        m, nf = prep.m, prep.nf
-        out_of: dict[tuple[int, int], list[int]] = {}
-        into: dict[tuple[int, int], list[int]] = {}
-        for (i, a, b), k in self.arcs.items():
-            out_of.setdefault((i, a), []).append(k)
-            into.setdefault((i, b), []).append(k)
-        for i in range(m):
-            if out_of.get((i, -1)):
-                R.add({k: 1.0 for k in out_of[(i, -1)]}, {}, 1.0)
-        for p in self.pairs:
-            yk = self.y[p]
-            for group in (into.get(p, []), out_of.get(p, [])):
-                row = {k: 1.0 for k in group}
-                row[yk] = row.get(yk, 0.0) - 1.0
-                R.add(row, {}, 0.0)
-                R.add({k: -v for k, v in row.items()}, {}, 0.0)
-            # e y <= T <= (D - eps) y ; Q <= qmax y
-            R.add({yk: -self.tmax[p]}, {self.T[p]: 1.0}, 0.0)
-            R.add({yk: float(self.lo[p])}, {self.T[p]: -1.0}, 0.0)
-            R.add({yk: -self.qmax[p]}, {self.Q[p]: 1.0}, 0.0)
-        for j in range(nf):
-            ys = {self.y[p]: 1.0 for p in self.pairs if p[1] == j}
-            if ys:
-                R.add(ys, {}, 1.0)
-        for (i, a, b), k in self.arcs.items():
-            if a < 0 or b < 0:
-                continue
-            tau = float(prep.travel[i, a, b])
-            eb = float(self.lo[(i, b)])
-            # T_b >= T_a + Q_a + tau - M (1 - x) - e_b (1 - y_b) with the least M the windows
-            # allow, M = latest start of a + its largest quench + tau - earliest start of b:
-            # x = 0, y_b = 1 leaves T_a + Q_a - T_b <= tmax_a + qmax_a - e_b, and y_b = 0 (T_b = 0)
-            # T_a + Q_a <= tmax_a + qmax_a: both hold for every solution
-            M = self.tmax[(i, a)] + self.qmax[(i, a)] + tau - eb
-            if M <= 0:
-                continue  # b always starts after a's latest completion: T_b >= e_b suffices
-            # T_a + Q_a - T_b + M x + e_b y_b <= M - tau + e_b
-            R.add({k: M, self.y[(i, b)]: eb},
-                  {self.T[(i, a)]: 1.0, self.Q[(i, a)]: 1.0, self.T[(i, b)]: -1.0}, M - tau + eb)
-        # 2-cycles: a fire is entered once and left once, never both from and to the same fire
-        for (i, a, b), k in self.arcs.items():
-            if 0 <= a < b and (i, b, a) in self.arcs:
-                kk = self.arcs[(i, b, a)]
-                R.add({k: 1.0, kk: 1.0, self.y[(i, a)]: -1.0}, {}, 0.0)
-                R.add({k: 1.0, kk: 1.0, self.y[(i, b)]: -1.0}, {}, 0.0)
-        # T[i,b] >= sum_a (earliest completion of a + tau_ab) x[i,a,b]: valid without big-M
-        # (exactly one arc enters b when it is served) and much tighter in the LP relaxation
-        rows_in: dict[tuple[int, int], dict[int, float]] = {}
-        for (i, a, b), k in self.arcs.items():
-            if b < 0:
-                continue
-            if a < 0:
-                lb = float(self.lo[(i, b)])
-            else:
-                ea = float(self.lo[(i, a)])
-                lb = max(ea + float(prep.quench(i, a, ea)) + float(prep.travel[i, a, b]),
-                         float(self.lo[(i, b)]))
-            rows_in.setdefault((i, b), {})[k] = lb
-        for p, row in rows_in.items():
-            R.add(row, {self.T[p]: -1.0}, 0.0)
-        for p in self.pairs:  # makespan
-            R.add({}, {self.T[p]: 1.0, self.Q[p]: 1.0, self.z: -1.0}, 0.0)
-        if self.net is not None:
-            self._network_rows(R)
-        return R
-
-    def _network_rows(self, R: _Rows) -> None:
-        """The time-expanded network as a flow that strengthens the LP relaxation.
-
-        Flow ``z_e`` on every network arc: each leg's binary is the sum of its
-        network arcs' flows, a node is left at most as often as it is entered,
-        and a fire's start and figure are at least the flow-weighted relaxed
-        start and figure of the arcs entering it. A plan within the cutoff
-        satisfies all of it with ``z`` = its canonical walk (one arc per leg,
-        relaxed starts and figures at most the true ones:
-        :mod:`exact.time_network`), so the model stays a relaxation of those
-        plans; its LP, however, is about as tight as the network's (within about
-        one per cent on the paper instances) instead of the big-M one's.
-        """
-        net = self.net
-        assert net is not None
-        fire_to, fire_from = net.arc_fire(), net.arc_from_fire()
-        legs: dict[tuple[int, int, int], dict[int, float]] = {}
-        into_pair: dict[tuple[int, int], list[int]] = {}
-        outs: dict[int, list[int]] = {}
-        ins: dict[int, list[int]] = {}
-        for e in range(net.n_arcs):
-            i, a, b = int(net.arc_uav[e]), int(fire_from[e]), int(fire_to[e])
-            col = self.zn + e
-            if (i, a, b) not in self.arcs:
-                R.add({}, {col: 1.0}, 0.0)  # a leg the windows ruled out: no flow
-                continue
-            legs.setdefault((i, a, b), {})[col] = -1.0
-            into_pair.setdefault((i, b), []).append(e)
-            ins.setdefault(int(net.arc_head[e]), []).append(col)
-            if net.arc_tail[e] >= 0:
-                outs.setdefault(int(net.arc_tail[e]), []).append(col)
-        for key, row in legs.items():  # x_leg = sum of its arcs' flows
-            k = self.arcs[key]
-            R.add({k: 1.0}, row, 0.0)
-            R.add({k: -1.0}, {c: -v for c, v in row.items()}, 0.0)
-        for (i, a, b), k in self.arcs.items():
-            if b >= 0 and (i, a, b) not in legs:
-                R.add({k: 1.0}, {}, 0.0)  # a leg without a network arc is used by no plan
-        for v, cols in outs.items():
-            row = {c: 1.0 for c in cols}
-            for c in ins.get(v, []):
-                row[c] = row.get(c, 0.0) - 1.0
-            R.add({}, row, 0.0)
-        area = self.prep.objective == "area"
-        for p, es in into_pair.items():
-            if p not in self.T:
-                continue
-            R.add({}, {**{self.zn + e: float(net.arc_start[e]) for e in es}, self.T[p]: -1.0}, 0.0)
-        if area:
-            per_fire: dict[int, list[int]] = {}
-            for (_, b), es in into_pair.items():
-                per_fire.setdefault(b, []).extend(es)
-            for b, es in per_fire.items():
-                R.add({}, {**{self.zn + e: float(net.arc_cost[e]) for e in es}, self.A[b]: -1.0}, 0.0)
-
-    # ---------------------------------------------------------------- cuts
-    def add_q_point(self, p: tuple[int, int], t: float) -> bool:
-        if p not in self.lo:
-            return False
-        t = min(max(t, float(self.lo[p])), self.tmax[p])
-        pts = self.q_points[p]
-        if any(abs(t - u) <= 1e-9 * max(1.0, abs(t)) for u in pts):
-            return False
-        pts.append(t)
-        return True
-
-    def add_a_point(self, j: int, t: float) -> bool:
-        t = physics.start_time(t, float(self.prep.t0[j]))
-        pts = self.a_points[j]
-        if any(abs(t - u) <= 1e-9 * max(1.0, abs(t)) for u in pts):
-            return False
-        pts.append(t)
-        return True
-
-    def cut_rows(self) -> _Rows:
-        prep, R = self.prep, _Rows()
-        for p, pts in self.q_points.items():
-            i, j = p
-            for t in pts:
-                g = float(prep.quench(i, j, t))
-                beta = prep.quench_slope(i, j, t)
-                # Q >= (g - beta t) y + beta T  ->  (g - beta t) y + beta T - Q <= 0
-                R.add({self.y[p]: g - beta * t}, {self.T[p]: beta, self.Q[p]: -1.0}, 0.0)
-        for j, pts in self.a_points.items():
-            ps = [p for p in self.pairs if p[1] == j]
-            for t in pts:
-                a = float(prep.area(j, t))
-                d = prep.area_slope(j, t)
-                R.add({self.y[p]: a - d * t for p in ps}, {**{self.T[p]: d for p in ps},
-                                                           self.A[j]: -1.0}, 0.0)
-        for arcs in self.nogoods:
-            R.add({k: 1.0 for k in arcs}, {}, float(len(arcs) - 1))
-        return R
-
-    # ---------------------------------------------------------------- solve
-    def solve(self, phase: Phase, k_min: int, time_limit: float, seed: int,
-              cutoff: float | None = None) -> _Solved:
-        """Solve ``phase``'s model (the figure at count ``>= k_min`` under ``cutoff``) with HiGHS."""
-        import cvxpy as cp
-
-        prep = self.prep
-        xb = cp.Variable(self.nb, boolean=True)
-        xc = cp.Variable(self.nc, nonneg=True)
-        Ab, Ac, hi = self.static.matrices(self.nb, self.nc)
-        Cb, Cc, chi = self.cut_rows().matrices(self.nb, self.nc)
-        cons = [Ab @ xb + Ac @ xc <= hi]
-        if Cb.shape[0]:
-            cons.append(Cb @ xb + Cc @ xc <= chi)
-        ny = len(self.pairs)
-        ysum = np.zeros(self.nb)
-        ysum[:ny] = 1.0
-        tsum = np.zeros(self.nc)
-        tsum[:ny] = 1.0
-        horizon = max([self.tmax[p] for p in self.pairs] + [1.0])
-        eps_t = 0.5 / (ny * horizon + 1.0)
-        if phase is Phase.COUNT:
-            obj = -ysum @ xb + eps_t * (tsum @ xc)
-        else:
-            cons.append(ysum @ xb >= k_min)
-            if prep.objective == "area":
-                asum = np.zeros(self.nc)
-                asum[2 * ny: 2 * ny + prep.nf] = 1.0
-                obj = asum @ xc
-            elif prep.objective == "sum_start":
-                obj = tsum @ xc
-            else:  # makespan
-                cons.append(xc[self.z] >= prep.base)
-                obj = xc[self.z]
-        prob = cp.Problem(cp.Minimize(obj), cons)
-        try:
-            out = solve_highs(prob, time_limit, seed=seed, cutoff=cutoff)
-        except (IndexError, ValueError) as exc:
-            # cvxpy 1.9 fails unpacking an empty HiGHS solution (time limit before any
-            # incumbent): no solution and no bound
-            out = MilpOutcome(False, False, math.inf, -math.inf, f"error: {exc}", 0.0)
-        routes = self.extract(np.asarray(xb.value)) if out.has_solution else None
-        starts = np.asarray(xc.value) if out.has_solution else None
-        ub = (int(math.floor(-out.bound + 0.5 + 1e-6))
-              if phase is Phase.COUNT and math.isfinite(out.bound) else None)
-        return _Solved(out, routes, starts, ub)
-
-    def extract(self, xv: npt.NDArray[np.float64]) -> Routes:
-        """The routes of a solution's arc values."""
-        routes: list[list[int]] = [[] for _ in range(self.prep.m)]
-        succ: dict[tuple[int, int], int] = {}
-        for (i, a, b), k in self.arcs.items():
-            if xv[k] > 0.5:
-                succ[(i, a)] = b
-        for i in range(self.prep.m):
-            cur, seen = succ.get((i, -1), -2), set()
-            while cur >= 0 and cur not in seen:
-                routes[i].append(cur)
-                seen.add(cur)
-                cur = succ.get((i, cur), -2)
-        return routes
-
-    def refine(self, routes: Routes, T: npt.NDArray[np.float64] | None) -> bool:
-        """Add tangents at the true and model start times of ``routes``; no-goods on missed prefixes."""
-        prep, added = self.prep, False
-        for i, r in enumerate(routes):
-            starts, ok = prep.route_schedule(i, r)
-            for j, ts in zip(r, starts, strict=False):
-                added |= self.add_q_point((i, j), ts)
-                added |= self.add_a_point(j, ts)
-                if T is not None:
-                    tm = float(T[self.T[(i, j)]])
-                    added |= self.add_q_point((i, j), tm)
-                    added |= self.add_a_point(j, tm)
-            if not ok:
-                L = len(starts) + 1
-                seq = [-1] + list(r[:L])
-                arcs = [self.arcs[(i, a, b)] for a, b in zip(seq[:-1], seq[1:], strict=True)
-                        if (i, a, b) in self.arcs]
-                if len(arcs) == L and arcs not in self.nogoods:
-                    self.nogoods.append(arcs)
-                    added = True
-        return added
-
+#: s per tick of the count model's network (:func:`_count_network`), tried in order.
+COUNT_RESOLUTIONS = (1.0, 2.0, 5.0)
 
 
 class _FigureSearch:
     """The figure phase of ``milp``: cut rounds under network-guided cutoffs (module docstring)."""
 
-    def __init__(self, search: Search, model: _Model):
+    def __init__(self, search: Search, model: Model):
         self.s, self.model, self.active = search, model, model
         self.o: MilpOptions = search.options
         self.guide = NetworkGuide(search, self.o, NETWORK_MARGINS, 0.5)
+        if self.o.cutoff:
+            # the cutoff certificate: no guesses below the incumbent, its figure is the cutoff
+            self.guide.guess = math.inf
         self.net_cut: float | None = None
 
     def run(self) -> None:
@@ -504,7 +148,7 @@ class _FigureSearch:
         s, cut = self.s, self.guide.cutoff()
         if cut != self.net_cut:
             net = self.guide.prune(cut)
-            self.active = _Model(s.prep, plan_windows(net, s.prep, cut, s.k_goal),
+            self.active = Model(s.prep, plan_windows(net, s.prep, cut, s.k_goal),
                                  net if net.n_arcs <= NETWORK_FLOW_ARCS else None)
             self.active.refine(s.inc.routes, None)
             self.net_cut = cut
@@ -522,7 +166,7 @@ class _FigureSearch:
             s.info["rounds"][1] += 1
             hcut = cut + max(1e-6, 1e-7 * abs(cut))
             res = active.solve(Phase.FIGURE, s.k_goal, s.budget.remaining() - active.reserve(),
-                               s.seed, cutoff=hcut)
+                               s.seed, cutoff=hcut, solver=self.o.solver)
             out = res.outcome
             # HiGHS prunes every node at the cutoff but may still keep a solution above it:
             # proven optimal above the cutoff means, like infeasible, none within it
@@ -554,6 +198,44 @@ class _FigureSearch:
         return False
 
 
+def _count_network(search: Search) -> TimeNetwork | None:
+    """The time-expanded network of every plan, as a flow in the count model (or ``None``).
+
+    Built without a cutoff (every plan's walk is in it, module
+    :mod:`exact.time_network`), at :data:`COUNT_RESOLUTIONS` s per tick, the first
+    that stays within :data:`NETWORK_FLOW_ARCS` arcs; its flow makes the count
+    model's LP a time-indexed one, much tighter than the sequencing rows alone
+    when windows are wide (late ignitions).
+    """
+    s = search
+    if not s.options.network or s.prep.objective not in ("area", "sum_start"):
+        return None
+    t = time.perf_counter()
+    net = None
+    for res in COUNT_RESOLUTIONS:
+        if s.budget.expired(1.0):
+            break
+        net = build_network(s.prep, res, math.inf, 0, NETWORK_FLOW_ARCS,
+                            time_limit=s.budget.fraction(0.1))
+        if net is not None:
+            break
+    s.info["count_network"] = (None if net is None
+                               else {"resolution_s": net.resolution, "arcs": net.n_arcs})
+    s.info.setdefault("time_s", {})["count_network"] = time.perf_counter() - t
+    return net
+
+
+def _start_file(search: Search) -> tuple[Routes | None, ...]:
+    """The plan of the ``start`` option's solution file, as local routes (a start plan)."""
+    path = search.options.start
+    if not path:
+        return ()
+    from instances import read_solution
+
+    plan, _ = read_solution(path, search.prep.instance)
+    return (local_routes(search.prep, plan),)
+
+
 class MilpBackend:
     """``milp`` behind the :class:`exact.backend.ExactBackend` skeleton."""
 
@@ -568,18 +250,26 @@ class MilpBackend:
         search.info.update({"rounds": [0, 0], "deadline_eps": DEADLINE_EPS})
 
     def incumbent(self, search: Search) -> Sequence[Routes | None]:
-        return warm_start_incumbent(search)
+        return (*warm_start_incumbent(search), *_start_file(search))
 
     def count_phase(self, search: Search) -> None:
-        model = search.model = _Model(search.prep)
+        o: MilpOptions = search.options
+        model = search.model = Model(search.prep, None, _count_network(search))
         search.info["binaries"] = model.nb
 
         def solve(seconds: float) -> CountSolve:
-            r = model.solve(Phase.COUNT, 0, seconds, search.seed)
-            return CountSolve(r.count_ub, r.routes, r.outcome.proven, r.starts)
+            # a cutoff half a fire above the incumbent: only plans with more fires are sought,
+            # and "nothing within it" proves the incumbent's count
+            k = search.inc.count - search.prep.base_count
+            r = model.solve(Phase.COUNT, 0, seconds, search.seed, cutoff=-(k + 0.5),
+                            solver=o.solver)
+            out = r.outcome
+            if out.status == "infeasible" or (out.proven and out.value > -(k + 0.5)):
+                return CountSolve(k, None, True, None)
+            return CountSolve(r.count_ub, r.routes, out.proven, r.starts)
 
         count_rounds(search, solve, lambda r: model.refine(r.routes or [], r.starts),
-                     model.reserve, search.options.max_rounds)
+                     model.reserve, o.max_rounds)
 
     def figure_phase(self, search: Search) -> None:
         fs = _FigureSearch(search, search.model)
@@ -587,7 +277,7 @@ class MilpBackend:
         search.model = fs.active
 
     def finish(self, search: Search) -> Result:
-        active: _Model | None = search.model
+        active: Model | None = search.model
         if active is not None:
             search.info["stalled"] = search.stalled
             search.info["cuts"] = (sum(len(v) for v in active.q_points.values())
@@ -639,11 +329,16 @@ def solve(
         ``max_rounds`` (int, default 50): cut rounds per phase;
         ``warm_start`` (bool, default False): also start from the plan of the
         ``routes`` backend (given a quarter of the time limit; its bound is
-        not used); ``network`` (bool, default True: prune the figure phase's
+        not used); ``network`` (bool, default True: the network as a flow in the count
+        model, and pruning the figure phase's
         model by the time-expanded network, ``area`` and ``sum_start``);
         ``network_resolution`` (s per tick, default 0.1), ``network_max_arcs``
-        (default :data:`~exact.options.NETWORK_MAX_ARCS`), ``network_guess`` (first guessed cutoff above the
-        network's Lagrangian bound, relative, default 0.002).
+        (default :data:`~exact.options.NETWORK_MAX_ARCS`), ``network_guess`` (first
+        guessed cutoff above the network's Lagrangian bound, relative, default
+        0.002); ``solver`` (default ``HIGHS``: any MIP solver cvxpy has installed,
+        :mod:`exact.milp_solvers`); ``cutoff`` (bool, default False: certify the
+        best start plan, module docstring); ``start`` (path of a
+        ``creds-solution/1`` file whose plan joins the start plans).
 
     Returns
     -------

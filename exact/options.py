@@ -110,11 +110,30 @@ class NetworkOptions(BackendOptions):
 
 @dataclass(frozen=True)
 class MilpOptions(NetworkOptions):
-    """``milp``: cut rounds per phase, the routes warm start, the network."""
+    """``milp``: cut rounds per phase, the routes warm start, the network, the MIP solver,
+    the cutoff certificate and a start plan's file."""
 
     method: ClassVar[str] = "milp"
     max_rounds: int = 50
     warm_start: bool = False
+    solver: str = "HIGHS"
+    cutoff: bool = False
+    start: str | None = None
+
+    @classmethod
+    def from_mapping(cls, options: Mapping[str, Any], seed: int = 0) -> MilpOptions:
+        """As :meth:`BackendOptions.from_mapping`; ``solver`` upper-cased and checked installed."""
+        opts = {k: v for k, v in options.items() if not (k == "solver" and v is None)}
+        if "solver" in opts:
+            from .milp_solvers import check_solver
+
+            opts["solver"] = check_solver(opts["solver"])
+        return super().from_mapping(opts, seed)
+
+    def check(self) -> None:
+        if self.start is not None and not isinstance(self.start, str):
+            raise ValueError(f"milp: start must be a path to a solution file, got {self.start!r}")
+        super().check()
 
 
 @dataclass(frozen=True)
