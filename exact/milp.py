@@ -254,7 +254,8 @@ class MilpBackend:
 
     def count_phase(self, search: Search) -> None:
         o: MilpOptions = search.options
-        model = search.model = Model(search.prep, None, _count_network(search))
+        net = None if search.count_proven else _count_network(search)
+        model = search.model = Model(search.prep, None, net)
         search.info["binaries"] = model.nb
 
         def solve(seconds: float) -> CountSolve:
