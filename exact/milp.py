@@ -254,6 +254,9 @@ class MilpBackend:
 
     def count_phase(self, search: Search) -> None:
         o: MilpOptions = search.options
+        if o.cutoff:  # what the certificate is about: the best start plan's value
+            search.info["cutoff"] = {"mitigated": search.inc.count,
+                                     search.prep.objective: search.inc.figure}
         net = None if search.count_proven else _count_network(search)
         model = search.model = Model(search.prep, None, net)
         search.info["binaries"] = model.nb
