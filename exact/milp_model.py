@@ -22,7 +22,7 @@ from .time_network import TimeNetwork
 
 @dataclass(frozen=True)
 class Solved:
-    """One HiGHS solve of the model: the outcome, the routes, the start times, the count bound."""
+    """One solve of the model: the outcome, the routes, the start times, the count bound."""
 
     outcome: MilpOutcome
     routes: Routes | None
