@@ -222,7 +222,8 @@ DECLARED: dict[str, tuple[Option, ...]] = {
                "has installed (checked when the run starts)"),
         Option("cutoff", "bool", False, "certificate mode: the best start plan's value is the "
                "cutoff; prove that no better plan exists"),
-        Option("start", "str", None, "a creds-solution/1 file whose plan is also a start plan",
+        Option("start", "str", None, "a creds-solution/1 file whose plan joins the start plans "
+               "(auto: none)",
                nullable=True),
     ),
     "cpsat": (
