@@ -133,7 +133,7 @@ class _FigureSearch:
             return
         if (o.network and s.prep.objective in ("area", "sum_start")
                 and not s.budget.expired(0.5)):
-            self.guide.build()
+            self.build()
         self.model.refine(s.inc.routes, None)  # tangents at the incumbent's true start times
         while not s.stalled and not s.fig_proven:
             incumbent = s.inc.figure - s.prep.offset
@@ -142,6 +142,11 @@ class _FigureSearch:
                 cut = self.guess()
             if not self.rounds(cut, incumbent):
                 break
+
+    def build(self) -> None:
+        """Build the network for the plans within the incumbent, and raise the bound to its own."""
+        if self.guide.build() is not None:
+            self.s.raise_lb(self.guide.bound())  # every plan within its cutoff; the others exceed it
 
     def guess(self) -> float:
         """The guessed cutoff; the model restricted to the plans within it."""
@@ -176,7 +181,7 @@ class _FigureSearch:
                     return False
                 if had and self.guide.net is None:
                     # nothing within the network's own guessed cutoff: rebuilt wider
-                    self.guide.build()
+                    self.build()
                     self.net_cut, self.active = None, self.model
                 return True
             if math.isfinite(out.bound):

@@ -320,6 +320,11 @@ class Model:
         """Solve ``phase``'s model (the figure at count ``>= k_min`` under ``cutoff``) with ``solver``."""
         import cvxpy as cp
 
+        if not self.pairs and phase is Phase.FIGURE and k_min > 0:
+            # no pair left: no plan of that count lies within the windows' cutoff
+            return Solved(MilpOutcome(False, False, math.inf, math.inf, "infeasible", 0.0),
+                          None, None, None)
+
         prep = self.prep
         xb = cp.Variable(self.nb, boolean=True)
         xc = cp.Variable(self.nc, nonneg=True)

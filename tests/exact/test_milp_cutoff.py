@@ -70,3 +70,20 @@ def test_the_start_option_reads_a_solution_file(tiny, tmp_path):
     assert res.plan == ref.plan and res.status == Status.OPTIMAL
     with pytest.raises(ValueError):
         milp.solve(inst, start=str(tmp_path / "missing.json"))
+
+
+def test_a_cutoff_no_plan_lies_within_is_infeasible_not_a_stop(tiny):
+    # windows of a cutoff within which the network holds no plan: no pair is left, and the
+    # figure model says "infeasible" (nothing within), never an error that ends the search
+    from exact.driver import Phase
+    from exact.milp_model import Model
+    from exact.network_plans import PlanWindows
+    from exact.problem import prepare
+    from exact.progress import Progress
+
+    inst, _ = tiny[NAMES[0]]
+    prep = prepare(inst, "area", None, None, Progress(None, None))
+    model = Model(prep, PlanWindows(frozenset(), {}, {}))
+    assert not model.pairs
+    out = model.solve(Phase.FIGURE, 1, 10.0, 0, cutoff=1.0).outcome
+    assert out.status == "infeasible" and not out.has_solution
