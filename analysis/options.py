@@ -218,6 +218,8 @@ DECLARED: dict[str, tuple[Option, ...]] = {
         Option("network_max_arcs", "int", 150_000, "largest network kept (coarser beyond)",
                lo=1, hi=_BIG),
         _NETWORK[2],
+        Option("network_flow_arcs", "int", 20_000, "up to this many pruned arcs the network's "
+               "flow joins the figure phase's model", lo=0, hi=_BIG),
         Option("solver", "str", "HIGHS", "the MIP solver: HIGHS or another MIP solver cvxpy "
                "has installed (checked when the run starts)"),
         Option("cutoff", "bool", False, "certificate mode: the best start plan's value is the "

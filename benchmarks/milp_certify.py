@@ -13,6 +13,7 @@ optimum). Prints per member the status, wall time, bound and load; with
 Run::
 
     .venv/bin/python benchmarks/milp_certify.py --sizes 5x15 5x20 --runs 0 1 2 --limit 600
+    .venv/bin/python benchmarks/milp_certify.py --sizes 5x25 --teams hetero --runs 0 --flow-arcs 60000
 """
 
 from __future__ import annotations
@@ -37,6 +38,8 @@ def main() -> None:
     ap.add_argument("--teams", nargs="*", default=["hetero", "homo"])
     ap.add_argument("--runs", nargs="*", type=int, default=list(range(10)))
     ap.add_argument("--limit", type=float, default=600.0)
+    ap.add_argument("--flow-arcs", type=int, default=None,
+                    help="milp's option network_flow_arcs (default: its own)")
     ap.add_argument("--out", type=Path, default=None)
     a = ap.parse_args()
     best = {r["name"]: r for r in csv.DictReader((PAPER / "best.csv").open())}
@@ -51,7 +54,8 @@ def main() -> None:
                 plan = Plan.from_ids(inst, ids)
                 load = os.getloadavg()[0]
                 t = time.perf_counter()
-                res = milp.solve(inst, start_plans=[plan], cutoff=True, time_limit=a.limit)
+                opts = {} if a.flow_arcs is None else {"network_flow_arcs": a.flow_arcs}
+                res = milp.solve(inst, start_plans=[plan], cutoff=True, time_limit=a.limit, **opts)
                 wall = time.perf_counter() - t
                 area, mit = float(ref["best_area"]), int(ref["best_mitigated"])
                 same = (res.figures["mitigated"] == mit

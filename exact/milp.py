@@ -109,7 +109,8 @@ from .warm_start import warm_start_incumbent
 
 __all__ = ["NETWORK_GUESS", "NETWORK_MARGINS", "NETWORK_MAX_ARCS", "NETWORK_RESOLUTION", "solve"]
 
-#: Up to this many pruned arcs the network's flow joins the model.
+#: Up to this many arcs the count network's flow joins the count model (the figure
+#: phase's cap is the option ``network_flow_arcs``).
 NETWORK_FLOW_ARCS = 20_000
 #: s per tick of the count model's network (:func:`_count_network`), tried in order.
 COUNT_RESOLUTIONS = (1.0, 2.0, 5.0)
@@ -154,7 +155,7 @@ class _FigureSearch:
         if cut != self.net_cut:
             net = self.guide.prune(cut)
             self.active = Model(s.prep, plan_windows(net, s.prep, cut, s.k_goal),
-                                 net if net.n_arcs <= NETWORK_FLOW_ARCS else None)
+                                 net if net.n_arcs <= self.o.network_flow_arcs else None)
             self.active.refine(s.inc.routes, None)
             self.net_cut = cut
             s.info["network"].update(cutoff=s.prep.offset + cut, legs=len(self.active.arcs),
@@ -344,7 +345,8 @@ def solve(
         ``network_resolution`` (s per tick, default 0.1), ``network_max_arcs``
         (default :data:`~exact.options.NETWORK_MAX_ARCS`), ``network_guess`` (first
         guessed cutoff above the network's Lagrangian bound, relative, default
-        0.002); ``solver`` (default ``HIGHS``: any MIP solver cvxpy has installed,
+        0.002); ``network_flow_arcs`` (default 20,000: up to this many pruned
+        arcs the network's flow joins the figure phase's model); ``solver`` (default ``HIGHS``: any MIP solver cvxpy has installed,
         :mod:`exact.milp_solvers`); ``cutoff`` (bool, default False: certify the
         best start plan, module docstring); ``start`` (path of a
         ``creds-solution/1`` file whose plan joins the start plans).

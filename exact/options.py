@@ -116,6 +116,7 @@ class MilpOptions(NetworkOptions):
     method: ClassVar[str] = "milp"
     max_rounds: int = 50
     warm_start: bool = False
+    network_flow_arcs: int = 20_000
     solver: str = "HIGHS"
     cutoff: bool = False
     start: str | None = None
