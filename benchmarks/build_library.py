@@ -154,11 +154,35 @@ def _csv(path: Path, rows: list[dict[str, Any]]) -> None:
         w.writerows(rows)
 
 
+#: The second certificates of shipped optima: ``benchmarks/milp_certify.py`` and
+#: ``benchmarks/cpsat_certify.py`` (each backend in cutoff mode from the shipped plan).
+CERTIFICATES = Path(__file__).parent / "results"
+
+
+def certificates(folder: Path = CERTIFICATES) -> dict[str, dict[str, float]]:
+    """Per instance name, the backends whose cutoff run certified a shipped optimum, with the
+    certified area (``milp``: exact; ``cpsat``: within its tolerance, 1e-3 relative by
+    default, so it is listed as ``cpsat(1e-3)``)."""
+    out: dict[str, dict[str, float]] = {}
+    for path in sorted(folder.glob("milp_certify_*.jsonl")):
+        for line in path.read_text(encoding="utf-8").splitlines():
+            r = json.loads(line)
+            if r.get("verdict") == "certified" and r.get("status") == "optimal":
+                out.setdefault(r["instance"], {})["milp"] = float(r["area"])
+    for path in sorted(folder.glob("cpsat_certify_*.jsonl")):
+        for line in path.read_text(encoding="utf-8").splitlines():
+            r = json.loads(line)
+            if r.get("status") == "optimal" and r["area"] <= r["shipped_area"] * (1 + 1e-12):
+                out.setdefault(r["name"], {})["cpsat(1e-3)"] = float(r["area"])
+    return out
+
+
 def best_index(name: str, insts: list[Instance], db: Path) -> list[dict[str, Any]]:
     with ResultsStore(db, create=False) as st:
         df = prepare(st.dataframe(decode_json=True))
     df = df[(df["instance_group"] == name) & (df["status"] != "error") & (df["kind"] == "solve")]
     refs = references(df)
+    certs = certificates()
     rows = []
     for inst in insts:
         g = df[df["instance_hash"] == inst.content_hash]
@@ -192,7 +216,10 @@ def best_index(name: str, insts: list[Instance], db: Path) -> list[dict[str, Any
             "methods_run": ",".join(sorted(g["method"].unique())),
             "exact_runs": int(len(b)),
             # every exact method whose run proved the optimum, and the fastest proof
-            "certified_by": ",".join(sorted(opt["method"].unique())) if proven else "",
+            "certified_by": ",".join(sorted(set(opt["method"].unique()) | {
+                m for m, area in certs.get(inst.name, {}).items()
+                if best is not None and abs(area - float(best.area)) <= 1e-6 * float(best.area)}))
+            if proven else "",
             "proof_s": repr(round(float(opt["runtime_s"].min()), 3)) if proven and len(opt) else "",
             # unproven: the count bound's gap to the best plan, and the exact runs' longest time
             "count_gap": "" if proven or ref is None or best is None
