@@ -261,6 +261,8 @@ DECLARED: dict[str, tuple[Option, ...]] = {
         Option("ng_size", "int", 8, "ng-route neighbourhood size", lo=1, hi=64),
         Option("count_only", "bool", False, "stop once the count is proven (branch-and-price: "
                "no figure phase)"),
+        Option("beam", "int", 0, "labels per layer of a heuristic pricing run before the exact "
+               "one (0: exact pricing only)", lo=0, hi=_BIG),
     ),
     "enumerate": (
         Option("max_fires", "int", 8, "free fires allowed (the run time grows factorially)",

@@ -81,10 +81,6 @@ FloatArray = npt.NDArray[np.float64]
 #: Progress log (``creds solve --log`` shows it on stderr).
 LOG = logging.getLogger(__name__)
 
-#: Labels per layer of the heuristic pricing (``None``: exact pricing only). Column
-#: generation prices with this beam first and exactly only when it finds nothing.
-BEAM: int | None = 64
-
 #: Default cap on the columns surviving the reduced-cost enumeration of one
 #: node; above it the node is branched.
 MAX_COLUMNS = RoutesOptions.max_columns
@@ -159,7 +155,7 @@ class Phase:
     def __init__(self, prep: Prepared, k_min: int | None, incumbent: list[list[int]],
                  budget: Budget, seed: int, ng_size: int = 8, max_columns: int = MAX_COLUMNS,
                  smoothing: float = 0.5, cb_cache: dict[bytes, CompletionBound] | None = None,
-                 beam: int | None = BEAM):
+                 beam: int = 0):
         self.prep, self.k_min, self.budget, self.seed = prep, k_min, budget, seed
         self.count_phase = k_min is None
         self.ng = _ng_neighbours(prep, ng_size)
@@ -167,7 +163,7 @@ class Phase:
         self.max_columns = max_columns
         self.smoothing = smoothing
         self.columns_per_layer, self.columns_per_uav = 8, 20
-        self.beam = beam
+        self.beam = beam  # labels per layer of the heuristic pricing (0: exact pricing only)
         self.known_costs: dict[tuple[int, tuple[int, ...]], float] = {}
         self.routes = [list(r) for r in incumbent]
         self.ub = self._cost(self.routes)
@@ -654,7 +650,7 @@ class Phase:
 
 def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, seed: int,
                  count_ub: int, info: dict[str, Any], max_columns: int = MAX_COLUMNS,
-                 count_only: bool = False,
+                 count_only: bool = False, beam: int = 0,
                  ng_size: int = 8) -> tuple[list[list[int]], int, float | None, bool, str]:
     """Both phases; returns ``(routes, count upper bound (free fires), figure lower bound
     (free part), proven, reason)``."""
@@ -671,7 +667,8 @@ def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, see
         k_inc = -key[0] - prep.base_count
         count_proven = k_inc >= count_ub
     if not count_proven:
-        ph = Phase(prep, None, routes, budget, seed, ng_size, max_columns, cb_cache=cb_cache)
+        ph = Phase(prep, None, routes, budget, seed, ng_size, max_columns, cb_cache=cb_cache,
+                   beam=beam)
         res = ph.run()
         info["bp_count"] = {k: v for k, v in res.stats.items() if k != "enumerated"} | {
             "enumerated": res.stats["enumerated"], "reason": res.reason}
@@ -692,7 +689,8 @@ def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, see
         routes, _, _ = keep_better(prep, routes, plan_key(prep, routes),
                                    pair_improve(prep, routes, sub))
         return routes, count_ub, None, False, "objective"
-    ph = Phase(prep, k_inc, routes, budget, seed, ng_size, max_columns, cb_cache=cb_cache)
+    ph = Phase(prep, k_inc, routes, budget, seed, ng_size, max_columns, cb_cache=cb_cache,
+                   beam=beam)
     res = ph.run()
     info["bp_figure"] = dict(res.stats) | {"reason": res.reason}
     better, _, _ = keep_better(prep, routes, key, res.routes)

@@ -170,6 +170,7 @@ class RoutesOptions(BackendOptions):
     max_columns: int = 400_000
     ng_size: int = 8
     count_only: bool = False
+    beam: int = 0
 
     @classmethod
     def from_mapping(cls, options: Mapping[str, Any], seed: int = 0) -> RoutesOptions:

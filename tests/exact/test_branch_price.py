@@ -200,3 +200,19 @@ def test_root_bounds_are_reported_as_they_improve_and_are_valid():
     if res.status == Status.OPTIMAL:
         assert res.figures["mitigated"] == opt_count
         assert abs(res.figures["area"] - opt_area) <= 1e-6 * opt_area
+
+
+def test_a_start_one_fire_short_does_not_stall_the_count_phase():
+    """The heuristics save 24 of 25 fires here; the count phase must find the 25-fire optimum
+    (with a beam pricing by default it once stalled at 24)."""
+    from analysis.runner import start_plans
+    from instances.library import load
+
+    inst = load("paper/paper-homo-5x25-set0-run8")
+    got, _ = start_plans(inst, objective="area", seed=0, state=None, observed=None,
+                         time_limit=None)
+    plans = [p for _, p in got]
+    assert max(evaluate(inst, p).mitigated for p in plans) == 24
+    res = routes.solve(inst, time_limit=120, start_plans=plans)
+    assert res.figures["mitigated"] == 25
+    assert res.status == Status.OPTIMAL, res.info.get("stop_reason")
