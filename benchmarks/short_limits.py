@@ -35,27 +35,28 @@ def main() -> None:
     ap.add_argument("--limits", nargs="*", type=float, default=[1.0, 2.0, 5.0])
     ap.add_argument("--methods", nargs="*",
                     default=["routes", "creds-exchange", "greedy", "cbba", "baseline"])
+    ap.add_argument("--repeats", type=int, default=3, help="runs of every call (in turn)")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "short_limits.json"))
     args = ap.parse_args()
     print(f"# short_limits: {args.instance}; machine: {platform.machine()} {os.cpu_count()} "
           f"cores, {platform.python_version()}; load average at start {os.getloadavg()[0]:.2f}")
     rows = []
-    for limit in args.limits:
-        for method in args.methods:
-            t = time.perf_counter()
-            out = subprocess.run([CREDS, "solve", args.instance, "--method", method,
-                                  "--time-limit", f"{limit:g}", "--json"],
-                                 capture_output=True, text=True, check=True)
-            wall = time.perf_counter() - t
-            doc = json.loads(out.stdout)
-            starts = (doc.get("info") or {}).get("runner", {}).get("start_plans", {})
-            ran = {h: (v.get("mitigated"), round(v.get("runtime_s", 0.0), 2)) if "mitigated" in v
-                   else "skipped" for h, v in starts.items()}
-            rows.append({"limit": limit, "method": method, "mitigated": doc["objective"]["mitigated"],
-                         "area": doc["objective"]["area"], "status": doc["status"],
-                         "wall_s": wall, "start_plans": ran, "load": os.getloadavg()[0]})
-            print(f"{limit:>5g} s  {method:15} {doc['objective']['mitigated']:>4} fires  "
-                  f"wall {wall:5.2f} s  {doc['status']:10} {ran if ran else ''}", flush=True)
+    for rep, limit, method in ((r, L, m) for r in range(args.repeats) for L in args.limits
+                               for m in args.methods):
+        t = time.perf_counter()
+        out = subprocess.run([CREDS, "solve", args.instance, "--method", method,
+                              "--time-limit", f"{limit:g}", "--json"],
+                             capture_output=True, text=True, check=True)
+        wall = time.perf_counter() - t
+        doc = json.loads(out.stdout)
+        starts = (doc.get("info") or {}).get("runner", {}).get("start_plans", {})
+        ran = {h: (v.get("mitigated"), round(v.get("runtime_s", 0.0), 2)) if "mitigated" in v
+               else "skipped" for h, v in starts.items()}
+        rows.append({"repeat": rep, "limit": limit, "method": method, "mitigated": doc["objective"]["mitigated"],
+                     "area": doc["objective"]["area"], "status": doc["status"],
+                     "wall_s": wall, "start_plans": ran, "load": os.getloadavg()[0]})
+        print(f"run {rep + 1}  {limit:>5g} s  {method:15} {doc['objective']['mitigated']:>4} fires  "
+              f"wall {wall:5.2f} s  {doc['status']:10} {ran if ran else ''}", flush=True)
     Path(args.out).write_text(json.dumps({"instance": args.instance, "rows": rows}, indent=1) + "\n")
 
 
