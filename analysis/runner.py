@@ -380,7 +380,7 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
         if "start_plans" in options:
             plans: list[Plan] = list(options["start_plans"] or [])
         else:
-            # at most half of what is left: the backend (and a fallback) need the rest
+            # at most HEURISTICS_SHARE of what is left: the backend (and a fallback) need the rest
             rest = None if limit is None else limit - (time.perf_counter() - origin)
             got, run["start_plans"] = start_plans(
                 instance, objective=objective, seed=seed, state=state, observed=observed,

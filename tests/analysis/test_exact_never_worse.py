@@ -34,7 +34,7 @@ def test_exact_plan_not_worse_than_any_heuristic(method, every, limit):
         res = registry.get(method)(inst, time_limit=limit)
         ran = res.info["runner"]["start_plans"]
         # the guarantee covers the heuristics that ran as start plans; one skipped for want
-        # of time (at most half of the limit goes to them, in order) is reported as such
+        # of time (they share four fifths of the limit, in order) is reported as such
         assert ran["greedy"].get("mitigated") is not None
         for h in heuristics:
             if "skipped" in ran.get(h, {}):
