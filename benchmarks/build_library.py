@@ -86,26 +86,23 @@ def paper() -> list[Instance]:
             for team in ("homogeneous", "heterogeneous") for n in (15, 20, 25) for r in range(10)]
 
 
+def paper_scaled(factor: int) -> list[Instance]:
+    """``5 factor`` UAVs x ``25 factor`` fires at the paper's density (the team and the area
+    ``factor`` times the paper's), 5 runs per team."""
+    side = 1000.0 * math.sqrt(float(factor))
+    return [generators.paper(25 * factor, team, run=r, set_seed=0, n_uavs=5 * factor, width=side,
+                             height=side)
+            for team in ("homogeneous", "heterogeneous") for r in range(5)]
+
+
 def paper_large() -> list[Instance]:
-    """10 UAVs x 50 fires at the paper's density (twice the team, twice the area), 5 runs per team."""
-    side = 1000.0 * math.sqrt(2.0)
-    out = []
-    for team in ("homogeneous", "heterogeneous"):
-        for r in range(5):
-            out.append(generators.paper(50, team, run=r, set_seed=0, n_uavs=10, width=side,
-                                        height=side))
-    return out
+    """10 UAVs x 50 fires at the paper's density, 5 runs per team."""
+    return paper_scaled(2)
 
 
 def paper_xl() -> list[Instance]:
-    """20 UAVs x 100 fires at the paper's density (four times the team and the area), 5 runs per team."""
-    side = 1000.0 * math.sqrt(4.0)
-    out = []
-    for team in ("homogeneous", "heterogeneous"):
-        for r in range(5):
-            out.append(generators.paper(100, team, run=r, set_seed=0, n_uavs=20, width=side,
-                                        height=side))
-    return out
+    """20 UAVs x 100 fires at the paper's density, 5 runs per team."""
+    return paper_scaled(4)
 
 
 def scale() -> list[Instance]:

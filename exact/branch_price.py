@@ -288,6 +288,8 @@ class Phase:
         at the proven count. A run killed later keeps it.
         """
         prep = self.prep
+        if prep.progress.on_bound is None:
+            return  # nobody listens: no trivial figure bound to compute
         inc = prep.base_count + sum(len(r) for r in self.routes)
         if self.count_phase:
             count = prep.base_count + max(0, int(math.floor(-lb + 1e-6)))
