@@ -66,6 +66,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
+from . import fireset
 from .bounds import Bound, trivial_figure_bound
 from .bp_master import Master
 from .bp_pricing import CompletionBound, enumerate_rc
@@ -89,6 +90,8 @@ MAX_COLUMNS = RoutesOptions.max_columns
 #: :data:`NG_ESCALATE` before the full enumeration (a MIP over more routes is slow).
 ESCALATE_COLUMNS = 15_000
 NG_ESCALATE = 16
+#: Rounds of dynamic ng-sets per node (:meth:`Phase._forbid_cycles`).
+NG_ROUNDS = 20
 
 #: Relative root gap above which the exact pair re-optimisation improves the incumbent
 #: before the reduced-cost enumeration (whose size grows with the gap).
@@ -155,7 +158,7 @@ class Phase:
     def __init__(self, prep: Prepared, k_min: int | None, incumbent: list[list[int]],
                  budget: Budget, seed: int, ng_size: int = 8, max_columns: int = MAX_COLUMNS,
                  smoothing: float = 0.5, cb_cache: dict[bytes, CompletionBound] | None = None,
-                 beam: int = 0):
+                 beam: int = 0, pricing: str = "compiled"):
         self.prep, self.k_min, self.budget, self.seed = prep, k_min, budget, seed
         self.count_phase = k_min is None
         self.ng = _ng_neighbours(prep, ng_size)
@@ -164,6 +167,7 @@ class Phase:
         self.smoothing = smoothing
         self.columns_per_layer, self.columns_per_uav = 8, 20
         self.beam = beam  # labels per layer of the heuristic pricing (0: exact pricing only)
+        self.pricing = pricing  # the exact pricing: "compiled" (exact.ng_pricing) or "vectorised"
         self.known_costs: dict[tuple[int, tuple[int, ...]], float] = {}
         self.routes = [list(r) for r in incumbent]
         self.ub = self._cost(self.routes)
@@ -314,15 +318,25 @@ class Phase:
         new: list[tuple[int, tuple[int, ...]]] = []
         known: dict[tuple[int, tuple[int, ...]], float] = {}
         tables: dict[int, FloatArray] = {}  # one table per shared completion bound
+        mode = None
+        if beam is None and self.pricing == "compiled":
+            from . import ng_pricing  # imports numba: only when branch-and-price prices
+
+            mode = ng_pricing.mode_of(prep, self.count_phase, True)
         for i in range(prep.m):
             cb = self._completion(i, node.allowed[i])
             if id(cb) not in tables:
                 tables[id(cb)] = cb.table(-price, self.count_phase)
             H = tables[id(cb)]
-            pr = _price(sub, i, price, self.ng, self.budget, 2_000_000, self.count_phase,
-                        functools.partial(cb.lookup, H), with_rc=True,
-                        per_layer=self.columns_per_layer, max_routes=self.columns_per_uav,
-                        beam=beam)
+            if mode is not None:
+                pr = ng_pricing.price(sub, i, price, self.ng, self.budget, 2_000_000, mode, H,
+                                      cb.delta, cb.G, self.columns_per_layer,
+                                      self.columns_per_uav)
+            else:
+                pr = _price(sub, i, price, self.ng, self.budget, 2_000_000, self.count_phase,
+                            functools.partial(cb.lookup, H), with_rc=True,
+                            per_layer=self.columns_per_layer, max_routes=self.columns_per_uav,
+                            beam=beam)
             if pr is None:
                 return None
             m_i[i] = min(0.0, pr[0])
@@ -525,6 +539,60 @@ class Phase:
         if deep and not self.count_phase:
             pairs()
 
+    def _integral_plan(self, master: Master, cg: NodeBound) -> list[list[int]] | None:
+        """The LP's plan when its solution is integral (a plan, offered as incumbent), else ``None``."""
+        x = cg.x
+        if x is None:
+            return None
+        pos = np.flatnonzero(x[: len(master.cols)] > 1e-9)
+        if not len(pos) or np.any(np.abs(x[pos] - 1.0) > 1e-6):
+            return None
+        routes: list[list[int]] = [[] for _ in range(self.prep.m)]
+        for n in pos.tolist():
+            i, r = master.cols[n]
+            if routes[i]:
+                return None
+            routes[i] = list(r)
+        return routes
+
+    def _ng_route(self, r: tuple[int, ...]) -> bool:
+        """Whether ``r`` is an ng-route of the current ng-sets (no fire in its memory revisited)."""
+        if len(set(r)) == len(r):
+            return True
+        mem = fireset.empty(1, self.prep.nf)[0]
+        for k in r:
+            if (mem[k >> 6] >> (k & 63)) & 1:
+                return False
+            mem = (mem & self.ng[k])
+            mem[k >> 6] |= np.left_shift(np.int64(1), np.int64(k & 63))
+        return True
+
+    def _forbid_cycles(self, master: Master, cg: NodeBound) -> bool:
+        """Add to the ng-sets what forbids the cycles of the LP's routes; whether any was added.
+
+        For a route ``.. k a b .. k ..`` fire ``k`` joins the ng-sets of ``a, b, ..``
+        (the fires between its two visits), so ``k`` stays in the memory and the
+        route is no longer an ng-route (Roberti and Mingozzi's dynamic ng-routes).
+        """
+        x = cg.x
+        if x is None:
+            return False
+        added = False
+        for n, v in enumerate(x[: len(master.cols)]):
+            r = master.cols[n][1]
+            if v <= 1e-9 or len(set(r)) == len(r):
+                continue
+            seen: dict[int, int] = {}
+            for q, k in enumerate(r):
+                if k in seen:
+                    for j in r[seen[k] + 1:q]:
+                        w, b = k >> 6, np.left_shift(np.int64(1), np.int64(k & 63))
+                        if not self.ng[j, w] & b:
+                            self.ng[j, w] |= b
+                            added = True
+                seen[k] = q
+        return added
+
     def _branch_pair(self, master: Master, cg: NodeBound, node: Node) -> tuple[int, int] | None:
         x = cg.x
         if x is None:
@@ -566,8 +634,24 @@ class Phase:
                           if r and all(node.allowed[i, k] for k in r)]
             seed_cols += node.columns  # the parent's columns this node admits
             node.columns = []
-            master.add(seed_cols, self.known_costs)
+            master.add([c for c in seed_cols if self._ng_route(c[1])], self.known_costs)
             cg = self.column_generation(master, node)
+            for _ in range(NG_ROUNDS):
+                # the LP uses routes that visit a fire twice: remember that fire along the
+                # cycle (dynamic ng-sets) and solve the node again without those routes
+                if cg.y is None or node.bound >= self._target() or \
+                        not self._forbid_cycles(master, cg):
+                    break
+                kept = [c for c in master.cols if self._ng_route(c[1])]
+                master = Master(prep, self.k_min)
+                master.add(kept + [c for c in seed_cols if self._ng_route(c[1])],
+                           self.known_costs)
+                self.stats["ng_rounds"] = self.stats.get("ng_rounds", 0) + 1
+                cg2 = self.column_generation(master, node)
+                if cg2.y is None:
+                    break
+                node.bound = max(node.bound, cg.lb)  # both bounds hold; cg2's duals go on
+                cg = cg2
             if cg.y is None:
                 # no LP bound: out of time, pricing over its label cap, or HiGHS failed on the
                 # LP (every node LP is feasible, thanks to the artificial column). Either way
@@ -576,6 +660,7 @@ class Phase:
                 open_bounds.append(node.bound)
                 break
             node.bound = max(node.bound, cg.lb)
+            self._offer(self._integral_plan(master, cg))
             if not root_done:
                 self.stats["root_lb"] = cg.lb
                 self.stats["root_converged"] = cg.converged
@@ -598,7 +683,7 @@ class Phase:
                 # many routes under the threshold: the ng-route minima are loose, so price
                 # again with a larger memory (tighter per-UAV minima, smaller thresholds)
                 self.ng_size = NG_ESCALATE
-                self.ng = _ng_neighbours(prep, NG_ESCALATE)
+                self.ng = self.ng | _ng_neighbours(prep, NG_ESCALATE)  # keeps the dynamic sets
                 cg2 = self.column_generation(master, node)
                 if cg2.y is not None:
                     cg = cg2
@@ -653,7 +738,7 @@ class Phase:
 def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, seed: int,
                  count_ub: int, info: dict[str, Any], max_columns: int = MAX_COLUMNS,
                  count_only: bool = False, beam: int = 0,
-                 ng_size: int = 8) -> tuple[list[list[int]], int, float | None, bool, str]:
+                 ng_size: int = 8, pricing: str = "compiled") -> tuple[list[list[int]], int, float | None, bool, str]:
     """Both phases; returns ``(routes, count upper bound (free fires), figure lower bound
     (free part), proven, reason)``."""
     routes = [list(r) for r in incumbent]
@@ -670,7 +755,7 @@ def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, see
         count_proven = k_inc >= count_ub
     if not count_proven:
         ph = Phase(prep, None, routes, budget, seed, ng_size, max_columns, cb_cache=cb_cache,
-                   beam=beam)
+                   beam=beam, pricing=pricing)
         res = ph.run()
         info["bp_count"] = {k: v for k, v in res.stats.items() if k != "enumerated"} | {
             "enumerated": res.stats["enumerated"], "reason": res.reason}
@@ -692,7 +777,7 @@ def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, see
                                    pair_improve(prep, routes, sub))
         return routes, count_ub, None, False, "objective"
     ph = Phase(prep, k_inc, routes, budget, seed, ng_size, max_columns, cb_cache=cb_cache,
-                   beam=beam)
+                   beam=beam, pricing=pricing)
     res = ph.run()
     info["bp_figure"] = dict(res.stats) | {"reason": res.reason}
     better, _, _ = keep_better(prep, routes, key, res.routes)

@@ -48,6 +48,10 @@ def check_common_args(seed: int, options: Mapping[str, Any], known: Sequence[str
         raise ValueError(f"seed must be an integer, got {seed!r}")
 
 
+#: The exact pricings of ``routes``' branch-and-price (``RoutesOptions.pricing``).
+PRICINGS = ("compiled", "vectorised")
+
+
 @dataclass(frozen=True)
 class BackendOptions:
     """Base of the backends' options: building from the ``**options`` mapping."""
@@ -171,6 +175,7 @@ class RoutesOptions(BackendOptions):
     ng_size: int = 8
     count_only: bool = False
     beam: int = 0
+    pricing: str = "compiled"
 
     @classmethod
     def from_mapping(cls, options: Mapping[str, Any], seed: int = 0) -> RoutesOptions:
@@ -185,6 +190,8 @@ class RoutesOptions(BackendOptions):
     def check(self) -> None:
         if self.mode not in ("auto", "enumerate", "cg"):
             raise ValueError(f"routes: mode must be auto, enumerate or cg, got {self.mode!r}")
+        if self.pricing not in PRICINGS:
+            raise ValueError(f"routes: pricing must be {' or '.join(PRICINGS)}, got {self.pricing!r}")
 
 
 @dataclass(frozen=True)

@@ -414,7 +414,8 @@ class RoutesBackend:
         count_ub = search.count_ub - prep.base_count
         routes, cub, fig_lb, proven, reason = solve_phases(
             prep, search.inc.routes, budget, search.seed, count_ub, search.info,
-            max_columns=int(o.max_columns), ng_size=int(o.ng_size), count_only=bool(o.count_only), beam=int(o.beam))
+            max_columns=int(o.max_columns), ng_size=int(o.ng_size), count_only=bool(o.count_only), beam=int(o.beam),
+            pricing=str(o.pricing))
         search.inc.offer(routes)
         search.info["stop_reason"] = reason
         search.count_ub = prep.base_count + cub
@@ -471,7 +472,9 @@ def solve(
         (bool: branch-and-price stops once the count is proven, without its figure
         phase; the status is then ``feasible``, the count bound proven), ``beam``
         (int, default 0: labels per layer of a heuristic pricing run before the exact
-        one in column generation).
+        one in column generation), ``pricing`` (``compiled``, the default: label setting
+        with subset dominance, :mod:`exact.ng_pricing`; or ``vectorised``, the numpy
+        labelling of :mod:`exact.labelling`).
 
     Returns
     -------
