@@ -263,9 +263,9 @@ DECLARED: dict[str, tuple[Option, ...]] = {
                "no figure phase)"),
         Option("beam", "int", 0, "labels per layer of a heuristic pricing run before the exact "
                "one (0: exact pricing only)", lo=0, hi=_BIG),
-        Option("pricing", "choice", "compiled", "exact pricing: compiled (label setting with "
-               "subset dominance) or vectorised (numpy, layer by layer)",
-               choices=("compiled", "vectorised")),
+        Option("pricing", "choice", "auto", "exact pricing: compiled (label setting with "
+               "subset dominance), vectorised (numpy, layer by layer) or auto (compiled in "
+               "the count phase)", choices=("auto", "compiled", "vectorised")),
     ),
     "enumerate": (
         Option("max_fires", "int", 8, "free fires allowed (the run time grows factorially)",

@@ -158,7 +158,7 @@ class Phase:
     def __init__(self, prep: Prepared, k_min: int | None, incumbent: list[list[int]],
                  budget: Budget, seed: int, ng_size: int = 8, max_columns: int = MAX_COLUMNS,
                  smoothing: float = 0.5, cb_cache: dict[bytes, CompletionBound] | None = None,
-                 beam: int = 0, pricing: str = "compiled"):
+                 beam: int = 0, pricing: str = "auto"):
         self.prep, self.k_min, self.budget, self.seed = prep, k_min, budget, seed
         self.count_phase = k_min is None
         self.ng = _ng_neighbours(prep, ng_size)
@@ -167,7 +167,7 @@ class Phase:
         self.smoothing = smoothing
         self.columns_per_layer, self.columns_per_uav = 8, 20
         self.beam = beam  # labels per layer of the heuristic pricing (0: exact pricing only)
-        self.pricing = pricing  # the exact pricing: "compiled" (exact.ng_pricing) or "vectorised"
+        self.pricing = pricing  # the exact pricing: auto, compiled (exact.ng_pricing) or vectorised
         self.known_costs: dict[tuple[int, tuple[int, ...]], float] = {}
         self.routes = [list(r) for r in incumbent]
         self.ub = self._cost(self.routes)
@@ -319,7 +319,7 @@ class Phase:
         known: dict[tuple[int, tuple[int, ...]], float] = {}
         tables: dict[int, FloatArray] = {}  # one table per shared completion bound
         mode = None
-        if beam is None and self.pricing == "compiled":
+        if beam is None and self._compiled():
             from . import ng_pricing  # imports numba: only when branch-and-price prices
 
             mode = ng_pricing.mode_of(prep, self.count_phase, True)
@@ -539,6 +539,10 @@ class Phase:
         if deep and not self.count_phase:
             pairs()
 
+    def _compiled(self) -> bool:
+        """Whether this phase prices with :mod:`exact.ng_pricing` (``auto``: the count phase)."""
+        return self.pricing == "compiled" or (self.pricing == "auto" and self.count_phase)
+
     def _integral_plan(self, master: Master, cg: NodeBound) -> list[list[int]] | None:
         """The LP's plan when its solution is integral (a plan, offered as incumbent), else ``None``."""
         x = cg.x
@@ -636,7 +640,7 @@ class Phase:
             node.columns = []
             master.add([c for c in seed_cols if self._ng_route(c[1])], self.known_costs)
             cg = self.column_generation(master, node)
-            for _ in range(NG_ROUNDS):
+            for _ in range(NG_ROUNDS if self.count_phase else 0):
                 # the LP uses routes that visit a fire twice: remember that fire along the
                 # cycle (dynamic ng-sets) and solve the node again without those routes
                 if cg.y is None or node.bound >= self._target() or \
@@ -738,7 +742,7 @@ class Phase:
 def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, seed: int,
                  count_ub: int, info: dict[str, Any], max_columns: int = MAX_COLUMNS,
                  count_only: bool = False, beam: int = 0,
-                 ng_size: int = 8, pricing: str = "compiled") -> tuple[list[list[int]], int, float | None, bool, str]:
+                 ng_size: int = 8, pricing: str = "auto") -> tuple[list[list[int]], int, float | None, bool, str]:
     """Both phases; returns ``(routes, count upper bound (free fires), figure lower bound
     (free part), proven, reason)``."""
     routes = [list(r) for r in incumbent]

@@ -285,23 +285,31 @@ def price(prep: Prepared, i: int, prices: npt.NDArray[np.float64], ng: fireset.S
 
 
 def _routes(last: npt.NDArray[np.int64], parent: npt.NDArray[np.int64],
-            c: npt.NDArray[np.float64], per_layer: int, max_routes: int) -> list[tuple[tuple[int, ...], float]]:
-    """The labels of negative reduced cost, least first, as routes: ``per_layer`` per length."""
+            c: npt.NDArray[np.float64], per_layer: int, max_routes: int
+            ) -> list[tuple[tuple[int, ...], float]]:
+    """The labels of negative reduced cost, least first, as routes: ``per_layer`` per length.
+
+    A label's ancestors are its route's prefixes (their reduced costs are the
+    ancestors' own); those of negative reduced cost are taken too, so that the
+    columns span several lengths (the restricted master's heuristics pack them).
+    """
     neg = np.flatnonzero(c < -1e-9)
     if not neg.size:
         return []
     neg = neg[np.argsort(c[neg], kind="stable")]
     out: dict[tuple[int, ...], float] = {}
     per_len: dict[int, int] = {}
-    for x in neg:
+    for x in neg[: 4 * max_routes]:
         seq = _trace(last, parent, int(x))
-        n = len(seq)
-        if per_len.get(n, 0) >= per_layer or seq in out:
-            continue
-        per_len[n] = per_len.get(n, 0) + 1
-        out[seq] = float(c[x])
-        if len(out) >= max_routes:
-            break
+        y = int(x)
+        for n in range(len(seq), 0, -1):
+            pre = seq[:n]
+            if c[y] < -1e-9 and pre not in out and per_len.get(n, 0) < per_layer:
+                per_len[n] = per_len.get(n, 0) + 1
+                out[pre] = float(c[y])
+                if len(out) >= max_routes:
+                    return list(out.items())
+            y = int(parent[y])
     return list(out.items())
 
 

@@ -49,7 +49,7 @@ def check_common_args(seed: int, options: Mapping[str, Any], known: Sequence[str
 
 
 #: The exact pricings of ``routes``' branch-and-price (``RoutesOptions.pricing``).
-PRICINGS = ("compiled", "vectorised")
+PRICINGS = ("auto", "compiled", "vectorised")
 
 
 @dataclass(frozen=True)
@@ -175,7 +175,7 @@ class RoutesOptions(BackendOptions):
     ng_size: int = 8
     count_only: bool = False
     beam: int = 0
-    pricing: str = "compiled"
+    pricing: str = "auto"
 
     @classmethod
     def from_mapping(cls, options: Mapping[str, Any], seed: int = 0) -> RoutesOptions:

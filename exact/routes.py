@@ -472,9 +472,10 @@ def solve(
         (bool: branch-and-price stops once the count is proven, without its figure
         phase; the status is then ``feasible``, the count bound proven), ``beam``
         (int, default 0: labels per layer of a heuristic pricing run before the exact
-        one in column generation), ``pricing`` (``compiled``, the default: label setting
-        with subset dominance, :mod:`exact.ng_pricing`; or ``vectorised``, the numpy
-        labelling of :mod:`exact.labelling`).
+        one in column generation), ``pricing`` (``compiled``: label setting with subset
+        dominance, :mod:`exact.ng_pricing`; ``vectorised``: the numpy labelling of
+        :mod:`exact.labelling`; ``auto``, the default: compiled in the count phase,
+        vectorised in the figure phase, whose columns pack into better incumbents).
 
     Returns
     -------
