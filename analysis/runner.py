@@ -61,6 +61,8 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
+import numpy as np
+
 from instances import Instance, MissionState, Plan, Result
 
 #: Share of the allowance ``max(1 s, 5 %)`` after the limit at which the child is killed;
@@ -189,13 +191,16 @@ def _child(fn: Callable[..., Any], w: int) -> None:
 
 def run_watched(fn: Callable[..., Any], deadline: float,
                 incumbents: list[Any] | None = None,
-                bounds: list[dict[str, Any]] | None = None) -> Any:
+                bounds: list[dict[str, Any]] | None = None,
+                history: list[tuple[float, str, Any]] | None = None) -> Any:
     """Run ``fn(on_incumbent, on_bound)`` in a forked child and return its value, or raise :class:`_Killed`.
 
     ``deadline`` is a :func:`time.perf_counter` reading: if the child has not
     answered by then it is killed (SIGKILL). An exception raised by ``fn`` in
     the child is raised here. Plans and bounds the child reports on the way
-    through the two callbacks are appended to ``incumbents`` and ``bounds``.
+    through the two callbacks are appended to ``incumbents`` and ``bounds``, and
+    with the :func:`time.perf_counter` reading of their arrival to ``history``
+    (``(time, "incumbent" or "bound", value)``).
     """
     r, w = os.pipe()
     sys.stdout.flush()
@@ -226,6 +231,8 @@ def run_watched(fn: Callable[..., Any], deadline: float,
                     break
                 kind, value = pickle.loads(bytes(buf[8:8 + size]))
                 del buf[:8 + size]
+                if history is not None and kind in ("incumbent", "bound"):
+                    history.append((time.perf_counter(), kind, value))
                 if kind == "incumbent":
                     if incumbents is not None:
                         incumbents.append(value)
@@ -363,6 +370,41 @@ def _not_worse(name: str, instance: Instance, res: Result, plans: Sequence[Plan]
                   info={**dict(res.info or {}), "runner": run})
 
 
+#: Events of a backend's history kept in a result (:func:`_history`).
+HISTORY_MAX = 2000
+
+
+def _history(instance: Instance, objective: str, state: MissionState | None,
+             events: list[tuple[float, str, Any]], origin: float) -> list[dict[str, Any]]:
+    """The backend's incumbents and bounds over time (seconds from the call's origin).
+
+    Each entry is ``{"t", "kind", "mitigated", objective}``: an incumbent's count and
+    figure (re-scored by the evaluator; a plan it refuses is left out), or a bound's
+    count bound and figure bound. The record of the primal and dual integrals; it
+    survives the watchdog (the parent keeps what the child sent). Past
+    :data:`HISTORY_MAX` events, evenly spaced ones are kept, the last one included.
+    """
+    if len(events) > HISTORY_MAX:
+        keep = sorted({round(x) for x in np.linspace(0, len(events) - 1, HISTORY_MAX)})
+        events = [events[i] for i in keep]
+    from instances import evaluate, objectives
+
+    obj = objectives.get(objective)
+    out: list[dict[str, Any]] = []
+    for t, kind, value in events:
+        if kind == "incumbent":
+            try:
+                ev = evaluate(instance, value, state)
+            except Exception:  # noqa: BLE001 - a plan the evaluator refuses is not recorded
+                continue
+            out.append({"t": t - origin, "kind": kind, "mitigated": int(ev.mitigated),
+                        obj.name: float(obj.value(ev))})
+        else:
+            out.append({"t": t - origin, "kind": kind, "mitigated": value.get("mitigated"),
+                        obj.name: value.get(obj.name)})
+    return out
+
+
 # ---------------------------------------------------------------- the wrapper
 def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Result]:
     """Wrap the exact backend ``backend`` as registry method ``name`` (module docstring)."""
@@ -397,9 +439,11 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
             return backend(instance, objective=objective, time_limit=left, seed=seed,
                            state=state, observed=observed, **callbacks, **options)
 
+        events: list[tuple[float, str, Any]] = []
         if left is None or not _fork_available():
             run["watchdog"] = "off"
-            res = call()
+            res = call(lambda p: events.append((time.perf_counter(), "incumbent", p)),
+                       lambda b: events.append((time.perf_counter(), "bound", dict(b))))
         elif left < MIN_BACKEND_S:
             run["watchdog"] = "no time left for the backend"
             run["fallback"] = True
@@ -411,7 +455,7 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
             seen: list[Plan] = []
             bounds: list[dict[str, Any]] = []
             try:
-                res = run_watched(call, deadline, seen, bounds)
+                res = run_watched(call, deadline, seen, bounds, events)
                 run["watchdog"] = "finished"
                 run["backend_runtime_s"] = float(res.runtime_s)
             except _Killed as exc:
@@ -422,6 +466,7 @@ def exact_method(name: str, backend: Callable[..., Result]) -> Callable[..., Res
                 res = _fallback(name, instance, plans + seen[-1:], objective=objective, state=state,
                                 observed=observed, started=started, info={"runner": run},
                                 bound=bounds[-1] if bounds else None)
+        run["history"] = _history(instance, objective, state, events, origin)
         if plans and "fallback" not in run:  # also a backend that reports no bound
             res = _not_worse(name, instance, res, plans, objective=objective, state=state,
                              observed=observed, started=started, run=run)

@@ -155,6 +155,34 @@ def test_watchdog_keeps_the_incumbent_and_the_bound_the_child_reported(exact_fak
     # the backend's last bound, not the trivial one
     assert res.bound["mitigated"] == count_ub and res.bound["count_proven"]
     assert res.bound["area"] == fig_lb
+    # the history survives the kill: the plan re-scored, then the bound, in order of arrival
+    hist = res.info["runner"]["history"]
+    assert [h["kind"] for h in hist] == ["incumbent", "bound"]
+    assert hist[0]["mitigated"] == ev.mitigated and hist[0]["area"] == pytest.approx(ev.area)
+    assert hist[1]["mitigated"] == count_ub and hist[1]["area"] == fig_lb
+    assert 0.0 <= hist[0]["t"] <= hist[1]["t"] <= res.runtime_s
+
+
+def test_the_history_is_kept_without_the_watchdog_too(exact_fake) -> None:
+    inst = generators.paper(12, n_uavs=3, run=2)
+    plans = [registry.get(h)(inst).plan for h in ("edf", "greedy")]
+    evs = [evaluate(inst, p) for p in plans]
+
+    def backend(instance, *, objective="area", time_limit=None, seed=0, state=None,
+                observed=None, start_plans=None, on_incumbent=None, on_bound=None):
+        for p in plans:
+            on_incumbent(p)
+            time.sleep(0.01)
+        on_incumbent(object())  # not a plan: left out of the history
+        return _empty(instance, objective)
+
+    fn = exact_fake("fake_history", backend)
+    res = fn(inst, time_limit=None, start_plans=[Plan.empty(inst.n_uavs)])
+    assert res.info["runner"]["watchdog"] == "off"
+    hist = res.info["runner"]["history"]
+    assert [(h["kind"], h["mitigated"]) for h in hist] == [("incumbent", e.mitigated) for e in evs]
+    assert [h["area"] for h in hist] == pytest.approx([e.area for e in evs])
+    assert hist[0]["t"] < hist[1]["t"]
 
 
 def test_a_backends_incumbents_reach_the_callback() -> None:
