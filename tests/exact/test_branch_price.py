@@ -216,3 +216,30 @@ def test_a_start_one_fire_short_does_not_stall_the_count_phase():
     res = routes.solve(inst, time_limit=120, start_plans=plans)
     assert res.figures["mitigated"] == 25
     assert res.status == Status.OPTIMAL, res.info.get("stop_reason")
+
+
+def test_dynamic_ng_sets_forbid_the_cycles_the_lp_uses():
+    """A route that revisits a fire, used by the LP, stops being an ng-route once its cycle's
+    fires remember the revisited fire; elementary routes stay ng-routes."""
+    from exact.bp_master import Master
+    from exact.branch_price import NodeBound, Phase
+    from exact.problem import Budget
+
+    inst = generators.uniform(2, 12, 41, spread_rate=(0.01, 0.02), speed=30.0)
+    prep = prepare(inst, "area")
+    ph = Phase(prep, None, [[], []], Budget(None), 0, ng_size=2)
+    # fire 0's two nearest fires (its ng-set of size 2) exclude some fire a: the cycle 0 a 0
+    far = next(k for k in range(1, prep.nf) if not (ph.ng[0, k >> 6] >> (k & 63)) & 1)
+    cyc = (0, far, 0)
+    assert ph._ng_route(cyc)
+    master = Master(prep, None)
+    cols = [(0, cyc), (1, (1, 2))]
+    master.add(cols, {c: 1.0 for c in cols})
+    x = np.zeros(len(master.cols) + 1)
+    x[master.index[(0, cyc)]] = 0.5
+    x[master.index[(1, (1, 2))]] = 1.0
+    assert ph._forbid_cycles(master, NodeBound(x=x))
+    assert (ph.ng[far, 0] >> 0) & 1  # fire ``far`` now remembers fire 0
+    assert not ph._ng_route(cyc)
+    assert ph._ng_route((1, 2)) and ph._ng_route((0, far))
+    assert not ph._forbid_cycles(master, NodeBound(x=x))  # nothing more to add
