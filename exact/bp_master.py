@@ -74,6 +74,24 @@ class Master:
                            np.array([float(k_min or 0)]))
             self.n_art = 1
 
+    def integral_plan(self, x: npt.NDArray[np.float64] | None) -> list[list[int]] | None:
+        """The plan of LP values ``x`` when they are integral (one route per UAV), else ``None``.
+
+        The caller checks the plan (elementary routes, each fire once) before using it.
+        """
+        if x is None:
+            return None
+        pos = np.flatnonzero(x[: len(self.cols)] > 1e-9)
+        if not len(pos) or np.any(np.abs(x[pos] - 1.0) > 1e-6):
+            return None
+        routes: list[list[int]] = [[] for _ in range(self.prep.m)]
+        for n in pos.tolist():
+            i, r = self.cols[n]
+            if routes[i]:
+                return None
+            routes[i] = list(r)
+        return routes
+
     def add(self, columns: list[tuple[int, tuple[int, ...]]],
             known: dict[tuple[int, tuple[int, ...]], float] | None = None) -> int:
         """Add the new columns (UAV, route); returns how many were new.

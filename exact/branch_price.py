@@ -66,13 +66,12 @@ import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
-from . import fireset
 from .bounds import Bound, trivial_figure_bound
 from .bp_master import Master
 from .bp_pricing import CompletionBound, enumerate_rc
-from .incumbent import keep_better, plan_key
 from .labelling import _ng_neighbours, _price, _route_cost
 from .lns import pair_improve
+from .ng_sets import forbid_cycles, is_ng_route
 from .options import RoutesOptions
 from .packing import _highs_packing
 from .problem import Budget, Prepared
@@ -90,7 +89,7 @@ MAX_COLUMNS = RoutesOptions.max_columns
 #: :data:`NG_ESCALATE` before the full enumeration (a MIP over more routes is slow).
 ESCALATE_COLUMNS = 15_000
 NG_ESCALATE = 16
-#: Rounds of dynamic ng-sets per node (:meth:`Phase._forbid_cycles`).
+#: Rounds of dynamic ng-sets per node (:func:`exact.ng_sets.forbid_cycles`).
 NG_ROUNDS = 20
 
 #: Relative root gap above which the exact pair re-optimisation improves the incumbent
@@ -543,60 +542,6 @@ class Phase:
         """Whether this phase prices with :mod:`exact.ng_pricing` (``auto``: the count phase)."""
         return self.pricing == "compiled" or (self.pricing == "auto" and self.count_phase)
 
-    def _integral_plan(self, master: Master, cg: NodeBound) -> list[list[int]] | None:
-        """The LP's plan when its solution is integral (a plan, offered as incumbent), else ``None``."""
-        x = cg.x
-        if x is None:
-            return None
-        pos = np.flatnonzero(x[: len(master.cols)] > 1e-9)
-        if not len(pos) or np.any(np.abs(x[pos] - 1.0) > 1e-6):
-            return None
-        routes: list[list[int]] = [[] for _ in range(self.prep.m)]
-        for n in pos.tolist():
-            i, r = master.cols[n]
-            if routes[i]:
-                return None
-            routes[i] = list(r)
-        return routes
-
-    def _ng_route(self, r: tuple[int, ...]) -> bool:
-        """Whether ``r`` is an ng-route of the current ng-sets (no fire in its memory revisited)."""
-        if len(set(r)) == len(r):
-            return True
-        mem = fireset.empty(1, self.prep.nf)[0]
-        for k in r:
-            if (mem[k >> 6] >> (k & 63)) & 1:
-                return False
-            mem = (mem & self.ng[k])
-            mem[k >> 6] |= np.left_shift(np.int64(1), np.int64(k & 63))
-        return True
-
-    def _forbid_cycles(self, master: Master, cg: NodeBound) -> bool:
-        """Add to the ng-sets what forbids the cycles of the LP's routes; whether any was added.
-
-        For a route ``.. k a b .. k ..`` fire ``k`` joins the ng-sets of ``a, b, ..``
-        (the fires between its two visits), so ``k`` stays in the memory and the
-        route is no longer an ng-route (Roberti and Mingozzi's dynamic ng-routes).
-        """
-        x = cg.x
-        if x is None:
-            return False
-        added = False
-        for n, v in enumerate(x[: len(master.cols)]):
-            r = master.cols[n][1]
-            if v <= 1e-9 or len(set(r)) == len(r):
-                continue
-            seen: dict[int, int] = {}
-            for q, k in enumerate(r):
-                if k in seen:
-                    for j in r[seen[k] + 1:q]:
-                        w, b = k >> 6, np.left_shift(np.int64(1), np.int64(k & 63))
-                        if not self.ng[j, w] & b:
-                            self.ng[j, w] |= b
-                            added = True
-                seen[k] = q
-        return added
-
     def _branch_pair(self, master: Master, cg: NodeBound, node: Node) -> tuple[int, int] | None:
         x = cg.x
         if x is None:
@@ -638,17 +583,17 @@ class Phase:
                           if r and all(node.allowed[i, k] for k in r)]
             seed_cols += node.columns  # the parent's columns this node admits
             node.columns = []
-            master.add([c for c in seed_cols if self._ng_route(c[1])], self.known_costs)
+            master.add([c for c in seed_cols if is_ng_route(self.ng, c[1])], self.known_costs)
             cg = self.column_generation(master, node)
             for _ in range(NG_ROUNDS if self.count_phase else 0):
                 # the LP uses routes that visit a fire twice: remember that fire along the
                 # cycle (dynamic ng-sets) and solve the node again without those routes
                 if cg.y is None or node.bound >= self._target() or \
-                        not self._forbid_cycles(master, cg):
+                        cg.x is None or not forbid_cycles(self.ng, master.cols, cg.x):
                     break
-                kept = [c for c in master.cols if self._ng_route(c[1])]
+                kept = [c for c in master.cols if is_ng_route(self.ng, c[1])]
                 master = Master(prep, self.k_min)
-                master.add(kept + [c for c in seed_cols if self._ng_route(c[1])],
+                master.add(kept + [c for c in seed_cols if is_ng_route(self.ng, c[1])],
                            self.known_costs)
                 self.stats["ng_rounds"] = self.stats.get("ng_rounds", 0) + 1
                 cg2 = self.column_generation(master, node)
@@ -664,7 +609,7 @@ class Phase:
                 open_bounds.append(node.bound)
                 break
             node.bound = max(node.bound, cg.lb)
-            self._offer(self._integral_plan(master, cg))
+            self._offer(master.integral_plan(cg.x))
             if not root_done:
                 self.stats["root_lb"] = cg.lb
                 self.stats["root_converged"] = cg.converged
@@ -737,52 +682,3 @@ class Phase:
         bound = min([self.ub] + open_bounds)
         proven = not open_bounds and reason == "proven"
         return PhaseResult(self.routes, self.ub, bound, proven, reason, self.stats)
-
-
-def solve_phases(prep: Prepared, incumbent: list[list[int]], budget: Budget, seed: int,
-                 count_ub: int, info: dict[str, Any], max_columns: int = MAX_COLUMNS,
-                 count_only: bool = False, beam: int = 0,
-                 ng_size: int = 8, pricing: str = "auto") -> tuple[list[list[int]], int, float | None, bool, str]:
-    """Both phases; returns ``(routes, count upper bound (free fires), figure lower bound
-    (free part), proven, reason)``."""
-    routes = [list(r) for r in incumbent]
-    key = plan_key(prep, routes)
-    k_inc = -key[0] - prep.base_count
-    count_proven = k_inc >= count_ub
-    cb_cache: dict[bytes, CompletionBound] = {}  # the physics tables, shared by both phases
-    if not count_proven and not budget.expired(0.5):
-        # exact pair moves first: they usually recover the fire the heuristics lost, and then
-        # the count is proven by the trivial bound without a count phase
-        sub = Budget(max(0.3, min(0.2 * budget.remaining(), 10.0)))
-        routes, key, _ = keep_better(prep, routes, key, pair_improve(prep, routes, sub))
-        k_inc = -key[0] - prep.base_count
-        count_proven = k_inc >= count_ub
-    if not count_proven:
-        ph = Phase(prep, None, routes, budget, seed, ng_size, max_columns, cb_cache=cb_cache,
-                   beam=beam, pricing=pricing)
-        res = ph.run()
-        info["bp_count"] = {k: v for k, v in res.stats.items() if k != "enumerated"} | {
-            "enumerated": res.stats["enumerated"], "reason": res.reason}
-        routes, _, _ = keep_better(prep, routes, key, res.routes)
-        key = plan_key(prep, routes)
-        k_inc = -key[0] - prep.base_count
-        # the count bound: a better plan needs cost <= -(k+1); bound on -count is res.bound
-        cub = int(math.floor(-res.bound + 1e-6)) if math.isfinite(res.bound) else count_ub
-        count_ub = max(k_inc, min(count_ub, cub if not res.proven else k_inc))
-        count_proven = count_ub <= k_inc
-        if not count_proven:
-            return routes, count_ub, None, False, "count: " + res.reason
-    if count_only:
-        return routes, count_ub, None, False, "count only"
-    if prep.objective not in ("area", "sum_start"):
-        # the makespan is not priced: only the incumbent is improved (exact pair moves)
-        sub = Budget(max(0.5, min(0.5 * budget.remaining(), 10.0)))
-        routes, _, _ = keep_better(prep, routes, plan_key(prep, routes),
-                                   pair_improve(prep, routes, sub))
-        return routes, count_ub, None, False, "objective"
-    ph = Phase(prep, k_inc, routes, budget, seed, ng_size, max_columns, cb_cache=cb_cache,
-                   beam=beam, pricing=pricing)
-    res = ph.run()
-    info["bp_figure"] = dict(res.stats) | {"reason": res.reason}
-    better, _, _ = keep_better(prep, routes, key, res.routes)
-    return better, count_ub, res.bound, res.proven and count_proven, res.reason

@@ -16,8 +16,8 @@ layer by layer), found faster on large instances:
 The kernel is resumable: it stops after a number of pops (so that the caller
 can check its clock) or when its label storage is full (the caller grows it),
 and continues from the state it left in its arrays. The physics is the
-evaluator's own, compiled (:mod:`creds.kernels.physics`): the same bits as
-:func:`exact.problem.Prepared.route_schedule`.
+evaluator's own functions (:mod:`instances.physics`), compiled: the same bits
+as :func:`exact.problem.Prepared.route_schedule`.
 
 Modes (``mode``): ``0`` the count phase (a fire costs ``-price``), ``1`` area
 at start, ``2`` start time, ``3`` completion time (additive terms), ``4`` the
@@ -33,15 +33,16 @@ import numpy as np
 import numpy.typing as npt
 from numba import njit
 
-from creds import kernels as _kernels
+from instances import physics
 
 from . import fireset
 from .problem import Budget, Prepared
 
-_quench = _kernels.compiled("_quench")
-_radius = _kernels.compiled("_radius")
-_start = _kernels.compiled("_start")
-_in_time = _kernels.compiled("_in_time")
+# the evaluator's rules themselves, compiled (as the planners' kernels compile them)
+_quench = njit(cache=True)(physics.quench_time_coef)
+_radius = njit(cache=True)(physics.radius_scalar)
+_start = njit(cache=True)(physics.start_time)
+_in_time = njit(cache=True)(physics.in_time)
 
 #: The built-in objectives the kernel prices (objective code -> mode); others use the
 #: vectorised labelling.

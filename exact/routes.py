@@ -53,7 +53,7 @@ from instances.objectives import Objective
 
 from . import backend, fireset
 from .backend import Search
-from .branch_price import solve_phases
+from .bp_phases import solve_phases
 from .incumbent import Routes, plan_key
 from .labelling import _columns, _Layers, _TooLarge, enumerate_routes
 from .options import RoutesOptions
@@ -310,7 +310,7 @@ class RoutesBackend:
 
     Its models solve both phases each: the set packing's two MILPs over the
     enumerated columns, or branch-and-price's count and figure phases
-    (:func:`exact.branch_price.solve_phases`), so ``count_phase`` runs them and
+    (:func:`exact.bp_phases.solve_phases`), so ``count_phase`` runs them and
     ``figure_phase`` has nothing left to do.
     """
 

@@ -222,7 +222,8 @@ def test_dynamic_ng_sets_forbid_the_cycles_the_lp_uses():
     """A route that revisits a fire, used by the LP, stops being an ng-route once its cycle's
     fires remember the revisited fire; elementary routes stay ng-routes."""
     from exact.bp_master import Master
-    from exact.branch_price import NodeBound, Phase
+    from exact.branch_price import Phase
+    from exact.ng_sets import forbid_cycles, is_ng_route
     from exact.problem import Budget
 
     inst = generators.uniform(2, 12, 41, spread_rate=(0.01, 0.02), speed=30.0)
@@ -231,15 +232,20 @@ def test_dynamic_ng_sets_forbid_the_cycles_the_lp_uses():
     # fire 0's two nearest fires (its ng-set of size 2) exclude some fire a: the cycle 0 a 0
     far = next(k for k in range(1, prep.nf) if not (ph.ng[0, k >> 6] >> (k & 63)) & 1)
     cyc = (0, far, 0)
-    assert ph._ng_route(cyc)
+    assert is_ng_route(ph.ng, cyc)
     master = Master(prep, None)
     cols = [(0, cyc), (1, (1, 2))]
     master.add(cols, {c: 1.0 for c in cols})
     x = np.zeros(len(master.cols) + 1)
     x[master.index[(0, cyc)]] = 0.5
     x[master.index[(1, (1, 2))]] = 1.0
-    assert ph._forbid_cycles(master, NodeBound(x=x))
+    assert forbid_cycles(ph.ng, master.cols, x)
     assert (ph.ng[far, 0] >> 0) & 1  # fire ``far`` now remembers fire 0
-    assert not ph._ng_route(cyc)
-    assert ph._ng_route((1, 2)) and ph._ng_route((0, far))
-    assert not ph._forbid_cycles(master, NodeBound(x=x))  # nothing more to add
+    assert not is_ng_route(ph.ng, cyc)
+    assert is_ng_route(ph.ng, (1, 2)) and is_ng_route(ph.ng, (0, far))
+    assert not forbid_cycles(ph.ng, master.cols, x)  # nothing more to add
+    # an integral LP of elementary routes is a plan (offered as incumbent), a fractional one not
+    y = np.zeros(len(master.cols) + 1)
+    y[master.index[(1, (1, 2))]] = 1.0
+    assert master.integral_plan(y) == [[], [1, 2]]
+    assert master.integral_plan(x) is None
