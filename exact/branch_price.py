@@ -172,6 +172,7 @@ class Phase:
         self.ub = self._cost(self.routes)
         self.stats: dict[str, Any] = {"nodes": 0, "cg_iterations": 0, "enumerated": [], "mip_s": 0.0}
         self._cb: dict[bytes, CompletionBound] = {} if cb_cache is None else cb_cache
+        self._reported = -math.inf  # the best bound sent to on_bound (:meth:`_report_bound`)
 
     # -- helpers
     def _cost(self, routes: list[list[int]]) -> float:
@@ -260,7 +261,7 @@ class Phase:
                 if lb > best.lb:
                     best.lb, best.y, best.sigma, best.m = lb, y, sigma, m_i
                     if self.stats["nodes"] == 1:
-                        self._report_root_bound(lb)
+                        self._report_bound(lb)
                 LOG.info("%s node %d iteration %d: LP %.6g, bound %.6g, incumbent %.6g, %d columns",
                          "count" if self.count_phase else "figure", self.stats["nodes"],
                          self.stats["cg_iterations"], lp.value, best.lb, self.ub,
@@ -283,16 +284,18 @@ class Phase:
                 break
         return best
 
-    def _report_root_bound(self, lb: float) -> None:
-        """Send the root's Lagrangian bound to the solve's ``on_bound`` as it improves.
+    def _report_bound(self, lb: float) -> None:
+        """Send a bound of the whole phase to the solve's ``on_bound`` when it improves.
 
-        It bounds the whole phase: in the count phase the count (the figure part is
-        the trivial bound at the incumbent's count), in the figure phase the figure
-        at the proven count. A run killed later keeps it.
+        The root's Lagrangian bounds, then the tree's (the least bound of its open
+        nodes, as subtrees close). In the count phase it is the count (the figure
+        part is the trivial bound at the incumbent's count), in the figure phase the
+        figure at the proven count. A run killed later keeps it.
         """
         prep = self.prep
-        if prep.progress.on_bound is None:
-            return  # nobody listens: no trivial figure bound to compute
+        if prep.progress.on_bound is None or not lb > self._reported + self._tol():
+            return  # nobody listens (no trivial figure bound to compute), or nothing new
+        self._reported = lb
         inc = prep.base_count + sum(len(r) for r in self.routes)
         if self.count_phase:
             count = prep.base_count + max(0, int(math.floor(-lb + 1e-6)))
@@ -568,6 +571,8 @@ class Phase:
         reason = "proven"
         root_done = False
         while stack:
+            if root_done:
+                self._report_bound(min([self.ub] + [n.bound for n in stack]))
             if self.budget.expired(0.5):
                 reason = "time_limit"
                 break

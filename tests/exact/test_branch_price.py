@@ -200,6 +200,20 @@ def test_root_bounds_are_reported_as_they_improve_and_are_valid():
     if res.status == Status.OPTIMAL:
         assert res.figures["mitigated"] == opt_count
         assert abs(res.figures["area"] - opt_area) <= 1e-6 * opt_area
+    # forced branching (a column cap of one; an instance whose figure phase branches): the
+    # tree's bounds, reported as subtrees close, hold too
+    inst = generators.paper(10, "heterogeneous", run=4, n_uavs=3, spread_rate=0.1)
+    ref = routes.solve(inst, mode="enumerate")
+    opt_count, opt_area = ref.figures["mitigated"], ref.figures["area"]
+    tree: list[dict] = []
+    res = routes.solve(inst, mode="cg", time_limit=120, on_bound=tree.append, max_columns=1)
+    assert res.info["bp_figure"]["nodes"] > 1 and res.status == Status.OPTIMAL
+    assert res.figures["area"] == pytest.approx(opt_area, rel=1e-9)
+    assert tree
+    for b in tree:
+        assert b["mitigated"] >= opt_count
+        if b["count_proven"] and b["min_count"] >= opt_count:
+            assert b["area"] <= opt_area * (1 + 1e-9)
 
 
 def test_a_start_one_fire_short_does_not_stall_the_count_phase():
