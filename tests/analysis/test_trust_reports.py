@@ -18,7 +18,7 @@ from analysis.campaign import build_tasks, expand_instances, make_task, run_task
 from analysis.cli import main
 from analysis.report import load, summary, write_report
 from analysis.store import ResultsStore
-from instances import generators, write_instance
+from instances import generators, library, write_instance
 from tests.paths import ROOT
 
 from .cli_helpers import one_error_line, run_cli
@@ -155,12 +155,15 @@ def test_benchmark_summary_uses_optima_already_in_the_store(small_set: Path, tmp
 def test_benchmark_summary_shows_best_known_gaps_like_the_report(tmp_path: Path,
                                                                  capsys: pytest.CaptureFixture[str]) -> None:
     db = tmp_path / "sc.db"
-    code, out, _ = run_cli(["benchmark", "lib:scale/scale-5x50-s0", "--methods", "edf,creds-exchange",
+    name = "paper-xl/paper-hetero-custom-20x100-set0-run0"
+    # the set's best.csv holds creds-exchange's plan (unproven) for this instance
+    best = pd.read_csv(library.path(name).parent / "best.csv").set_index("name")
+    assert best.loc[name.split("/")[1], "best_method"] == "creds-exchange"
+    code, out, _ = run_cli(["benchmark", f"lib:{name}", "--methods", "edf,creds-exchange",
                             "--jobs", "1", "--db", str(db)], capsys)
     assert code == 0
     assert "to best-known (>=)" in out  # was "-" under "gap to optimum" only
     ex = next(ln for ln in out.splitlines() if ln.strip().startswith("creds-exchange"))
-    # lib:scale's best.csv holds creds-exchange's plan
     assert "0.00% (1 runs)" in ex, out
     edf = next(ln for ln in out.splitlines() if ln.strip().startswith("edf"))
     assert "runs miss fires" in edf
