@@ -238,9 +238,8 @@ def price(prep: Prepared, i: int, prices: npt.NDArray[np.float64], ng: fireset.S
     inst = prep.instance
     q = float(inst.quench_rate[i])
     spread = np.ascontiguousarray(prep.spread, dtype=np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rc = np.where(spread > 0, q / (2.0 * math.pi * np.where(spread > 0, spread, 1.0)), np.inf)
-        coef = np.where(spread > 0, rc / np.where(spread > 0, spread, 1.0), np.inf)
+    rc = np.asarray(physics.critical_radius(q, spread), dtype=np.float64)
+    coef = np.where(spread > 0, rc / np.where(spread > 0, spread, 1.0), np.inf)
     size = min(1 << 14, cap + len(cand))
     L_mem = np.zeros((size, W), dtype=np.int64)
     L_last = np.full(size, -1, dtype=np.int64)
