@@ -53,6 +53,19 @@ COLUMNS = ("name", "hash", "objective", "n_uavs", "n_fires", "best_method", "bes
 
 _KNOWN = set(COLUMNS) | {"best_area", "bound_area"}
 
+#: A proof within this many seconds makes an instance ``easy`` (the ``status`` column of a
+#: reference file: ``easy``, ``hard`` or ``open``, as MIPLIB tags its instances).
+EASY_S = 60.0
+
+
+def status_of(proven: bool, proof_s: float | None) -> str:
+    """``easy`` (proven within :data:`EASY_S` s), ``hard`` (proven, slower or time unknown) or
+    ``open`` (no proof)."""
+    if not proven:
+        return "open"
+    return "easy" if proof_s is not None and proof_s <= EASY_S else "hard"
+
+
 #: Relative tolerance within which a reference entry agrees with a stored proof (that of the
 #: gaps, :data:`analysis.gaps.OPT_RTOL`): two exact solvers' optima differ by rounding only.
 PROOF_RTOL = 1e-6
@@ -563,9 +576,11 @@ def store_candidates(df: pd.DataFrame) -> list[Reference]:
                 bmeth = str(at.loc[vals.idxmax(), "method"])
             else:
                 bmeth = str(at.iloc[0]["method"])
+        proof_s = None
         if proven:
             bm, bv = int(best["mitigated"]), float(best[obj])
             bmeth = str(best["method"])
+            proof_s = float(full.loc[full["status"] == "optimal", "runtime_s"].astype(float).min())
         routes = best.get("routes")
         out.append(Reference(
             name=str(name), hash=str(h), objective=str(obj), best_mitigated=int(best["mitigated"]),
@@ -575,7 +590,8 @@ def store_candidates(df: pd.DataFrame) -> list[Reference]:
                    "best_runtime_s": repr(float(best["runtime_s"] or 0.0)),
                    "found_at": str(best.get("finished_at") or ""),
                    "toolkit_version": str(best.get("toolkit_version") or ""),
-                   "best_routes": routes if isinstance(routes, str) else json.dumps(routes, sort_keys=True)}))
+                   "best_routes": routes if isinstance(routes, str) else json.dumps(routes, sort_keys=True),
+                   **({} if proof_s is None else {"proof_s": repr(round(proof_s, 3))})}))
     return out
 
 
@@ -633,8 +649,24 @@ def update_from_store(refs: ReferenceSet, df: pd.DataFrame) -> UpdateSummary:
         if (new.bound_mitigated, new.bound_value) != (old.bound_mitigated, old.bound_value):
             s.bound_tightened.append(label)
             changed = True
+        if "status" in old.extra:  # a file that tags its instances: keep the tag current
+            tagged = _with_status(old, new, cand)
+            changed = changed or tagged.extra != old.extra
+            new = tagged
         if changed:
             refs._refs[cand.key] = replace(new, source=old.source or new.source)
         else:
             s.unchanged += 1
     return s
+
+
+def _with_status(old: Reference, new: Reference, cand: Reference) -> Reference:
+    """``new`` with the ``status`` (and ``proof_s``) of its proof: the fastest proof known."""
+    times = [float(r.extra["proof_s"]) for r in (old, cand)
+             if r.proven and r.extra.get("proof_s") not in (None, "")]
+    proof = min(times) if times else None
+    extra = dict(new.extra)
+    if new.proven and proof is not None:
+        extra["proof_s"] = repr(round(proof, 3))
+    extra["status"] = status_of(new.proven, proof if new.proven else None)
+    return replace(new, extra=extra)

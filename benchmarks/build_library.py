@@ -56,9 +56,12 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from analysis import registry
 from analysis.campaign import build_tasks, run_campaign
 from analysis.gaps import references
+from analysis.reference import EASY_S, status_of
 from analysis.report import prepare
 from analysis.store import ResultsStore
 from instances import Instance, generators, objectives, write_instance
@@ -116,6 +119,72 @@ def scale() -> list[Instance]:
     return out
 
 
+#: ``lib:bench`` axes: spread rates (m/s) by level, teams, layouts and ignition kinds.
+BENCH_SPREAD = {"lo": 0.05, "mid": generators.PAPER_SPREAD_RATE, "hi": 0.10}
+BENCH_TEAMS = ("homogeneous", "heterogeneous", "mixed")
+BENCH_LAYOUTS = ("uniform", "clustered")
+BENCH_IGNITIONS = ("zero", "popup")
+#: ``lib:bench`` sizes (UAVs, fires) crossed with every team, layout, ignition and spread.
+BENCH_FULL = ((5, 10), (5, 15), (5, 20), (5, 25), (5, 30), (5, 35), (5, 40), (5, 50),
+              (3, 15), (3, 30), (10, 20), (10, 30), (10, 50), (20, 40))
+#: Larger sizes, one instance per team and layout (fires igniting at 0, the paper's spread).
+BENCH_LARGE = ((20, 100), (50, 250), (50, 500))
+#: Pop-up fires: the share igniting later, uniform in (0, horizon] s.
+BENCH_POPUP = (0.3, 300.0)
+
+
+def bench_instance(m: int, n: int, team: str, layout: str, ignition: str, spread: str,
+                   seed: int) -> Instance:
+    """One ``lib:bench`` instance: ``m`` UAVs and ``n`` fires at the paper's density.
+
+    The area grows with the team (a square of side ``1000 sqrt(m / 5)`` m: the
+    paper's 1 km square for 5 UAVs), so ``n / m`` is the load per UAV. Teams:
+    ``homogeneous`` (20 m/s, 20 m^2/s), ``heterogeneous`` (the paper's pattern
+    26/26, 26/26, 16/16, 16/16, 16/16, repeated) and ``mixed`` (speeds and quench
+    rates drawn independently, uniform in [14, 28], to 0.1). Layouts: fires
+    uniform, or in ``max(3, round(3 m / 5))`` Gaussian clusters of 100 m. Ignition:
+    all at 0, or :data:`BENCH_POPUP` (a share of fires igniting later).
+    """
+    side = 1000.0 * math.sqrt(m / 5)
+    if team == "homogeneous":
+        speed: list[float] = [20.0] * m
+        quench = [20.0] * m
+    elif team == "heterogeneous":
+        pat = generators.PAPER_TEAMS["heterogeneous"]
+        speed = [pat[0][k % 5] for k in range(m)]
+        quench = [pat[1][k % 5] for k in range(m)]
+    else:
+        rng = np.random.default_rng([seed, 31])
+        speed = np.round(rng.uniform(14.0, 28.0, m), 1).tolist()
+        quench = np.round(rng.uniform(14.0, 28.0, m), 1).tolist()
+    kw: dict[str, Any] = {"width": side, "height": side, "speed": speed, "quench_rate": quench,
+                          "spread_rate": BENCH_SPREAD[spread]}
+    if layout == "clustered":
+        kw.update(n_clusters=max(3, round(3 * m / 5)), cluster_std=100.0)
+    tag = {"homogeneous": "homo", "heterogeneous": "hetero", "mixed": "mixed"}[team]
+    name = f"bench-{m}x{n}-{tag}-{layout[:3]}-{'pop' if ignition == 'popup' else 'zero'}-{spread}"
+    if ignition == "popup":
+        inst = generators.popup(m, n, seed, popup_fraction=BENCH_POPUP[0],
+                                horizon=BENCH_POPUP[1], base=layout, **kw)
+    else:
+        gen: Callable[..., Instance] = generators.uniform if layout == "uniform" else generators.clustered
+        inst = gen(m, n, seed, **kw)
+    axes = {"team": team, "n_uavs": m, "fires_per_uav": n // m if n % m == 0 else round(n / m, 2),
+            "layout": layout, "ignition": ignition, "spread": spread}
+    return inst.replace(name=name, meta=dict(inst.meta, axes=axes))
+
+
+def bench() -> list[Instance]:
+    """``lib:bench``: :data:`BENCH_FULL` sizes x teams x layouts x ignitions x spreads, plus
+    :data:`BENCH_LARGE` per team and layout; seeds from ``instance_seed(900, k)``."""
+    combos = [(m, n, t, lay, ig, sp) for m, n in BENCH_FULL for t in BENCH_TEAMS
+              for lay in BENCH_LAYOUTS for ig in BENCH_IGNITIONS for sp in BENCH_SPREAD]
+    combos += [(m, n, t, lay, "zero", "mid") for m, n in BENCH_LARGE for t in BENCH_TEAMS
+               for lay in BENCH_LAYOUTS]
+    return [bench_instance(m, n, t, lay, ig, sp, generators.instance_seed(900, k))
+            for k, (m, n, t, lay, ig, sp) in enumerate(combos)]
+
+
 SETS: dict[str, tuple[Callable[[], list[Instance]], tuple[str, ...], tuple[str, ...], str]] = {
     "tiny": (tiny, HEURISTICS, EXACT, "Tiny instances, 2-3 UAVs x 4-6 fires, every optimum certified by enumeration"),
     "paper": (paper, HEURISTICS, ("routes", "cpsat"), f"The CREDS paper's Monte-Carlo settings, spread rate {generators.PAPER_SPREAD_RATE:g} m/s (PAPER_SPREAD_RATE at build time)"),
@@ -123,7 +192,12 @@ SETS: dict[str, tuple[Callable[[], list[Instance]], tuple[str, ...], tuple[str, 
     "paper-xl": (paper_xl, HEURISTICS + ("creds-exchange", "cbba"), ("routes",), f"The paper's settings at four times the size: 20 UAVs x 100 fires in a 2000 m square (the paper's density), both teams, spread rate {generators.PAPER_SPREAD_RATE:g} m/s; best known values from the heuristics and `routes` (branch-and-price)"),
     "scale": (scale, ("edf", "creds", "baseline", "greedy", "creds-exchange", "cbba"), ("routes",),
               "Scale set, 5x50 up to 50x500 (UAVs x fires), best known values from the heuristics and `routes` (branch-and-price; proven or bounded)"),
+    "bench": (bench, ("edf", "greedy", "creds", "baseline", "creds-exchange", "cbba"), ("routes",),
+              "The benchmark set: 5x10 to 20x100 (UAVs x fires) at the paper's density across teams, "
+              "loads per UAV, layouts, ignition times and spread rates, plus 50x250 and 50x500; "
+              "each instance easy, hard or open"),
 }
+
 
 
 def write_set(name: str, insts: list[Instance]) -> Path:
@@ -139,7 +213,7 @@ def write_set(name: str, insts: list[Instance]) -> Path:
                      "set_seed": inst.meta.get("params", {}).get("set_seed", ""),
                      "generator": inst.meta.get("generator", ""),
                      "params": json.dumps(inst.meta.get("params", {}), sort_keys=True),
-                     "hash": inst.content_hash})
+                     "hash": inst.content_hash, **dict(inst.meta.get("axes", {}))})
     _csv(folder / "index.csv", rows)
     return folder
 
@@ -218,6 +292,7 @@ def best_index(name: str, insts: list[Instance], db: Path) -> list[dict[str, Any
                 if best is not None and abs(area - float(best.area)) <= 1e-6 * float(best.area)}))
             if proven else "",
             "proof_s": repr(round(float(opt["runtime_s"].min()), 3)) if proven and len(opt) else "",
+            "status": status_of(proven, float(opt["runtime_s"].min()) if proven and len(opt) else None),
             # unproven: the count bound's gap to the best plan, and the exact runs' longest time
             "count_gap": "" if proven or ref is None or best is None
             else int(ref["ref_mitigated"]) - int(best.mitigated),
@@ -225,6 +300,47 @@ def best_index(name: str, insts: list[Instance], db: Path) -> list[dict[str, Any
             "best_routes": "" if best is None else json.dumps(best.routes, sort_keys=True),
         })
     return rows
+
+
+def axes_readme(name: str, desc: str, insts: list[Instance], rows: list[dict[str, Any]],
+                methods: list[str], args: argparse.Namespace) -> str:
+    """The README of a set whose instances carry ``meta["axes"]``: status counts per axis."""
+    status = {r["hash"]: r["status"] for r in rows}
+    axes = {i.content_hash: dict(i.meta.get("axes", {}), size=f"{i.n_uavs}x{i.n_fires}")
+            for i in insts}
+    n = len(insts)
+    tot = {k: sum(v == k for v in status.values()) for k in ("easy", "hard", "open")}
+    cmd = (f"benchmarks/build_library.py --sets {name} --exact-time-limit {args.exact_time_limit:g}"
+           + (f" --hard-time-limit {args.hard_time_limit:g}" if args.hard_time_limit else "")
+           + (f" --hard-max-fires {args.hard_max_fires}" if args.hard_max_fires else "")
+           + f" --jobs {args.jobs}")
+    lines = [f"# Instance set `{name}`", "", f"{desc}.", "",
+             f"{n} instances: {tot['easy']} easy, {tot['hard']} hard, {tot['open']} open "
+             f"({100 * (tot['easy'] + tot['hard']) / max(n, 1):.1f} % proven).", "",
+             f"Status: `easy` = proven optimal (most fires mitigated, then least destroyed area) "
+             f"by an exact run in at most {EASY_S:g} s, `hard` = proven by a longer run, `open` = "
+             "no proof (the best known plan and the best proven bound are given). Exact runs: "
+             f"{', '.join(m for m in methods if m in EXACT)} with a time limit of "
+             f"{args.exact_time_limit:g} s"
+             + (f", then {args.hard_time_limit:g} s on the instances still open"
+                + (f" of at most {args.hard_max_fires} fires" if args.hard_max_fires else "")
+                if args.hard_time_limit else "")
+             + f"; heuristics run: {', '.join(m for m in methods if m not in EXACT)}. The runs "
+             "were made on a 2-core x86_64 machine, two at a time, so a proof time (`proof_s` in "
+             "`best.csv`) depends on the machine and its load.", "",
+             f"Rebuilt by `{cmd}` (the instances come from recorded seeds: "
+             "`bench_instance` and `bench` in that script; `index.csv` lists each instance's "
+             "generator, seed and axes).", ""]
+    for axis in ("size", "n_uavs", "fires_per_uav", "team", "layout", "ignition", "spread"):
+        vals = sorted({a.get(axis) for a in axes.values()}, key=lambda v: (str(type(v)), v))
+        lines += [f"## By {axis}", "", f"| {axis} | instances | easy | hard | open |",
+                  "|---|---|---|---|---|"]
+        for v in vals:
+            hs = [h for h, a in axes.items() if a.get(axis) == v]
+            c = [sum(status.get(h) == k for h in hs) for k in ("easy", "hard", "open")]
+            lines.append(f"| {v} | {len(hs)} | {c[0]} | {c[1]} | {c[2]} |")
+        lines.append("")
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -236,6 +352,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--exact", default=None,
                     help="exact methods for the paper set (comma list, or 'none'); "
                          "default routes,cpsat (those available)")
+    ap.add_argument("--hard-time-limit", type=float, default=None,
+                    help="then rerun the exact methods with this limit on the instances still "
+                         "open (the proofs that make an instance 'hard')")
+    ap.add_argument("--hard-max-fires", type=int, default=None,
+                    help="the second pass only on open instances of at most this many fires")
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
     for name in args.sets.split(","):
@@ -258,8 +379,25 @@ def main(argv: list[str] | None = None) -> int:
                              progress=not args.no_progress and None)
         print(f"{name}: {s.line()}", file=sys.stderr)
         rows = best_index(name, insts, Path(args.db))
+        if args.hard_time_limit is not None and exact:
+            still = {r["hash"] for r in rows if not r["proven"]
+                     and (args.hard_max_fires is None or r["n_fires"] <= args.hard_max_fires)}
+            hard = [(i, name) for i in insts if i.content_hash in still]
+            tasks = build_tasks(hard, [m for m in exact if registry.available(m)], [0],
+                                time_limit=args.hard_time_limit)
+            with ResultsStore(args.db) as st:
+                s = run_campaign(tasks, st, jobs=args.jobs, resume=True,
+                                 progress=not args.no_progress and None)
+            print(f"{name} (open ones at {args.hard_time_limit:g} s): {s.line()}", file=sys.stderr)
+            rows = best_index(name, insts, Path(args.db))
         _csv(folder / "best.csv", rows)
         n_proven = sum(r["proven"] for r in rows)
+        if any(i.meta.get("axes") for i in insts):
+            (folder / "README.md").write_text(
+                axes_readme(name, desc, insts, rows, methods, args), encoding="utf-8")
+            print(f"{name}: wrote {len(insts)} instances, {n_proven} proven optima -> {folder}",
+                  file=sys.stderr)
+            continue
         (folder / "README.md").write_text(
             f"# Instance set `{name}`\n\n{desc}. {len(insts)} instances; "
             f"{n_proven} with a proven optimum.\n\n"

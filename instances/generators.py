@@ -72,17 +72,20 @@ def _build(
     meta: dict[str, Any],
 ) -> Instance:
     m, n = len(uav_xy), len(fire_xy)
+    # rounded to the millimetre, a point on the border of an area whose side is not a whole
+    # number of millimetres would fall outside it: clipped after the rounding
+    top = np.array([width, height])
     return Instance(
         name=name,
         width=width,
         height=height,
         uav_ids=tuple(f"U{i + 1}" for i in range(m)),
-        uav_xy=np.round(uav_xy, _DEC),
+        uav_xy=np.minimum(np.round(uav_xy, _DEC), top),
         speed=speed,
         quench_rate=quench_rate,
         sensing_radius=sensing_radius,
         fire_ids=tuple(f"f{j + 1}" for j in range(n)),
-        fire_xy=np.round(fire_xy, _DEC),
+        fire_xy=np.minimum(np.round(fire_xy, _DEC), top),
         radius=np.round(radius, _DEC),
         spread_rate=np.round(spread_rate, 6),
         ignition_time=np.round(ignition_time, _DEC),

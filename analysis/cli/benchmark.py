@@ -123,12 +123,16 @@ Example:
 @click.option("--export", "export", default=None, type=click.Path(dir_okay=False),
               help="Afterwards, export the whole store to this .parquet or .csv file.")
 @click.option("--force", is_flag=True, help="Let --export replace an existing file.")
+@click.option("--reference", "ref_file", default=None, type=click.Path(dir_okay=False),
+              help="Afterwards, fold the store's runs into this reference file (CSV or .json, "
+                   "e.g. a set's best.csv), as `creds best` does: better plans, new proofs "
+                   "and tighter bounds replace its entries.")
 @click.option("--progress/--no-progress", default=None,
               help="Progress bar on stderr [default: when stderr is a terminal].")
 def command(instances: tuple[str, ...], methods: str, db: str, time_limit: float | None,
             jobs: int | None, scheduler: str | None, seeds: str, kind: str, observability: str,
             objective: str, option: tuple[str, ...], group: str | None, resume: bool, retry_failed: bool,
-            export: str | None, force: bool, progress: bool | None) -> None:
+            export: str | None, force: bool, ref_file: str | None, progress: bool | None) -> None:
     names = parse_methods(methods)
     seed_list = parse_seeds(seeds)
     opts = parse_options(option)
@@ -139,6 +143,8 @@ def command(instances: tuple[str, ...], methods: str, db: str, time_limit: float
     if retry_failed and not resume:
         raise click.BadParameter("--retry-failed needs --resume", param_hint="--retry-failed")
     check_export(export, force=force)
+    if ref_file is not None:
+        check_reference(ref_file)
     insts = expand_instances(instances, group)
     tasks = build_tasks(insts, names, seed_list, kinds=_both(kind, KINDS),
                         observability=_both(observability, OBSERVABILITY),
@@ -166,6 +172,10 @@ def command(instances: tuple[str, ...], methods: str, db: str, time_limit: float
         if export and not summary.interrupted:
             store.export(export)
             click.echo(f"exported to {export}", err=True)
+        if ref_file is not None and not summary.interrupted:
+            from analysis.cli.best import update_reference
+
+            update_reference(store.dataframe(), ref_file, Path(ref_file))
     except BaseException:
         _drop_if_empty(store, db, fresh)
         raise
@@ -175,6 +185,23 @@ def command(instances: tuple[str, ...], methods: str, db: str, time_limit: float
         raise SystemExit(130)
     if failures:
         raise SystemExit(1)
+
+
+def check_reference(path: str) -> None:
+    """Refuse a --reference file that is not .csv or .json, or does not parse, up front."""
+    if Path(path).suffix.lower() not in (".csv", ".json"):
+        raise click.BadParameter(f"{path}: a reference file ends in .csv or .json",
+                                 param_hint="--reference")
+    if Path(path).exists():
+        from analysis import reference
+
+        reference.read(path)  # a file that does not parse: one line, status 2, before any run
+    else:
+        prepare_output(path, "--reference", force=True)
+    folder = Path(path).resolve().parent
+    if not os.access(folder, os.W_OK):  # written atomically: a temporary file beside it
+        raise click.BadParameter(f"{path}: cannot write in its folder {folder.name!r}",
+                                 param_hint="--reference")
 
 
 def check_export(path: str | None, *, force: bool = False) -> None:

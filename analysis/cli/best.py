@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -33,11 +34,21 @@ def command(db: str, ref_file: str, out: str | None, dry_run: bool) -> None:
     if target.suffix.lower() not in (".csv", ".json"):
         raise click.BadParameter(f"{target.name}: a reference file ends in .csv or .json",
                                  param_hint="--out" if out else "--reference")
-    refs = reference.read(ref_file) if Path(ref_file).exists() else reference.ReferenceSet()
     with ResultsStore(db, readonly=True) as st:
         df = st.dataframe()
     if df.empty:
         raise ValueError(f"{db}: the results store holds no runs")
+    update_reference(df, ref_file, target, dry_run=dry_run)
+
+
+def update_reference(df: Any, ref_file: str, target: Path, *, dry_run: bool = False) -> None:
+    """Fold the stored rows ``df`` into the reference file ``ref_file``, written to ``target``.
+
+    Prints each change on stdout and a summary line on stderr (what ``creds best`` and
+    ``creds benchmark --reference`` show); a stored plan beating a proven optimum of the
+    file is a conflict: the entry is kept and the exit status is 1.
+    """
+    refs = reference.read(ref_file) if Path(ref_file).exists() else reference.ReferenceSet()
     summary = reference.update_from_store(refs, df)
     for c in summary.conflicts:
         click.echo(f"creds: conflict: {c}", err=True)
