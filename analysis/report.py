@@ -26,6 +26,11 @@ across settings, a column of the Markdown tables appears when it varies):
   ``(figure - reference) / reference`` where the counts tie. References come
   from the store and from reference files (:mod:`analysis.reference`; the
   shipped ``best.csv`` files are used automatically).
+
+The ranking views (performance profiles, primal integral, success by instance
+axis, paired tests) are computed in :mod:`analysis.ranking`,
+:mod:`analysis.primal` and :mod:`analysis.axes` and written by
+:mod:`analysis.ranking_report`; this module only calls it.
 """
 
 from __future__ import annotations
@@ -410,13 +415,16 @@ def load(db: str | os.PathLike[str], references: ReferenceSet | None = None) -> 
 def write_report(db: str | os.PathLike[str], out_dir: str | os.PathLike[str], *,
                  plots: bool = True, by_size: bool = False, rerun: int = 0,
                  references: ReferenceSet | None = None) -> dict[str, Path]:
-    """Write ``report.md``, ``summary.csv``, ``runs.csv`` and the plots into ``out_dir``.
+    """Write ``report.md``, ``summary.csv``, ``runs.csv``, the plots and the ranking views into ``out_dir``.
 
     With ``by_size``, each instance group is split by size (``group 3x6``).
     Every stored static plan is re-scored by the evaluator (section
     "Integrity"); ``rerun`` > 0 also reruns that many random stored runs and
     compares them (:mod:`analysis.verify`). ``references``: the reference
-    entries of the gaps besides the store (default: the shipped ones).
+    entries of the gaps besides the store (default: the shipped ones). The
+    ranking views (performance profiles, primal integral, success by
+    instance axis, paired tests) are :func:`analysis.ranking_report.write_ranking`'s;
+    without ``plots`` only their CSV files are written.
     """
     from .verify import rerun as _rerun
     from .verify import rescore
@@ -424,6 +432,7 @@ def write_report(db: str | os.PathLike[str], out_dir: str | os.PathLike[str], *,
     df = load(db, references)
     with ResultsStore(db, readonly=True) as st:
         checks = [("stored static plans re-scored by the evaluator", rescore(st))]
+        docs = {str(h): st.instance_doc(str(h)) for h in df["instance_hash"].unique()}
         if rerun > 0:
             checks.append((f"random stored runs rerun (sample of {rerun})", _rerun(st, rerun)))
     if by_size:
@@ -467,6 +476,12 @@ def write_report(db: str | os.PathLike[str], out_dir: str | os.PathLike[str], *,
     opt = optimality_lines(df)
     if opt:
         lines += ["## Per method", "", *opt, ""]
+    from .ranking_report import write_ranking  # performance profiles, primal integral, axes, tests
+
+    rank_lines, rank_paths = write_ranking(df.assign(setting=setting_labels(df)), out, plots=plots,
+                                           docs=docs, table=to_markdown)
+    lines += rank_lines
+    paths.update(rank_paths)
     lines += ["## Integrity", ""]
     for what, chk in checks:
         lines.append(f"- {chk.line(what)}")

@@ -29,6 +29,13 @@ vs fires per UAV, box plots of the mission indices, gap distribution,
 runtime vs size. The store is opened read-only and never changed.
 
 \b
+Ranking views (a CSV and a PNG each, named in report.md): time and value
+performance profiles (Dolan and Moré 2002), the primal integral of exact
+runs (Berthold 2013), success with Wilson intervals and gap per instance
+axis, and paired tests between methods (exact McNemar, Wilcoxon,
+Holm-adjusted). Views that cannot be computed are skipped with a line.
+
+\b
 Gaps are (figure - reference) / reference, in separate tables for the three
 kinds of reference: proven optima, best-known values (lower estimates) and
 proven bounds (upper estimates). References: the stored runs, the shipped
@@ -36,7 +43,7 @@ library's best.csv files (by instance name and content hash) and any
 --reference FILE.""")
 @click.option("--db", required=True, type=click.Path(dir_okay=False), help="Results store file.")
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False), help="Output folder.")
-@click.option("--no-plots", is_flag=True, help="Tables only.")
+@click.option("--no-plots", is_flag=True, help="Tables and CSV files only.")
 @click.option("--by-size", is_flag=True, help="Split each instance group by size (UAVs x fires).")
 @click.option("--rerun", type=click.IntRange(min=0), default=0, show_default=True,
               help="Also rerun this many random stored runs and compare (reproducibility).")
