@@ -43,7 +43,7 @@ import click  # noqa: E402
 
 #: Sub-command modules, with their one-line help (shown by ``creds --help`` without importing
 #: the module). A bare name is also accepted: its help is read from the module. A module that
-#: does not exist yet is skipped.
+#: does not exist yet is skipped. A command's module is its name with ``-`` as ``_``.
 _COMMANDS: tuple[str | tuple[str, str], ...] = (
     ("solve", "Solve INSTANCE with a method and print the solution."),
     ("evaluate", "Score SOLUTION (creds-solution/1) on INSTANCE with the shared evaluator."),
@@ -59,6 +59,8 @@ _COMMANDS: tuple[str | tuple[str, str], ...] = (
     ("library", "List the shipped library instances (use them as lib:NAME)."),
     ("methods", "List the solution methods and whether each is available here."),
     ("schema", "Print the JSON Schema of creds-instance/1 or creds-solution/1."),
+    ("export", "Write INSTANCE as an MPS or LP model (milp's) for other solvers, or as CSV tables."),
+    ("import-solution", "Read a solver's values of an exported model into a creds-solution/1 file."),
 )
 
 
@@ -81,10 +83,11 @@ class _LazyGroup(click.Group):
             return self.commands[cmd_name]
         if cmd_name not in _table():
             return None
+        module = f"{__name__}.{cmd_name.replace('-', '_')}"  # import-solution: import_solution
         try:
-            mod = importlib.import_module(f"{__name__}.{cmd_name}")
+            mod = importlib.import_module(module)
         except ModuleNotFoundError as exc:
-            if exc.name == f"{__name__}.{cmd_name}":
+            if exc.name == module:
                 return None
             raise
         cmd: click.Command = mod.command
