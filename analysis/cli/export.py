@@ -25,8 +25,9 @@ FORMATS = ("mps", "lp", "csv")
 \b
 mps, lp: milp's arc-flow model (the deadlines as linear start windows, the
 quench time and the area under tangent lines) with one objective,
-FIGURE + W * (fires not mitigated), whose optimum is the lexicographic one
-(the most fires, then the least FIGURE); -o names a .mps or .lp file. Its
+FIGURE + W * (K - fires mitigated), W above any FIGURE and K the most fires
+a solution has, whose optimum is the lexicographic one (the most fires, then
+the least FIGURE); -o names a .mps or .lp file. Its
 variables are named after the UAV and fire ids (assign_U1_f3, next_U1_f3_f5,
 start_U1_f3, ...). Before writing, milp's cut loop tightens the tangents with
 HiGHS until the model's optimum is the true one (--rounds 0: write the first
