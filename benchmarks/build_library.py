@@ -297,6 +297,8 @@ def best_index(name: str, insts: list[Instance], db: Path) -> list[dict[str, Any
             "count_gap": "" if proven or ref is None or best is None
             else int(ref["ref_mitigated"]) - int(best.mitigated),
             "exact_s": repr(round(float(b["runtime_s"].max()), 3)) if len(b) else "",
+            "found_at": "" if best is None else str(best.finished_at or ""),
+            "toolkit_version": "" if best is None else str(best.toolkit_version or ""),
             "best_routes": "" if best is None else json.dumps(best.routes, sort_keys=True),
         })
     return rows
