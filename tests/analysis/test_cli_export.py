@@ -49,7 +49,12 @@ def _optimum(name: str) -> tuple[int, float]:
 @pytest.mark.parametrize("name", sorted(BEST))
 def test_mps_of_every_tiny_instance_solved_elsewhere_scores_the_proven_optimum(
         name: str, tmp_path: Path, capsys) -> None:
-    """All 24 instances (about half a second each): export, solve the file, import, evaluate."""
+    """All 24 instances: export, solve the file, import, evaluate.
+
+    Each takes two or three HiGHS solves of the cut loop and one of the file (one to four
+    seconds on a busy two-core machine, the 3x6 instances the slowest); all 24 are kept,
+    since each one is a different certified optimum the file must reach.
+    """
     inst = read_instance(TINY / f"{name}.json")
     mps, sol, out = tmp_path / "m.mps", tmp_path / "m.sol", tmp_path / "s.json"
     code, stdout, err = run_cli(["export", f"lib:tiny/{name}", "--format", "mps", "-o", str(mps)],
