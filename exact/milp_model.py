@@ -87,6 +87,7 @@ class Model:
                     b = min(b, self._latest_start(j, windows.max_cost[(i, j)]))
                 if a <= b:
                     lo[(i, j)], tmax[(i, j)] = a, b
+        self._cap_unbounded(lo, tmax)
         self.pairs = sorted(lo)
         self.lo = lo
         self.y = {p: k for k, p in enumerate(self.pairs)}
@@ -133,6 +134,29 @@ class Model:
                 t_hi = max(self.tmax[p] for p in ps)
                 for f in np.linspace(0.0, 1.0, 9):
                     self.add_a_point(j, t_lo + f * (t_hi - t_lo))
+
+    def _cap_unbounded(self, lo: dict[tuple[int, int], float],
+                       tmax: dict[tuple[int, int], float]) -> None:
+        """Give a finite latest start to the pairs without a deadline (fires that do not spread).
+
+        A plan's UAV starts each fire on arrival or at its ignition (the evaluator's
+        rule, no idle waiting), so every start is at most the latest of its origin time
+        and the ignitions, plus, per fire it may serve, the longest flight and the
+        longest quench (at the latest start of a fire with a deadline). Without the cap
+        the big-Ms and the tangent points are infinite (``milp`` returned no plan).
+        """
+        prep = self.prep
+        for i in range(prep.m):
+            mine = [j for (u, j) in tmax if u == i]
+            free = [j for j in mine if not math.isfinite(tmax[(i, j)])]
+            if not free:
+                continue
+            fly = float(max(np.max(prep.travel[i], initial=0.0), np.max(prep.travel0[i], initial=0.0)))
+            quench = [float(prep.quench(i, j, tmax[(i, j)] if math.isfinite(tmax[(i, j)]) else lo[(i, j)]))
+                      for j in mine]
+            top = max([float(prep.origin_t[i]), *(float(prep.t0[j]) for j in mine)])
+            for j in free:
+                tmax[(i, j)] = max(lo[(i, j)], top + len(mine) * fly + sum(quench))
 
     def reserve(self) -> float:
         """Seconds kept back from HiGHS's limit: cvxpy's compilation and the model set-up
