@@ -55,7 +55,17 @@ compiles and plans nothing).
 from .jit import load as load_kernels
 from .moves import DEFAULT_MOVES, MOVES
 from .pair_dp import PAIR_EXACT
-from .planner import EXCHANGE_OPTIONS, MAX_ROUNDS, OPTIONS, PAIR_PARTNERS, plan_exchange, solve
+from .planner import (
+    EXCHANGE_OPTIONS,
+    MAX_ROUNDS,
+    OPTIONS,
+    PAIR_PARTNERS,
+    START_VARIANTS,
+    STARTS,
+    plan_exchange,
+    solve,
+)
 
 __all__ = ["DEFAULT_MOVES", "EXCHANGE_OPTIONS", "MAX_ROUNDS", "MOVES", "OPTIONS", "PAIR_EXACT",
-           "PAIR_PARTNERS", "load_kernels", "plan_exchange", "solve"]
+           "PAIR_PARTNERS", "STARTS", "START_VARIANTS", "load_kernels", "plan_exchange",
+           "solve"]

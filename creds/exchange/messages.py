@@ -9,11 +9,16 @@ Sizes are in bytes, with the field sizes of :mod:`creds.comm` (an index is
   a route answers with its insertion cost of each of the sender's fires into
   its own route and into its route without each of its own fires:
   ``8 + 8 L_s (1 + L_r)``;
+* ``relay``: in a round with an unassigned fire (and ``eject_chain`` enabled),
+  on every directed link, the sender's best way to take each of the
+  receiver's fires and pass one of its own on to another of its neighbours
+  (:mod:`creds.exchange.chains`): ``8 + 16 L_r``;
 * ``proposal``: a UAV's best pair move, to the partner (``40``: header, type,
   two fires, partner, count gain, figure gain), once per matching step in
   which it is free and has one;
 * ``accept``: the partner's agreement to an executed pair move (``16``:
-  header, proposal id, partner);
+  header, proposal id, partner); each of the two partners' for an ejection
+  chain;
 * ``claim``: a UAV taking an unassigned fire floods its claim through its
   connected component (one message per directed link of the component,
   ``16`` each: header, fire, claimer), as CREDS' consensus would.
@@ -36,10 +41,12 @@ IDX_BYTES, FLOAT_BYTES, HEADER_BYTES = comm.IDX_BYTES, comm.FLOAT_BYTES, comm.HE
 PROPOSAL_BYTES = HEADER_BYTES + 4 * IDX_BYTES + 2 * FLOAT_BYTES
 #: An accept: header, proposal id, partner.
 ACCEPT_BYTES = HEADER_BYTES + 2 * IDX_BYTES
+#: A relay entry, per fire of the receiver: the sender's fire passed on, its receiver, the cost.
+RELAY_ENTRY_BYTES = 2 * IDX_BYTES + FLOAT_BYTES
 #: A claim: header, fire, claimer.
 CLAIM_BYTES = HEADER_BYTES + 2 * IDX_BYTES
 #: The message kinds, in the order of ``info["exchange"]["messages_by_kind"]``.
-KINDS = ("route", "offer", "proposal", "accept", "claim")
+KINDS = ("route", "offer", "relay", "proposal", "accept", "claim")
 
 
 class Messages:
@@ -76,6 +83,14 @@ class Messages:
                 self.bytes["offer"] += 2 * HEADER_BYTES + FLOAT_BYTES * (ls * (1 + lr)
                                                                          + lr * (1 + ls))
 
+    def relays(self, paths: list[list[int]]) -> None:
+        """A round's ``relay`` messages: on every directed link, the sender's best way to take
+        each of the receiver's fires and pass one of its own on to another neighbour."""
+        for s in range(len(self.nbrs)):
+            for r in self.nbrs[s]:
+                self.count["relay"] += 1
+                self.bytes["relay"] += HEADER_BYTES + RELAY_ENTRY_BYTES * len(paths[r])
+
     def proposals(self, n: int) -> None:
         """``n`` proposals of the round's matching."""
         self.count["proposal"] += n
@@ -95,3 +110,41 @@ class Messages:
         """Totals and per-kind counts, as ``info["exchange"]`` holds them."""
         return {"messages": int(sum(self.count.values())), "bytes": int(sum(self.bytes.values())),
                 "messages_by_kind": self.count, "bytes_by_kind": self.bytes}
+
+
+def selection(adj: npt.NDArray[np.bool_], starts: int) -> dict[str, int]:
+    """The messages that pick the best of ``starts`` plans: every UAV floods its route's count
+    and figure under each plan through its connected component (one message per directed
+    link, ``8 + 12 starts`` bytes each), in as many rounds as the component's diameter; none
+    for a single plan."""
+    if starts <= 1:
+        return {"messages": 0, "bytes": 0, "rounds": 0}
+    deg = adj.sum(axis=1).astype(int)
+    links = int(deg.sum())
+    m = len(deg)
+    return {"messages": m * links, "bytes": m * links * (HEADER_BYTES
+                                                         + starts * (IDX_BYTES + FLOAT_BYTES)),
+            "rounds": _diameter(adj)}
+
+
+def _diameter(adj: npt.NDArray[np.bool_]) -> int:
+    """Largest hop distance between two UAVs of the same connected component (breadth-first
+    from every UAV; 1 for a complete graph of two UAVs or more)."""
+    m = len(adj)
+    if m > 1 and comm.is_complete(adj):
+        return 1
+    nbrs = [np.flatnonzero(adj[i]).tolist() for i in range(m)]
+    best = 0
+    for s in range(m):
+        dist = {s: 0}
+        frontier = [s]
+        while frontier:
+            nxt = []
+            for u in frontier:
+                for w in nbrs[u]:
+                    if w not in dist:
+                        dist[w] = dist[u] + 1
+                        nxt.append(w)
+            frontier = nxt
+        best = max(best, max(dist.values()))
+    return best

@@ -1,11 +1,16 @@
 """Moves and matching: the candidate scan over the move tables, the pair moves, the agreement.
 
 In a round every UAV evaluates the moves that touch its own route and at
-most **one** linked neighbour's (:data:`MOVES`, in tie-break order):
+most **one** linked neighbour's, but for ``eject_chain``, which also touches
+one neighbour of that neighbour (:data:`MOVES`, in tie-break order):
 
 * ``insert``   -- take an unassigned fire it observes (one more fire saved);
 * ``eject``    -- take an unassigned fire and give one of its own fires to a
   neighbour to make room (one more fire saved);
+* ``eject_chain`` -- take an unassigned fire, give one of its own fires to a
+  neighbour, which gives one of its own to one of *its* neighbours (an
+  ejection chain over two links, three UAVs: :mod:`creds.exchange.chains`;
+  one more fire saved);
 * ``pair``     -- the exact re-optimisation of the two routes (every split of
   their fires and every order: :mod:`creds.exchange.pair_dp`), when they hold
   at most ``pair_exact`` fires together;
@@ -44,12 +49,13 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from . import kernels, pair_dp
+from . import chains, kernels, pair_dp
 from .jit import kernel, warm_up
 from .scoring import Route, Scorer
 
 #: Move types, in tie-break order.
-MOVES = ("insert", "eject", "pair", "move", "swap", "cross", "chain", "replace", "reorder")
+MOVES = ("insert", "eject", "eject_chain", "pair_insert", "pair", "move", "swap", "cross", "chain", "relay",
+         "cycle", "replace", "reorder")
 #: Move types allowed by default: all but ``chain``, which rarely improves a plan once the
 #: ``move`` and ``swap`` moves ran and costs time (docs/planner.md, "creds-exchange").
 DEFAULT_MOVES = tuple(x for x in MOVES if x != "chain")
@@ -166,6 +172,30 @@ def candidates(routes: list[Route], adj: npt.NDArray[np.bool_], unassigned: list
             u = unassigned[x]
             offer(1, g, "eject", (min(i, k), max(i, k)), (fire_r[r], u), u,
                   ("eject", i, pos_r[r], u, k))
+    if "eject_chain" in enabled and unassigned and R:
+        ch_rows, ch_costs = chains.chain_scan(uav_a, fire_a, rem_a, ins_f, ins_m, adj,
+                                              np.array(unassigned, dtype=np.int64),
+                                              np.array(first, dtype=np.int64),
+                                              np.array(lens, dtype=np.int64))
+        for (x, ra, rb, w), c in zip(ch_rows.tolist(), ch_costs.tolist(), strict=True):
+            i, k, u = uav_r[ra], uav_r[rb], unassigned[x]
+            offer(1, -c, "eject_chain", tuple(sorted((i, k, w))), (fire_r[ra], fire_r[rb], u),
+                  u, ("echain", i, pos_r[ra], u, k, pos_r[rb], w))
+    if ("relay" in enabled or "cycle" in enabled) and R:
+        tr_rows, tr_gains = chains.transfer_scan(uav_a, fire_a, rem_a, ins_f, ins_m, adj,
+                                                 np.array(first, dtype=np.int64),
+                                                 np.array(lens, dtype=np.int64), float(eps),
+                                                 "cycle" in enabled)
+        for (ra, rb, rc, w), g in zip(tr_rows.tolist(), tr_gains.tolist(), strict=True):
+            i, k = uav_r[ra], uav_r[rb]
+            if rc < 0:
+                if "relay" in enabled:
+                    offer(0, g, "relay", tuple(sorted((i, k, w))), (fire_r[ra], fire_r[rb]), -1,
+                          ("relay", i, pos_r[ra], k, pos_r[rb], w))
+            elif "cycle" in enabled:
+                offer(0, g, "cycle", tuple(sorted((i, k, w))),
+                      (fire_r[ra], fire_r[rb], fire_r[rc]), -1,
+                      ("cycle", i, pos_r[ra], k, pos_r[rb], w, pos_r[rc]))
     if "reorder" in enabled:
         for i, rt in enumerate(routes):
             g, newpath = rt.rev
@@ -297,6 +327,17 @@ def pair_candidates(pair_moves: dict[tuple[int, int], list[PairMove]], m: int) -
     return list(best.values())
 
 
+def insert_candidates(moves: list[tuple[float, tuple[int, ...], int, dict[int, list[int]],
+                                         list[list[int]]]], m: int) -> list[Candidate]:
+    """The pair insertions (:func:`creds.exchange.inserts.insert_moves`) as candidates (the best
+    one per UAVs involved and fire claimed), keyed as :func:`candidates` keys its moves."""
+    best: dict[tuple[tuple[int, ...], int], Candidate] = {}
+    for g, fires, u, newpaths, lk in moves:
+        _offer(best, m, 1, g, "pair_insert", tuple(sorted(newpaths)), fires, u,
+               ("paths", newpaths, lk))
+    return list(best.values())
+
+
 def match(cands: list[Candidate], m: int) -> tuple[list[Candidate], int]:
     """Locally dominant matching, repeated until no free UAV has a mutual proposal.
 
@@ -318,7 +359,7 @@ def match(cands: list[Candidate], m: int) -> tuple[list[Candidate], int]:
             for r in c[2]:
                 top.setdefault(r, c)
         # a free UAV whose best move involves a partner proposes it to that partner
-        proposals += sum(1 for r, c in top.items() if r < m and len(c[0][3]) == 2)
+        proposals += sum(1 for r, c in top.items() if r < m and len(c[0][3]) >= 2)
         for c in avail:
             if all(top[r] is c for r in c[2]) and not used.intersection(c[2]):
                 chosen.append(c)
@@ -361,7 +402,41 @@ def apply(spec: tuple[Any, ...], routes: list[Route]) -> dict[int, list[int]]:
         a = ri.path[p]
         return {i: _insert(_without(ri.path, p), int(ri.eta_minus[p, u]), u),
                 k: _insert(rk.path, int(rk.eta[a]), a)}
+    if kind == "echain":
+        _, i, p, u, k, q, w = spec
+        ri, rk, rw = routes[i], routes[k], routes[w]
+        a, b = ri.path[p], rk.path[q]
+        return {i: _insert(_without(ri.path, p), int(ri.eta_minus[p, u]), u),
+                k: _insert(_without(rk.path, q), int(rk.eta_minus[q, a]), a),
+                w: _insert(rw.path, int(rw.eta[b]), b)}
+    if kind == "relay":
+        _, i, p, k, q, w = spec
+        ri, rk, rw = routes[i], routes[k], routes[w]
+        a, b = ri.path[p], rk.path[q]
+        return {i: _without(ri.path, p),
+                k: _insert(_without(rk.path, q), int(rk.eta_minus[q, a]), a),
+                w: _insert(rw.path, int(rw.eta[b]), b)}
+    if kind == "cycle":
+        _, i, p, k, q, w, s = spec
+        ri, rk, rw = routes[i], routes[k], routes[w]
+        a, b, c = ri.path[p], rk.path[q], rw.path[s]
+        return {i: _insert(_without(ri.path, p), int(ri.eta_minus[p, c]), c),
+                k: _insert(_without(rk.path, q), int(rk.eta_minus[q, a]), a),
+                w: _insert(_without(rw.path, s), int(rw.eta_minus[s, b]), b)}
     raise AssertionError(kind)  # pragma: no cover
+
+
+def links(spec: tuple[Any, ...]) -> list[list[int]]:
+    """The links a move of three UAVs runs over (``eject_chain``: ``i``-``k``, ``k``-``l``)."""
+    if spec[0] == "paths":
+        return [list(x) for x in spec[2]]
+    if spec[0] == "echain":
+        return [[spec[1], spec[4]], [spec[4], spec[6]]]
+    if spec[0] == "relay":
+        return [[spec[1], spec[3]], [spec[3], spec[5]]]
+    if spec[0] == "cycle":
+        return [[spec[1], spec[3]], [spec[3], spec[5]], [spec[5], spec[1]]]
+    raise AssertionError(spec[0])  # pragma: no cover
 
 
 @warm_up

@@ -31,7 +31,7 @@ if TYPE_CHECKING:
 
 #: Default largest number of fires two routes may hold together for the exact ``pair`` move
 #: (the planner's ``pair_exact``).
-PAIR_EXACT = 10
+PAIR_EXACT = 12
 #: Pareto labels kept per (subset, last fire) state of the pair programme; a state that
 #: would need more replaces its worst label (then the programme is no longer exact).
 KMAX = 8

@@ -30,22 +30,22 @@ from instances.objectives import Objective
 
 from .. import comm
 from .. import kernels as creds_kernels
-from ..costs import AgentView, PathCost, Problem, build_problem, get_cost, schedule
+from ..costs import build_problem, get_cost
 from ..planner import OPTIONS as CREDS_OPTIONS
 from ..planner import plan_creds
 from ..planner_run import PlannerRun
-from . import moves as mv
 from .jit import load
-from .messages import Messages
-from .moves import DEFAULT_MOVES, MOVES, PairMove
+from .messages import selection
+from .moves import DEFAULT_MOVES, MOVES
 from .pair_dp import PAIR_EXACT
-from .scoring import Route, Scorer, scored_by, tables
+from .rounds import exchange_rounds
+from .scoring import Scorer, scored_by
 
 if TYPE_CHECKING:  # networkx is imported only where a graph is built (as in creds.comm)
     import networkx as nx
 
 #: Options of the exchange phase (besides those of :func:`creds.planner.plan_creds`).
-EXCHANGE_OPTIONS = ("max_rounds", "moves", "pair_exact", "pair_partners")
+EXCHANGE_OPTIONS = ("max_rounds", "moves", "pair_exact", "pair_partners", "starts")
 #: Options accepted by :func:`solve`.
 OPTIONS = (*CREDS_OPTIONS, *EXCHANGE_OPTIONS)
 #: Default round cap. Every round that executes a move strictly improves the
@@ -53,7 +53,15 @@ OPTIONS = (*CREDS_OPTIONS, *EXCHANGE_OPTIONS)
 MAX_ROUNDS = 100
 #: Default number of best-scored idle neighbours a UAV ranks for the pair moves (a pair is
 #: tried when each of its two UAVs ranks the other).
-PAIR_PARTNERS = 2
+PAIR_PARTNERS = 4
+#: The CREDS options of each start, in order (``starts``): CREDS as configured, then with
+#: these costs and bundle modes in place of the configured ones.
+START_VARIANTS: tuple[dict[str, str], ...] = (
+    {}, {"cost": "area", "bundle": "full"}, {"cost": "sum_start", "bundle": "full"},
+    {"cost": "baseline"})
+#: Default number of starts (the first ones of :data:`START_VARIANTS`).
+STARTS = 3
+
 
 def _adjacency(instance: Instance, graph: nx.Graph | None, comm_range: float | None,
                state: MissionState | None) -> tuple[npt.NDArray[np.bool_], str]:
@@ -94,98 +102,10 @@ def _enabled(max_rounds: int, pair_exact: int, pair_partners: int,
     return enabled
 
 
-def _feasible_prefix(prob: Problem, agent: AgentView, cost: PathCost,
-                     path: list[int]) -> tuple[list[int], float]:
-    """``path`` without the tasks the evaluator would skip (kept in order; normally all
-    kept), and its figure."""
-    s = schedule(prob, agent, cost, path)
-    if s.feasible:  # every task starts in time: so does every prefix (normal case)
-        return list(path), float(s.cost)
-    kept: list[int] = []
-    for j in path:
-        if schedule(prob, agent, cost, [*kept, j]).feasible:
-            kept.append(j)
-    return kept, float(schedule(prob, agent, cost, kept).cost)
-
-
-def _routes(agents: list[AgentView], paths: list[list[int]]) -> list[list[int]]:
-    """The routes: each UAV's locked task (if any) first, then its plannable path."""
-    return [([a.locked] if a.locked is not None else []) + list(p)
-            for a, p in zip(agents, paths, strict=True)]
-
-
-def _pair_links(cands: list[mv.Candidate], score: npt.NDArray[np.float64],
-                nbrs: list[list[int]], pair_partners: int) -> list[tuple[int, int]]:
-    """The linked pairs ``i < k`` that try the costlier pair moves: UAVs with no cheap move
-    left that rank each other among their ``pair_partners`` best-scored idle neighbours."""
-    busy = {u for c in cands for u in c[0][3]}
-    sc = score.tolist()
-    top: dict[int, set[int]] = {}
-    for i in range(len(nbrs)):
-        if i in busy:
-            continue
-        row = sc[i]
-        ranked = sorted((-row[w], w) for w in nbrs[i] if w not in busy)
-        top[i] = {w for _s, w in ranked[:pair_partners]}
-    return sorted({(i, k) for i, ws in top.items() for k in ws if i < k and i in top[k]})
-
-
-def _start_paths(ev: Scorer, prob: Problem, cost: PathCost,
-                 plan: Plan) -> tuple[list[list[int]], list[float]]:
-    """Each UAV's plannable path in ``plan`` (its locked task left out; the tasks the evaluator
-    would skip dropped) and its figure."""
-    paths: list[list[int]] = []
-    figures: list[float] = []
-    for a, r in zip(prob.agents, plan.routes, strict=True):
-        p = list(r[1:]) if a.locked is not None and r and r[0] == a.locked else list(r)
-        fig = ev.figure(a.i, p)  # schedule's cost (inf: infeasible), compiled
-        kept, fig = (p, fig) if fig < np.inf else _feasible_prefix(prob, a, cost, p)
-        paths.append(kept)
-        figures.append(fig)
-    return paths, figures
-
-
-def _execute(chosen: list[mv.Candidate], routes: list[Route], ev: Scorer, paths: list[list[int]],
-             figures: list[float], unassigned: list[int], eps: float, msgs: Messages,
-             counts: dict[str, int]) -> tuple[set[int], list[list[int]], int]:
-    """Execute the round's matched moves (updating ``paths``, ``figures``, ``unassigned``,
-    ``msgs`` and ``counts``); returns the UAVs changed, the UAV pairs that executed a move and
-    the moves rejected (re-scored no better)."""
-    changed: set[int] = set()
-    executed: list[list[int]] = []
-    rejected = 0
-    for key, kind, _res, spec in chosen:
-        new = mv.apply(spec, routes)
-        # each new path re-scored in full (inf if a task starts too late): the compiled
-        # path_figure, the very arithmetic and figure of creds.costs.schedule
-        # (test_path_figure_is_schedules_cost) without its Python overhead
-        figs = {i: ev.figure(i, p) for i, p in new.items()}
-        dcount = sum(len(p) - len(paths[i]) for i, p in new.items())
-        dfig = sum(figures[i] - fg for i, fg in figs.items())
-        if not all(fg < np.inf for fg in figs.values()) or dcount < 0 or \
-                (dcount == 0 and not dfig > 0.5 * eps):
-            rejected += 1  # rounding made the move no better: not executed
-            continue
-        before = {j for i in new for j in paths[i]}
-        after = {j for p in new.values() for j in p}
-        if not set(new) <= set(key[3]) or not after - before <= set(unassigned):
-            rejected += 1  # never happens: a move changes only its UAVs, takes only free fires
-            continue
-        for j in sorted(after - before):
-            unassigned.remove(j)
-            msgs.claim(next(iter(new)))
-        for j in sorted(before - after):
-            unassigned.append(j)
-        unassigned.sort()
-        for i, p in new.items():
-            paths[i] = p
-            figures[i] = figs[i]
-            changed.add(i)
-        counts[kind] += 1
-        if len(new) == 2:
-            executed.append(sorted(new))
-            msgs.accept()
-    return changed, executed, rejected
+def _check_starts(starts: int) -> None:
+    if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) \
+            or not 1 <= starts <= len(START_VARIANTS):
+        raise ValueError(f"starts must be an integer in 1..{len(START_VARIANTS)}, got {starts!r}")
 
 
 def plan_exchange(
@@ -199,6 +119,7 @@ def plan_exchange(
     pair_exact: int = PAIR_EXACT,
     pair_partners: int = PAIR_PARTNERS,
     moves: str | tuple[str, ...] | list[str] | None = None,
+    starts: int = STARTS,
     objective: str | Objective = "area",
     time_limit: float | None = None,
     record: bool = False,
@@ -262,104 +183,53 @@ def plan_exchange(
     started = time.perf_counter()
     scored = scored_by(objective)
     enabled = _enabled(max_rounds, pair_exact, pair_partners, moves, creds_options)
-    run = plan_creds(instance, graph=graph, comm_range=comm_range, state=state,
-                     observed=observed, time_limit=time_limit, **creds_options)
+    _check_starts(starts)
     cost = get_cost(scored.name)
     prob = build_problem(instance, cost, state, observed)
     adj, graph_kind = _adjacency(instance, graph, comm_range, state)
-    m, n = instance.n_uavs, instance.n_fires
-    agents = prob.agents
     ev = Scorer(prob, scored)
-    paths, figures = _start_paths(ev, prob, cost, run.plan)
-    locked_ok = sum(1 for a in agents if a.locked is not None and a.locked_feasible)
-    observable = np.zeros(n, dtype=bool)
-    for a in agents:
-        observable[a.candidates] = True
-    routed = {j for p in paths for j in p}
-    unassigned = sorted(j for j in np.flatnonzero(observable).tolist() if j not in routed)
-    nbrs = [np.flatnonzero(adj[i]).tolist() for i in range(m)]
-    msgs = Messages(adj, nbrs)
-
-    routes: list[Route] = [None] * m  # type: ignore[list-item]
-    changed = set(range(m))
-
-    def totals() -> tuple[int, float]:
-        return locked_ok + sum(len(p) for p in paths), float(sum(figures))
-
-    trace = [totals()]
-    history: list[list[list[int]]] = [_routes(agents, paths)] if record else []
-    eps = 1e-9 * max(1.0, abs(trace[0][1]))
-    counts = dict.fromkeys(MOVES, 0)
-    pair_log: list[list[list[int]]] = []
-    rejected = 0
-    rounds = 0
-    converged: bool = False
-    time_hit = False
-    reorder = "reorder" in enabled
-    pair_evals = 0
-    pair_cache: dict[tuple[int, int, tuple[int, ...], tuple[int, ...]], list[PairMove]] = {}
-    pair_kinds = enabled & {"cross", "chain", "pair"}
-    while rounds < max_rounds:
-        if time_limit is not None and time.perf_counter() - started > time_limit:
-            time_hit = True
-            break
-        rounds += 1
-        ch = sorted(changed)
-        for i, t in zip(ch, tables(ev, [agents[i] for i in ch], [paths[i] for i in ch], n,
-                                   reorder), strict=True):
-            routes[i] = t
-        msgs.routes(ch, paths)
-        cands, score = mv.candidates(routes, adj, unassigned, enabled, eps, m)
-        if pair_kinds:
-            extra: dict[tuple[int, int], list[PairMove]] = {}
-            for i, k in _pair_links(cands, score, nbrs, pair_partners):
-                ck = (i, k, tuple(paths[i]), tuple(paths[k]))
-                if ck not in pair_cache:
-                    pair_cache[ck] = mv.pair_moves(ev, routes, i, k, eps, pair_kinds,
-                                                      pair_exact)
-                    pair_evals += 1
-                extra[(i, k)] = pair_cache[ck]
-            if extra:
-                cands = sorted(cands + mv.pair_candidates(extra, m), key=lambda c: c[0])
-        if not cands:
-            converged = True
-            pair_log.append([])
-            trace.append(totals())
-            if record:
-                history.append(_routes(agents, paths))
-            break
-        chosen, props = mv.match(cands, m)
-        msgs.proposals(props)
-        changed, executed, bad = _execute(chosen, routes, ev, paths, figures, unassigned, eps,
-                                          msgs, counts)
-        rejected += bad
-        pair_log.append(executed)
-        trace.append(totals())
-        if record:
-            history.append(_routes(agents, paths))
-        if not changed:
-            converged = True  # the only improving moves were rounding noise
-            break
-    exchange_info: dict[str, Any] = {
-        "rounds": rounds, "max_rounds": int(max_rounds), "converged": bool(converged),
-        "time_limit_hit": time_hit, "graph": graph_kind, "objective_cost": cost.name,
-        "moves": counts, "rejected": rejected, "pair_evaluations": pair_evals,
-        **msgs.info(),
-        "trace": [[int(c), float(f)] for c, f in trace], "pairs": pair_log,
-        "unassigned_observable": len(unassigned), "fallback": False,
-    }
-    if record:
-        exchange_info["history"] = history
+    n_starts = starts if len(comm.components(adj)) <= 1 else 1
+    best: tuple[tuple[int, float], list[list[int]], dict[str, Any], PlannerRun, int] | None = None
+    summary: list[dict[str, Any]] = []
+    for s in range(n_starts):
+        left = None if time_limit is None else time_limit - (time.perf_counter() - started)
+        if s and left is not None and left <= 0:
+            break  # the budget is spent: the starts run so far
+        opts = {**creds_options, **START_VARIANTS[s]}
+        run = plan_creds(instance, graph=graph, comm_range=comm_range, state=state,
+                         observed=observed, time_limit=left if s else time_limit, **opts)
+        routes, ex = exchange_rounds(ev, prob, cost, run.plan, adj, enabled,
+                                     max_rounds=max_rounds, pair_exact=pair_exact,
+                                     pair_partners=pair_partners, time_limit=time_limit,
+                                     started=started, record=record)
+        count, fig = ex["trace"][-1]
+        summary.append({"creds_options": START_VARIANTS[s], "mitigated": int(count),
+                        "figure": float(fig), "rounds": ex["rounds"],
+                        "iterations": int(run.info.get("iterations", 0)) + ex["rounds"],
+                        "converged": bool(run.info.get("converged", False))
+                        and bool(ex["converged"]),
+                        # CREDS' consensus messages and bytes plus the exchange's
+                        "messages": int(run.info.get("messages", 0)) + ex["messages"],
+                        "bytes": int(run.info.get("bytes", 0)) + ex["bytes"]})
+        key = (-int(count), float(fig))
+        if best is None or key < best[0]:  # ties to the earlier start
+            best = (key, routes, ex, run, s)
+    assert best is not None
+    _key, routes, ex, run, chosen = best
+    ex["graph"] = graph_kind
+    ex["start"] = chosen
+    sel = selection(adj, len(summary))
     info: dict[str, Any] = {
-        "iterations": int(run.info.get("iterations", 0)) + rounds,
-        "converged": bool(run.info.get("converged", False)) and bool(converged),
-        # CREDS' consensus messages and bytes plus the exchange's (same field sizes)
-        "messages": int(run.info.get("messages", 0)) + exchange_info["messages"],
-        "bytes": int(run.info.get("bytes", 0)) + exchange_info["bytes"],
+        "iterations": sum(x["iterations"] for x in summary) + sel["rounds"],
+        "converged": all(x["converged"] for x in summary),
+        "messages": sum(x["messages"] for x in summary) + sel["messages"],
+        "bytes": sum(x["bytes"] for x in summary) + sel["bytes"],
         "creds": {**run.info, "routes": [list(r) for r in run.plan.routes]},
-        "exchange": exchange_info,
+        "exchange": ex,
+        "starts": summary,
+        "selection": sel,
     }
-    return PlannerRun(Plan(_routes(agents, paths)), info)
+    return PlannerRun(Plan(routes), info)
 
 
 def solve(
@@ -405,4 +275,4 @@ def solve(
 
 
 __all__ = ["EXCHANGE_OPTIONS", "MAX_ROUNDS", "OPTIONS", "PAIR_EXACT", "PAIR_PARTNERS",
-           "plan_exchange", "solve"]
+           "STARTS", "START_VARIANTS", "plan_exchange", "solve"]

@@ -18,7 +18,15 @@ import pytest
 
 from analysis import registry
 from creds import comm
-from creds.exchange import DEFAULT_MOVES, MAX_ROUNDS, MOVES, OPTIONS, plan_exchange, solve
+from creds.exchange import (
+    DEFAULT_MOVES,
+    MAX_ROUNDS,
+    MOVES,
+    OPTIONS,
+    STARTS,
+    plan_exchange,
+    solve,
+)
 from creds.planner import plan_creds
 from instances import (
     MissionState,
@@ -100,11 +108,11 @@ def test_default_moves_leave_chain_out():
 def _check_run(k, inst, graph, mask, state, **opts):  # type: ignore[no-untyped-def]
     run = plan_exchange(inst, graph=graph, observed=mask, state=state, record=True, **opts)
     ex = run.info["exchange"]
-    hist, trace, pairs = ex["history"], ex["trace"], ex["pairs"]
+    hist, trace, pairs, chains = ex["history"], ex["trace"], ex["pairs"], ex["chains"]
     adj = _adj(inst, graph)
     m = inst.n_uavs
     obs = np.ones((m, inst.n_fires), dtype=bool) if mask is None else mask
-    assert 1 <= len(hist) == len(trace) == len(pairs) + 1
+    assert 1 <= len(hist) == len(trace) == len(pairs) + 1 == len(chains) + 1
     assert ex["rounds"] <= MAX_ROUNDS and ex["rounds"] == len(pairs)
     done = set(state.done) if state is not None else set()
     for r, routes in enumerate(hist):
@@ -130,14 +138,19 @@ def _check_run(k, inst, graph, mask, state, **opts):  # type: ignore[no-untyped-
     for r in range(1, len(trace)):
         (c0, a0), (c1, a1) = trace[r - 1], trace[r]
         assert (-c1, a1) <= (-c0, a0 + 1e-9 * max(1.0, abs(a0))), (k, r)
-        if pairs[r - 1] or hist[r] != hist[r - 1]:
+        if pairs[r - 1] or chains[r - 1] or hist[r] != hist[r - 1]:
             assert c1 > c0 or a1 < a0, (k, r)
-    # only linked UAVs exchanged directly
-    for rnd in pairs:
-        for i, j in rnd:
+    # only linked UAVs exchanged directly; a UAV is in at most one move of a round
+    for r, (rnd, chained) in enumerate(zip(pairs, chains, strict=True)):
+        for i, j in rnd + [lk for links in chained for lk in links]:
             assert adj[i, j], ("unlinked pair exchanged", k, i, j)
-        used = [u for pr in rnd for u in pr]
-        assert len(used) == len(set(used))  # a UAV in at most one pair move per round
+        used = [u for pr in rnd for u in pr] + [u for links in chained
+                                                 for u in {x for lk in links for x in lk}]
+        assert len(used) == len(set(used))
+        changed = {i for i in range(m) if hist[r + 1][i] != hist[r][i]}
+        for links in chained:  # a move of three UAVs changed at least two of their routes
+            uavs = {x for lk in links for x in lk}
+            assert len(uavs) == 3 and len(uavs & changed) >= 2, (k, r, links)
     assert ex["converged"] == (ex["rounds"] < MAX_ROUNDS or not ex["time_limit_hit"]) \
         or ex["rounds"] == MAX_ROUNDS
     assert ex["messages"] == sum(ex["messages_by_kind"].values())
@@ -154,11 +167,23 @@ def test_registry_result_never_worse_than_creds_and_deterministic(k):
     assert res.info["exchange"]["fallback"] is False
     assert objective_key(res.evaluation) <= objective_key(evaluate(inst, base.plan, state))
     res.plan.validate(inst)
-    assert res.info["iterations"] == res.info["creds"]["iterations"] + res.info["exchange"]["rounds"]
-    for key in ("messages", "bytes"):  # CREDS' consensus plus the exchange's
-        assert res.info[key] == res.info["creds"][key] + res.info["exchange"][key]
-    assert res.info["converged"] == (res.info["creds"]["converged"]
-                                     and res.info["exchange"]["converged"])
+    starts, sel = res.info["starts"], res.info["selection"]
+    assert 1 <= len(starts) <= STARTS and res.info["exchange"]["start"] < len(starts)
+    chosen = starts[res.info["exchange"]["start"]]
+    assert chosen["mitigated"] == res.evaluation.mitigated  # the best start's plan
+    assert all((-x["mitigated"], x["figure"]) >= (-chosen["mitigated"], chosen["figure"])
+               for x in starts)
+    if len(comm.components(_adj(inst, graph))) > 1:
+        assert len(starts) == 1 and sel["messages"] == 0  # one start on a disconnected team
+    assert res.info["iterations"] == sum(x["iterations"] for x in starts) + sel["rounds"]
+    for key in ("messages", "bytes"):  # every start's CREDS consensus and exchange, and the pick
+        assert res.info[key] == sum(x[key] for x in starts) + sel[key]
+    assert res.info["converged"] == all(x["converged"] for x in starts)
+    one = solve(inst, graph=graph, observed=mask, state=state, starts=1)
+    assert one.info["iterations"] == one.info["creds"]["iterations"] + one.info["exchange"]["rounds"]
+    for key in ("messages", "bytes"):  # one start: CREDS' consensus plus the exchange's
+        assert one.info[key] == one.info["creds"][key] + one.info["exchange"][key]
+    assert objective_key(res.evaluation) <= objective_key(one.evaluation)
 
 
 def test_round_cap_and_zero_rounds():
@@ -185,11 +210,12 @@ def test_time_limit_stops_the_rounds():
 def test_improves_creds_on_paper_instance():
     # CREDS saves 24 of 25 here; a plan saving all 25 exists (instances/library/paper/best.csv)
     inst = library.load("paper/paper-hetero-5x25-set0-run3")
-    res = registry.get("creds-exchange")(inst)
+    res = registry.get("creds-exchange")(inst, starts=1)  # from CREDS' own plan
     cr = registry.get("creds")(inst)
     assert cr.figures["mitigated"] == 24
     assert res.figures["mitigated"] == 25
-    assert res.info["exchange"]["moves"]["eject"] + res.info["exchange"]["moves"]["insert"] >= 1
+    moves = res.info["exchange"]["moves"]
+    assert sum(moves[k] for k in ("insert", "eject", "eject_chain", "pair_insert")) >= 1
 
 
 def test_disconnected_team_exchanges_within_components_only():
