@@ -138,7 +138,8 @@ GRAPHS = ("complete", "line", "ring")
 #: Path costs of creds.costs.COSTS.
 COSTS = ("dpmc", "baseline", "area", "sum_start", "slack")
 #: Move types of creds.exchange.MOVES.
-MOVES = ("insert", "eject", "pair", "move", "swap", "cross", "chain", "replace", "reorder")
+MOVES = ("insert", "eject", "eject_chain", "pair_insert", "pair", "move", "swap", "cross", "chain",
+         "relay", "cycle", "replace", "reorder")
 
 #: A range well beyond any instance's diagonal (instances.instance.RANGES: sides <= 1e7 m).
 _MAX_RANGE_M = 1e8
@@ -194,10 +195,12 @@ DECLARED: dict[str, tuple[Option, ...]] = {
         *_CREDS,
         Option("max_rounds", "int", 100, "exchange rounds (0: CREDS' plan)", lo=0, hi=_BIG),
         Option("moves", "list", "all but chain", "move types allowed", choices=MOVES),
-        Option("pair_exact", "int", 10, "exact pair move on two routes of at most this many "
+        Option("pair_exact", "int", 12, "exact pair move on two routes of at most this many "
                "fires together (0: off)", lo=0, hi=16),
-        Option("pair_partners", "int", 2, "idle neighbours a UAV tries the pair move with",
+        Option("pair_partners", "int", 4, "idle neighbours a UAV tries the pair move with",
                lo=0, hi=_BIG),
+        Option("starts", "int", 3, "CREDS starts the exchange runs from, the best plan kept "
+               "(1: CREDS as configured only)", lo=1, hi=4),
     ),
     "cbba": (
         _GRAPH,
