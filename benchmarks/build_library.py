@@ -304,6 +304,17 @@ def best_index(name: str, insts: list[Instance], db: Path) -> list[dict[str, Any
     return rows
 
 
+def _figure_gap(row: dict[str, Any]) -> float:
+    """An open row's relative figure gap to its bound at a proven count (``inf`` otherwise)."""
+    try:
+        if int(row["bound_mitigated"]) != int(row["best_mitigated"]):
+            return math.inf
+        best, bound = float(row["best_area"]), float(row["bound_area"])
+    except (TypeError, ValueError):
+        return math.inf
+    return (best - bound) / best if best > 0 else math.inf
+
+
 def axes_readme(name: str, desc: str, insts: list[Instance], rows: list[dict[str, Any]],
                 methods: list[str], args: argparse.Namespace) -> str:
     """The README of a set whose instances carry ``meta["axes"]``: status counts per axis."""
@@ -315,6 +326,7 @@ def axes_readme(name: str, desc: str, insts: list[Instance], rows: list[dict[str
     cmd = (f"benchmarks/build_library.py --sets {name} --exact-time-limit {args.exact_time_limit:g}"
            + (f" --hard-time-limit {args.hard_time_limit:g}" if args.hard_time_limit else "")
            + (f" --hard-max-fires {args.hard_max_fires}" if args.hard_max_fires else "")
+           + (f" --hard-max-gap {args.hard_max_gap:g}" if args.hard_max_gap is not None else "")
            + f" --jobs {args.jobs}")
     lines = [f"# Instance set `{name}`", "", f"{desc}.", "",
              f"{n} instances: {tot['easy']} easy, {tot['hard']} hard, {tot['open']} open "
@@ -326,6 +338,8 @@ def axes_readme(name: str, desc: str, insts: list[Instance], rows: list[dict[str
              f"{args.exact_time_limit:g} s"
              + (f", then {args.hard_time_limit:g} s on the instances still open"
                 + (f" of at most {args.hard_max_fires} fires" if args.hard_max_fires else "")
+                + (f" whose count was proven and area within {100 * args.hard_max_gap:g} % of its "
+                   "bound" if args.hard_max_gap is not None else "")
                 if args.hard_time_limit else "")
              + f"; heuristics run: {', '.join(m for m in methods if m not in EXACT)}. The runs "
              "were made on a 2-core x86_64 machine, two at a time, so a proof time (`proof_s` in "
@@ -359,6 +373,9 @@ def main(argv: list[str] | None = None) -> int:
                          "open (the proofs that make an instance 'hard')")
     ap.add_argument("--hard-max-fires", type=int, default=None,
                     help="the second pass only on open instances of at most this many fires")
+    ap.add_argument("--hard-max-gap", type=float, default=None,
+                    help="the second pass only on open instances whose count is proven and whose "
+                         "figure's relative gap to its bound is at most this (e.g. 0.05)")
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
     for name in args.sets.split(","):
@@ -383,7 +400,8 @@ def main(argv: list[str] | None = None) -> int:
         rows = best_index(name, insts, Path(args.db))
         if args.hard_time_limit is not None and exact:
             still = {r["hash"] for r in rows if not r["proven"]
-                     and (args.hard_max_fires is None or r["n_fires"] <= args.hard_max_fires)}
+                     and (args.hard_max_fires is None or r["n_fires"] <= args.hard_max_fires)
+                     and (args.hard_max_gap is None or _figure_gap(r) <= args.hard_max_gap)}
             hard = [(i, name) for i in insts if i.content_hash in still]
             tasks = build_tasks(hard, [m for m in exact if registry.available(m)], [0],
                                 time_limit=args.hard_time_limit)
