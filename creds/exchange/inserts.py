@@ -1,15 +1,24 @@
-"""Pair insertions: an unassigned fire taken by the exact re-optimisation of two linked routes.
+"""Pair insertions: one more fire saved by the exact re-optimisation of two linked routes.
 
 The ``pair_insert`` move (:mod:`creds.exchange.moves`) of two linked UAVs
-``i`` and ``k``: the exact ``pair`` programme (:func:`creds.exchange.pair_dp.best_split`:
-every split and every order) over their fires and one unassigned fire ``u``
-one of them observes, when they hold fewer than ``pair_exact`` fires
-together. If no split of those fires is feasible, each of their fires ``a``
-in turn is left out and handed to its best receiver ``w``, a third UAV
-linked to the one holding ``a`` (best position in ``w``'s path, read off its
-move table), the pair re-optimised over the rest with ``u``. One more fire
-saved either way; per ``u`` the plain insertion if feasible, else the
-hand-over of least total figure.
+``i`` and ``k`` re-optimises their routes exactly with the ``pair`` programme
+(:func:`creds.exchange.pair_dp.best_split`: every split and every order;
+for a pair too large for it, :func:`creds.exchange.pair_dp.tail_split` over
+the last ``pair_exact - 1`` fires of the two routes together and the fire
+added, their first fires kept) so that the team saves one more fire, in one
+of three ways:
+
+* *plain*: the pair takes an unassigned fire ``u`` one of them observes;
+* *hand-over*: the pair takes ``u`` and leaves out one of its fires ``a``,
+  which goes to its best receiver ``w``, a third UAV linked to the one that
+  held ``a`` (best position in ``w``'s path, read off its move table);
+* *pull*: the pair takes a fire ``c`` of a third UAV ``w`` linked to the
+  one that gets it, and ``w`` takes an unassigned fire ``u`` in its place
+  (``w``'s path without ``c`` and with ``u`` at its best position).
+
+The hand-over is tried where the plain insertion is infeasible or no better
+than the best found so far, for pairs small enough for the ``pair``
+programme; each programme is bounded by the best move found so far.
 """
 
 from __future__ import annotations
@@ -17,12 +26,12 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from instances.physics import in_time, quench_time_coef, radius_scalar, start_time
-
-from . import pair_dp
-from .jit import kernel, tiny_problem, warm_up
+from .pair_dp import Splits, tail_splits
 from .scoring import Route, Scorer
 
+#: Fires of the tails programme of a pair insertion too large for the ``pair`` programme
+#: (the tails and the fire added; at most ``pair_exact``).
+INSERT_TAILS = 9
 #: A pair insertion: (gain, fires it moves, claimed fire, new paths, links it runs over).
 Insertion = tuple[float, tuple[int, ...], int, dict[int, list[int]], list[list[int]]]
 
@@ -38,136 +47,105 @@ def _receiver(routes: list[Route], adj: npt.NDArray[np.bool_], h: int, pair: tup
     return best, bw
 
 
-#: Exact pair programmes of a plan by (UAV, UAV, fires): the best (figure, paths) or ``None``
-#: if no split of the fires is feasible.
-Programmes = dict[tuple[int, int, tuple[int, ...]], tuple[float, list[int], list[int]] | None]
+class _Best:
+    """The best pair insertion found so far (by gain; ties to the first found)."""
+
+    def __init__(self) -> None:
+        self.gain = -np.inf
+        self.move: Insertion | None = None
+
+    def cap(self, offset: float) -> float:
+        """The bound on the pair's figure for a move whose gain is ``offset`` less it."""
+        return offset - self.gain
+
+    def offer(self, gain: float, move: Insertion) -> None:
+        if gain > self.gain:
+            self.gain, self.move = gain, move
 
 
-def _programme(ev: Scorer, i: int, k: int, Pi: list[int], Pk: list[int], bound: float,
-               cache: Programmes) -> tuple[float, list[int], list[int]] | None:
-    """The best split of the fires ``Pi + Pk`` between ``i`` and ``k`` if its figure is below
-    ``bound`` (:func:`creds.exchange.pair_dp.best_split`), through ``cache``: a programme that
-    finds a split below its bound finds the best one, and one without a bound that finds
-    none proves the fires infeasible, so both are kept."""
-    key = (i, k, tuple(sorted(Pi + Pk)))
-    if key in cache:
-        hit = cache[key]
-        return hit if hit is not None and hit[0] < bound else None
-    if bound == np.inf and not split_feasible(ev.K, ev.cand_mask, ev.t0_arr, i, k,
-                                              np.array(Pi + Pk, dtype=np.int64)):
-        cache[key] = None
+def _pair(ev: Scorer, i: int, k: int, ri: Route, rk: Route, extra: int, drop: int, cap: float,
+          splits: Splits, pair_exact: int) -> tuple[float, list[int], list[int]] | None:
+    """The best re-optimisation of the pair's fires with ``extra`` added (and ``drop`` left out,
+    if not ``-1``) below ``cap``: the ``pair`` programme if they are few enough, else the best
+    of the tails of ``pair_exact - 1`` fires together with ``extra`` (no ``drop``)."""
+    Pi, Pk = ri.path, rk.path
+    if len(Pi) + len(Pk) + 1 - (drop >= 0) <= pair_exact:
+        return splits.best(ev, i, k, [x for x in Pi if x != drop],
+                           [x for x in Pk if x != drop] + [extra], cap, check=True)
+    if drop >= 0:
         return None
-    res = pair_dp.best_split(ev, i, k, Pi, Pk, bound, 0.0)
-    if res is None:
-        if bound == np.inf:
-            cache[key] = None
-        return None
-    _g, ni, nk = res
-    out = (ev.figure(i, ni) + ev.figure(k, nk), ni, nk)
-    cache[key] = out
-    return out
-
-
-@kernel
-def split_feasible(K, cm, t0s, i, k, fa):  # type: ignore[no-untyped-def]
-    """Whether UAVs ``i`` and ``k`` can split the fires ``fa`` between them, every fire started
-    in time (the feasibility of :func:`creds.exchange.pair_dp.best_split`, exact).
-
-    A label-setting programme per UAV over (subset, last fire) with one label, the earliest
-    start of the last fire: a fire's quench time grows with its start, so a later start is
-    never needed for feasibility. The fires UAV ``i`` can do form a family closed under
-    subsets; the split exists iff some subset ``i`` can do leaves a set ``k`` can do.
-    """
-    D, d0, dl, crit, coef, qm, ign, r0, sp, v = K
-    f = len(fa)
-    full = (1 << f) - 1
-    ok = np.zeros((2, 1 << f), dtype=np.bool_)
-    T = np.empty((1 << f, f))
-    for side in range(2):
-        u = i if side == 0 else k
-        vu = v[u]
-        T.fill(np.inf)
-        ok[side, 0] = True
-        for b in range(f):
-            fb = fa[b]
-            if cm[u, fb]:
-                ts = start_time(t0s[u] + d0[u, fb] / vu, ign[fb])
-                if in_time(ts, dl[u, fb]):
-                    T[1 << b, b] = ts
-        for mask in range(1, full + 1):
-            for last in range(f):
-                ts = T[mask, last]
-                if ts == np.inf:
-                    continue
-                if not ok[side, mask]:
-                    ok[side, mask] = True
-                    if side == 1 and ok[0, full ^ mask]:
-                        return True  # a split found
-                fl = fa[last]
-                t = ts + quench_time_coef(radius_scalar(r0[fl], sp[fl], ign[fl], ts), crit[u, fl],
-                                          coef[u, fl], qm[u, fl], sp[fl])
-                for b in range(f):
-                    if (mask >> b) & 1:
-                        continue
-                    fb = fa[b]
-                    if not cm[u, fb]:
-                        continue
-                    t2 = start_time(t + D[fl, fb] / vu, ign[fb])
-                    m2 = mask | (1 << b)
-                    if in_time(t2, dl[u, fb]) and t2 < T[m2, b]:
-                        T[m2, b] = t2
-    return bool(ok[0, full])  # k doing nothing (the only mask it reaches without a label)
+    T = min(pair_exact, INSERT_TAILS) - 1
+    best: tuple[float, list[int], list[int]] | None = None
+    for p, q in tail_splits(len(Pi), len(Pk), T):
+        res = splits.tails(ev, i, k, ri, rk, p, q, cap, (extra,), check=True)
+        if res is not None:
+            cap = res[0]
+            best = res
+    return best
 
 
 def insert_moves(ev: Scorer, routes: list[Route], adj: npt.NDArray[np.bool_], i: int, k: int,
-                 unassigned: list[int], pair_exact: int, cache: Programmes) -> list[Insertion]:
+                 unassigned: list[int], pair_exact: int, splits: Splits) -> list[Insertion]:
     """The best pair insertion of the linked UAVs ``i < k`` (none or one: any two of them use
     both UAVs, so at most one could be executed in a round).
 
-    The unassigned fires one of them observes are tried in order of the lesser of their
-    lower bounds on the two UAVs (``Scorer.lo``); each programme is bounded by the best
-    total found so far, so later ones stop early.
+    The unassigned fires are tried in order of the lesser of their lower bounds on the two
+    UAVs (``Scorer.lo``), the pulls in order of the third UAV and its fire.
     """
+    if pair_exact < 2:
+        return []
     ri, rk = routes[i], routes[k]
     Pi, Pk = ri.path, rk.path
-    if len(Pi) + len(Pk) + 1 > pair_exact:
-        return []
+    small = len(Pi) + len(Pk) + 1 <= pair_exact
     cur = ev.figure(i, Pi) + ev.figure(k, Pk)
+    best = _Best()
     us = sorted((min(ev.lo[i, u], ev.lo[k, u]), u) for u in unassigned
                 if ev.cand_mask[i, u] or ev.cand_mask[k, u])
     hand = sorted((c, a, h, w) for h, P in ((i, Pi), (k, Pk)) for a in P
-                  for c, w in (_receiver(routes, adj, h, (i, k), a),) if w >= 0)
-    bound = np.inf  # least total figure of the changed routes found so far
-    best: Insertion | None = None
+                  for c, w in (_receiver(routes, adj, h, (i, k), a),) if w >= 0) if small else []
     for lo, u in us:
         if not lo < np.inf:
             break
-        res = _programme(ev, i, k, Pi, Pk + [u], bound, cache)
+        res = _pair(ev, i, k, ri, rk, u, -1, best.cap(cur), splits, pair_exact)
         if res is not None:
             tot, ni, nk = res
-            if tot < bound:
-                bound = tot
-                best = (cur - tot, tuple(sorted(Pi + Pk + [u])), u, {i: ni, k: nk}, [[i, k]])
+            best.offer(cur - tot, (cur - tot, tuple(sorted(Pi + Pk + [u])), u, {i: ni, k: nk},
+                                   [[i, k]]))
             continue
         for c, a, h, w in hand:
-            if not c < bound:
-                break  # the rest cost more to hand over than the best total found
-            res = _programme(ev, i, k, [x for x in Pi if x != a],
-                             [x for x in Pk if x != a] + [u], bound - c, cache)
+            if not cur - c > best.gain:
+                break  # the rest cost more to hand over than the best move found gains
+            res = _pair(ev, i, k, ri, rk, u, a, best.cap(cur - c), splits, pair_exact)
             if res is None:
                 continue
             tot, ni, nk = res
-            tot += c
-            if tot < bound:
-                rw = routes[w]
-                e = int(rw.eta[a])
-                bound = tot
-                best = (cur - tot, tuple(sorted(Pi + Pk + [u])), u,
-                        {i: ni, k: nk, w: rw.path[:e] + [a] + rw.path[e:]}, [[i, k], [h, w]])
-    return [] if best is None else [best]
-
-
-@warm_up
-def _warm() -> None:
-    K, cm = tiny_problem()
-    split_feasible(K, cm, np.zeros(2), 0, 1, np.arange(3, dtype=np.int64))
+            rw = routes[w]
+            e = int(rw.eta[a])
+            best.offer(cur - tot - c, (cur - tot - c, tuple(sorted(Pi + Pk + [u])), u,
+                                       {i: ni, k: nk, w: rw.path[:e] + [a] + rw.path[e:]},
+                                       [[i, k], [h, w]]))
+    for w in range(len(routes)):
+        if w in (i, k) or not (adj[w, i] or adj[w, k]) or not unassigned:
+            continue
+        rw = routes[w]
+        for s, c in enumerate(rw.path):
+            if not (ev.cand_mask[i, c] or ev.cand_mask[k, c]):
+                continue
+            row = rw.ins_minus[s, unassigned]
+            x = int(np.argmin(row))
+            if not row[x] < np.inf:
+                continue  # w cannot take an unassigned fire in place of c
+            u = unassigned[x]
+            off = cur + float(rw.rem[s]) - float(row[x])  # the gain is this less the pair's
+            res = _pair(ev, i, k, ri, rk, c, -1, best.cap(off), splits, pair_exact)
+            if res is None:
+                continue
+            tot, ni, nk = res
+            got = i if c in ni else k
+            if not adj[w, got]:
+                continue  # c would go to a UAV w is not linked to
+            e = int(rw.eta_minus[s, u])
+            rest = rw.path[:s] + rw.path[s + 1:]
+            best.offer(off - tot, (off - tot, tuple(sorted(Pi + Pk + [c, u])), u,
+                                   {i: ni, k: nk, w: rest[:e] + [u] + rest[e:]}, [[i, k], [w, got]]))
+    return [] if best.move is None else [best.move]

@@ -1,8 +1,10 @@
 """Moves and matching: the candidate scan over the move tables, the pair moves, the agreement.
 
 In a round every UAV evaluates the moves that touch its own route and at
-most **one** linked neighbour's, but for ``eject_chain``, which also touches
-one neighbour of that neighbour (:data:`MOVES`, in tie-break order):
+most **one** linked neighbour's, but for ``eject_chain``, ``relay``,
+``cycle`` and a ``pair_insert`` that hands a fire on, which also touch one
+neighbour of theirs (three UAVs, every fire handed over a link;
+:data:`MOVES`, in tie-break order):
 
 * ``insert``   -- take an unassigned fire it observes (one more fire saved);
 * ``eject``    -- take an unassigned fire and give one of its own fires to a
@@ -11,9 +13,14 @@ one neighbour of that neighbour (:data:`MOVES`, in tie-break order):
   neighbour, which gives one of its own to one of *its* neighbours (an
   ejection chain over two links, three UAVs: :mod:`creds.exchange.chains`;
   one more fire saved);
+* ``pair_insert`` -- the exact re-optimisation of the two routes with an
+  unassigned fire added, one of their fires handed to a third UAV if need be
+  (:mod:`creds.exchange.inserts`; one more fire saved);
 * ``pair``     -- the exact re-optimisation of the two routes (every split of
   their fires and every order: :mod:`creds.exchange.pair_dp`), when they hold
   at most ``pair_exact`` fires together;
+* ``tails``    -- the same for the last ``pair_exact`` fires of the two routes
+  together (their first fires kept), for a pair too large for ``pair``;
 * ``move``     -- give one of its fires to a neighbour (best position there);
 * ``swap``     -- exchange one of its fires with one of the neighbour's (each
   inserted at its best position in the other route);
@@ -21,6 +28,10 @@ one neighbour of that neighbour (:data:`MOVES`, in tie-break order):
   too large for ``pair``;
 * ``chain``    -- give 2-3 consecutive fires to the neighbour (best position),
   for a pair too large for ``pair``; not in :data:`DEFAULT_MOVES`;
+* ``relay``    -- give one of its fires to a neighbour, which gives one of its
+  own to one of its neighbours (two links, three UAVs);
+* ``cycle``    -- the same, the third UAV giving one of its fires back to the
+  first (three UAVs linked in a triangle);
 * ``replace``  -- drop one of its fires for an unassigned one (less area at
   the same count; the dropped fire becomes unassigned);
 * ``reorder``  -- re-insert one of its own fires at the best position of its
@@ -33,10 +44,10 @@ The single-fire moves are read off the routes' tables
 (:func:`pair_moves`).
 
 **Agreement.** A move is executed only if every UAV it involves agrees. Each
-UAV proposes its best improving move to the partner; a move is executed when
+UAV proposes its best improving move to its partner(s); a move is executed when
 it is the best proposal of every UAV it touches (a locally dominant matching,
 repeated within the round until no free UAV has a mutual proposal:
-:func:`match`). That is the greedy matching by gain: the UAV pairs executing
+:func:`match`). That is the greedy matching by gain: the UAVs executing
 moves in one round are disjoint and an unassigned fire is taken by at most
 one UAV, so the moves of a round do not interact and each keeps the gain it
 was scored with. Ties go by move type, then UAV index, then fire index.
@@ -54,8 +65,8 @@ from .jit import kernel, warm_up
 from .scoring import Route, Scorer
 
 #: Move types, in tie-break order.
-MOVES = ("insert", "eject", "eject_chain", "pair_insert", "pair", "move", "swap", "cross", "chain", "relay",
-         "cycle", "replace", "reorder")
+MOVES = ("insert", "eject", "eject_chain", "pair_insert", "pair", "tails", "move", "swap",
+         "cross", "chain", "relay", "cycle", "replace", "reorder")
 #: Move types allowed by default: all but ``chain``, which rarely improves a plan once the
 #: ``move`` and ``swap`` moves ran and costs time (docs/planner.md, "creds-exchange").
 DEFAULT_MOVES = tuple(x for x in MOVES if x != "chain")
@@ -69,23 +80,39 @@ _SCAN_KINDS = ("reorder", "move", "swap", "insert", "replace", "eject")
 
 
 def pair_moves(ev: Scorer, routes: list[Route], i: int, k: int, eps: float,
-               enabled: frozenset[str], pair_exact: int) -> list[PairMove]:
+               enabled: frozenset[str], pair_exact: int, splits: pair_dp.Splits) -> list[PairMove]:
     """The costlier moves of the linked pair ``i < k``: ``(gain, kind, fires, new paths)``.
 
     ``pair`` (the exact re-split and re-order of the two routes' fires) when
     they hold at most ``pair_exact`` fires together (it subsumes every other
-    move of the pair); otherwise the best ``cross`` (exchange of route tails)
-    and ``chain`` (2-3 consecutive fires to the other route) moves.
+    move of the pair); otherwise the best ``tails`` (the exact re-split and
+    re-order of the two routes' last ``pair_exact`` fires together, taken from
+    the two routes as :func:`creds.exchange.pair_dp.tail_splits` says, the
+    first fires kept: :func:`creds.exchange.pair_dp.tail_split`), ``cross`` (exchange of route
+    tails) and ``chain`` (2-3 consecutive fires to the other route) moves.
     """
     ri, rk = routes[i], routes[k]
     Pi, Pk = ri.path, rk.path
     out: list[PairMove] = []
     if "pair" in enabled and 0 < len(Pi) + len(Pk) <= pair_exact:
-        res = pair_dp.best_split(ev, i, k, Pi, Pk, float(ri.accs[-1]) + float(rk.accs[-1]), eps)
+        cur = float(ri.accs[-1]) + float(rk.accs[-1])
+        res = splits.best(ev, i, k, Pi, Pk, cur - eps)
         if res is not None:
-            g, ni, nk = res
-            out.append((g, "pair", tuple(sorted(Pi + Pk)), {i: ni, k: nk}))
+            tot, ni, nk = res
+            out.append((cur - tot, "pair", tuple(sorted(Pi + Pk)), {i: ni, k: nk}))
         return out
+    if "tails" in enabled and pair_exact > 0:
+        cur = float(ri.accs[-1]) + float(rk.accs[-1])
+        need = eps  # each programme is bounded by the best tails found so far
+        best: PairMove | None = None
+        for p, q in pair_dp.tail_splits(len(Pi), len(Pk), pair_exact):
+            res = splits.tails(ev, i, k, ri, rk, p, q, cur - need)
+            if res is not None:
+                tot, ni, nk = res
+                need = cur - tot
+                best = (need, "tails", tuple(sorted(Pi[p:] + Pk[q:])), {i: ni, k: nk})
+        if best is not None:
+            out.append(best)
     if "cross" in enabled and (Pi or Pk):
         g, p, q = kernels.cross_gain(ev.K, ev.cand_mask, i, k, ri.arr, ri.bef, ri.accs, rk.arr,
                                      rk.bef, rk.accs, ev.area, eps)

@@ -17,17 +17,19 @@ very functions (:mod:`creds.exchange.jit`).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
+from instances import physics
 from instances.physics import in_time, quench_time_coef, radius_scalar, start_time
 
 from .jit import kernel, tiny_problem, warm_up
 
 if TYPE_CHECKING:
-    from .scoring import Scorer
+    from .scoring import Route, Scorer
 
 #: Default largest number of fires two routes may hold together for the exact ``pair`` move
 #: (the planner's ``pair_exact``).
@@ -70,17 +72,73 @@ def best_split(ev: Scorer, i: int, k: int, Pi: list[int], Pk: list[int], cur: fl
     each UAV, then the best complementary pair of subsets). Returns ``(gain,
     path_i, path_k)`` if it beats ``cur`` by more than ``eps``.
     """
-    fires = Pi + Pk
+    return _split(ev.K, ev.cand_mask, ev.lo, ev.t0_arr, ev.base_arr, ev.area, i, k, Pi + Pk,
+                  cur, eps)
+
+
+def tail_splits(Li: int, Lk: int, T: int) -> list[tuple[int, int]]:
+    """The prefixes ``(p, q)`` kept of two routes of ``Li`` and ``Lk`` fires whose tails hold
+    ``T`` fires together: the split in proportion to the routes' lengths and its two
+    neighbours (as far as the routes allow)."""
+    lo, hi = max(0, T - Lk), min(Li, T)
+    if lo > hi:
+        return []
+    mid = min(hi, max(lo, round(Li * T / max(1, Li + Lk))))
+    return [(Li - ti, Lk - (T - ti)) for ti in range(max(lo, mid - 1), min(hi, mid + 1) + 1)]
+
+
+def _tail_arrays(ev: Scorer, i: int, k: int, ri: Route, rk: Route, p: int,
+                 q: int) -> tuple[tuple[Any, ...], npt.NDArray[np.bool_], npt.NDArray[np.float64],
+                                  npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The kernel arrays of UAVs ``i`` and ``k`` (rows 0 and 1) starting where the prefixes
+    ``ri.path[:p]`` and ``rk.path[:q]`` leave them: ``(K, cand_mask, lo, t0s, bases)``."""
+    D, d0, dl, crit, coef, qm, ign, r0, sp, v = ev.K
+    rows = [i, k]
+    d0t = np.vstack([d0[u] if x == 0 else D[rt.path[x - 1]]
+                     for u, rt, x in ((i, ri, p), (k, rk, q))])
+    t0t = np.array([ri.bef[p], rk.bef[q]], dtype=float)
+    vt = v[rows]
+    dlt = dl[rows]
+    cm = ev.cand_mask[rows]
+    with np.errstate(invalid="ignore"):
+        ts = physics.start_times(t0t[:, None] + d0t / vt[:, None], ign)
+        r = physics.radius_at(r0, sp, ign, ts)
+        lo = np.where(cm & physics.in_times(ts, dlt), np.pi * r * r if ev.area else ts, np.inf)
+    K = (D, d0t, dlt, crit[rows], coef[rows], qm[rows], ign, r0, sp, vt)
+    return K, cm, lo, t0t, np.array([ri.accs[p], rk.accs[q]], dtype=float)
+
+
+def tail_split(ev: Scorer, i: int, k: int, ri: Route, rk: Route, p: int, q: int, cur: float,
+               eps: float, extra: tuple[int, ...] = ()) -> tuple[float, list[int], list[int]] | None:
+    """:func:`best_split` of the tails ``ri.path[p:]`` and ``rk.path[q:]`` of two routes and the
+    fires ``extra``, each UAV starting where its kept prefix leaves it (its last fire, free time
+    ``bef`` and figure ``accs`` of the route's tables): ``(gain, path_i, path_k)`` with the
+    whole new paths."""
+    K, cm, lo, t0t, bases = _tail_arrays(ev, i, k, ri, rk, p, q)
+    res = _split(K, cm, lo, t0t, bases, ev.area, 0, 1, ri.path[p:] + rk.path[q:] + list(extra),
+                 cur, eps)
+    if res is None:
+        return None
+    g, ni, nk = res
+    return g, ri.path[:p] + ni, rk.path[:q] + nk
+
+
+def _split(K: tuple[Any, ...], cm: npt.NDArray[np.bool_], lo: npt.NDArray[np.float64],
+           t0s: npt.NDArray[np.float64], bases: npt.NDArray[np.float64], area: bool, i: int,
+           k: int, fires: list[int], cur: float,
+           eps: float) -> tuple[float, list[int], list[int]] | None:
+    """:func:`best_split` on the kernel arrays given (UAVs ``i`` and ``k`` their rows)."""
     f = len(fires)
     if f == 0:
         return None
     (lab0, cnt0), (lab1, cnt1) = work_arrays(f, 0), work_arrays(f, 1)
     # the programme of the UAV run second is bounded by the other's exact best: run the
     # slower UAV first (it reaches fewer subsets in time), the faster one second
-    a, b = (k, i) if ev.v[k] > ev.v[i] else (i, k)
-    best, tot, refa, refb = pair_programme(ev.K, ev.cand_mask, ev.lo, ev.t0_arr, ev.base_arr,
-                                           ev.area, a, b, np.array(fires, dtype=np.int64),
-                                           cur - eps, lab0, cnt0, lab1, cnt1)
+    v = K[-1]
+    a, b = (k, i) if v[k] > v[i] else (i, k)
+    best, tot, refa, refb = pair_programme(K, cm, lo, t0s, bases, area, a, b,
+                                           np.array(fires, dtype=np.int64), cur - eps, lab0,
+                                           cnt0, lab1, cnt1)
     if best < 0:
         return None
 
@@ -95,6 +153,70 @@ def best_split(ev: Scorer, i: int, k: int, Pi: list[int], Pk: list[int], cur: fl
 
     pa, pb = path(int(best), refa, lab1), path((1 << f) - 1 - int(best), refb, lab0)
     return (cur - float(tot), pa, pb) if a == i else (cur - float(tot), pb, pa)
+
+
+class Splits:
+    """The pair programmes of one planning call, kept across its rounds and starts.
+
+    A programme's answer depends on the two UAVs, the prefixes they keep (none for the
+    ``pair`` move) and the set of fires re-split only (every split and every order), so a
+    bounded call that finds a split below its bound found the best one (kept with its figure,
+    re-scored by :meth:`creds.exchange.scoring.Scorer.figure`), and one that finds none proves
+    every split at least its bound (kept as a lower bound; ``inf``: no split is feasible).
+    """
+
+    def __init__(self) -> None:
+        self.exact: dict[tuple[Any, ...], tuple[float, list[int], list[int]]] = {}
+        self.lower: dict[tuple[Any, ...], float] = {}
+        self.calls = 0  # programmes run (not answered from what is kept)
+
+    def best(self, ev: Scorer, i: int, k: int, Pi: list[int], Pk: list[int], bound: float, *,
+             check: bool = False) -> tuple[float, list[int], list[int]] | None:
+        """The best split of the fires ``Pi + Pk`` between ``i`` and ``k``, ``(figure, path_i,
+        path_k)``, if its figure is below ``bound`` (else ``None``). ``check``: first decide
+        feasibility with :func:`split_feasible` (cheaper where most sets are infeasible)."""
+        return self._answer(ev, i, k, (i, k, (), (), tuple(sorted(Pi + Pk))), bound, check,
+                            lambda: (ev.K, ev.cand_mask, ev.t0_arr, i, k, Pi + Pk),
+                            lambda b: best_split(ev, i, k, Pi, Pk, b, 0.0))
+
+    def tails(self, ev: Scorer, i: int, k: int, ri: Route, rk: Route, p: int, q: int,
+              bound: float, extra: tuple[int, ...] = (), *,
+              check: bool = False) -> tuple[float, list[int], list[int]] | None:
+        """:meth:`best` for :func:`tail_split` (the tails from ``p`` and ``q`` and ``extra``);
+        the paths are the whole new paths."""
+        fires = ri.path[p:] + rk.path[q:] + list(extra)
+        key = (i, k, tuple(ri.path[:p]), tuple(rk.path[:q]), tuple(sorted(fires)))
+
+        def arrays() -> tuple[Any, ...]:
+            K, cm, _lo, t0t, _b = _tail_arrays(ev, i, k, ri, rk, p, q)
+            return K, cm, t0t, 0, 1, fires
+
+        return self._answer(ev, i, k, key, bound, check, arrays,
+                            lambda b: tail_split(ev, i, k, ri, rk, p, q, b, 0.0, extra))
+
+    def _answer(self, ev: Scorer, i: int, k: int, key: tuple[Any, ...], bound: float,
+                check: bool, arrays: Callable[[], tuple[Any, ...]],
+                run: Callable[[float], tuple[float, list[int], list[int]] | None]
+                ) -> tuple[float, list[int], list[int]] | None:
+        hit = self.exact.get(key)
+        if hit is not None:
+            return hit if hit[0] < bound else None
+        if self.lower.get(key, -np.inf) >= bound:
+            return None
+        if check:
+            K, cm, t0s, a, b, fires = arrays()
+            if not split_feasible(K, cm, t0s, a, b, np.array(fires, dtype=np.int64)):
+                self.lower[key] = np.inf
+                return None
+        self.calls += 1
+        res = run(bound)
+        if res is None:
+            self.lower[key] = max(bound, self.lower.get(key, -np.inf))
+            return None
+        _g, ni, nk = res
+        out = (ev.figure(i, ni) + ev.figure(k, nk), ni, nk)
+        self.exact[key] = out
+        return out if out[0] < bound else None
 
 
 @kernel
@@ -389,6 +511,57 @@ def pair_programme(K, cm, lo, t0s, bases, area, i, k, fa,  # type: ignore[no-unt
     return best, tbest, refi, refk
 
 
+@kernel
+def split_feasible(K, cm, t0s, i, k, fa):  # type: ignore[no-untyped-def]
+    """Whether UAVs ``i`` and ``k`` can split the fires ``fa`` between them, every fire started
+    in time (the feasibility of :func:`creds.exchange.pair_dp.best_split`, exact).
+
+    A label-setting programme per UAV over (subset, last fire) with one label, the earliest
+    start of the last fire: a fire's quench time grows with its start, so a later start is
+    never needed for feasibility. The fires UAV ``i`` can do form a family closed under
+    subsets; the split exists iff some subset ``i`` can do leaves a set ``k`` can do.
+    """
+    D, d0, dl, crit, coef, qm, ign, r0, sp, v = K
+    f = len(fa)
+    full = (1 << f) - 1
+    ok = np.zeros((2, 1 << f), dtype=np.bool_)
+    T = np.empty((1 << f, f))
+    for side in range(2):
+        u = i if side == 0 else k
+        vu = v[u]
+        T.fill(np.inf)
+        ok[side, 0] = True
+        for b in range(f):
+            fb = fa[b]
+            if cm[u, fb]:
+                ts = start_time(t0s[u] + d0[u, fb] / vu, ign[fb])
+                if in_time(ts, dl[u, fb]):
+                    T[1 << b, b] = ts
+        for mask in range(1, full + 1):
+            for last in range(f):
+                ts = T[mask, last]
+                if ts == np.inf:
+                    continue
+                if not ok[side, mask]:
+                    ok[side, mask] = True
+                    if side == 1 and ok[0, full ^ mask]:
+                        return True  # a split found
+                fl = fa[last]
+                t = ts + quench_time_coef(radius_scalar(r0[fl], sp[fl], ign[fl], ts), crit[u, fl],
+                                          coef[u, fl], qm[u, fl], sp[fl])
+                for b in range(f):
+                    if (mask >> b) & 1:
+                        continue
+                    fb = fa[b]
+                    if not cm[u, fb]:
+                        continue
+                    t2 = start_time(t + D[fl, fb] / vu, ign[fb])
+                    m2 = mask | (1 << b)
+                    if in_time(t2, dl[u, fb]) and t2 < T[m2, b]:
+                        T[m2, b] = t2
+    return bool(ok[0, full])  # k doing nothing (the only mask it reaches without a label)
+
+
 @warm_up
 def _warm() -> None:
     """The pair programme once, and the work arrays for :data:`PAIR_EXACT` fires touched."""
@@ -397,3 +570,4 @@ def _warm() -> None:
     (lab0, cnt0), (lab1, cnt1) = work_arrays(2, 0), work_arrays(2, 1)
     pair_programme(K, cm, np.ones((2, 3)), np.zeros(2), np.zeros(2), True, 0, 1,
                    np.arange(2, dtype=np.int64), np.inf, lab0, cnt0, lab1, cnt1)
+    split_feasible(K, cm, np.zeros(2), 0, 1, np.arange(3, dtype=np.int64))

@@ -37,7 +37,7 @@ from ..planner_run import PlannerRun
 from .jit import load
 from .messages import selection
 from .moves import DEFAULT_MOVES, MOVES
-from .pair_dp import PAIR_EXACT
+from .pair_dp import PAIR_EXACT, Splits
 from .rounds import exchange_rounds
 from .scoring import Scorer, scored_by
 
@@ -191,6 +191,7 @@ def plan_exchange(
     n_starts = starts if len(comm.components(adj)) <= 1 else 1
     best: tuple[tuple[int, float], list[list[int]], dict[str, Any], PlannerRun, int] | None = None
     summary: list[dict[str, Any]] = []
+    splits = Splits()  # the pair programmes, shared by the starts
     for s in range(n_starts):
         left = None if time_limit is None else time_limit - (time.perf_counter() - started)
         if s and left is not None and left <= 0:
@@ -201,7 +202,7 @@ def plan_exchange(
         routes, ex = exchange_rounds(ev, prob, cost, run.plan, adj, enabled,
                                      max_rounds=max_rounds, pair_exact=pair_exact,
                                      pair_partners=pair_partners, time_limit=time_limit,
-                                     started=started, record=record)
+                                     started=started, record=record, splits=splits)
         count, fig = ex["trace"][-1]
         summary.append({"creds_options": START_VARIANTS[s], "mitigated": int(count),
                         "figure": float(fig), "rounds": ex["rounds"],

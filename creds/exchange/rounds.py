@@ -21,6 +21,7 @@ from . import inserts as ins_mod
 from . import moves as mv
 from .messages import Messages
 from .moves import MOVES, PairMove
+from .pair_dp import Splits
 from .scoring import Route, Scorer, tables
 
 
@@ -128,10 +129,11 @@ def _execute(chosen: list[mv.Candidate], routes: list[Route], ev: Scorer, paths:
 def exchange_rounds(ev: Scorer, prob: Problem, cost: PathCost, plan: Plan,
                     adj: npt.NDArray[np.bool_], enabled: frozenset[str], *, max_rounds: int,
                     pair_exact: int, pair_partners: int, time_limit: float | None,
-                    started: float, record: bool) -> tuple[list[list[int]], dict[str, Any]]:
+                    started: float, record: bool,
+                    splits: Splits) -> tuple[list[list[int]], dict[str, Any]]:
     """The rounds from CREDS' ``plan``: the final routes (locked tasks first) and the
     exchange's statistics (``info["exchange"]`` of :func:`creds.exchange.plan_exchange`,
-    without ``graph``)."""
+    without ``graph``); ``splits`` keeps the pair programmes (across starts)."""
     m, n = prob.n_uavs, prob.n_fires
     agents = prob.agents
     paths, figures = _start_paths(ev, prob, cost, plan)
@@ -163,9 +165,8 @@ def exchange_rounds(ev: Scorer, prob: Problem, cost: PathCost, plan: Plan,
     reorder = "reorder" in enabled
     pair_evals = 0
     pair_cache: dict[tuple[int, int, tuple[int, ...], tuple[int, ...]], list[PairMove]] = {}
-    pair_kinds = enabled & {"cross", "chain", "pair"}
+    pair_kinds = enabled & {"cross", "chain", "pair", "tails"}
     insert_cache: dict[tuple[Any, ...], list[ins_mod.Insertion]] = {}
-    programmes: ins_mod.Programmes = {}
     while rounds < max_rounds:
         if time_limit is not None and time.perf_counter() - started > time_limit:
             time_hit = True
@@ -179,32 +180,31 @@ def exchange_rounds(ev: Scorer, prob: Problem, cost: PathCost, plan: Plan,
         if "eject_chain" in enabled and unassigned:
             msgs.relays(paths)
         cands, score = mv.candidates(routes, adj, unassigned, enabled, eps, m)
-        if "pair_insert" in enabled and unassigned and not any(c[0][0] < 0 for c in cands):
-            busy = {u for c in cands for u in c[0][3]}
-            ins: list[ins_mod.Insertion] = []
-            for i in range(m):
-                for k in nbrs[i]:
-                    if i < k and i not in busy and k not in busy:
-                        near = sorted({i, k, *nbrs[i], *nbrs[k]})
-                        ik = (i, k, tuple(tuple(paths[w]) for w in near), tuple(unassigned))
-                        if ik not in insert_cache:
-                            insert_cache[ik] = ins_mod.insert_moves(
-                                ev, routes, adj, i, k, unassigned, pair_exact, programmes)
-                            pair_evals += 1
-                        ins += insert_cache[ik]
-            if ins:
-                cands = sorted(cands + mv.insert_candidates(ins, m), key=lambda c: c[0])
         if pair_kinds:
             extra: dict[tuple[int, int], list[PairMove]] = {}
             for i, k in _pair_links(cands, score, nbrs, pair_partners):
                 ck = (i, k, tuple(paths[i]), tuple(paths[k]))
                 if ck not in pair_cache:
                     pair_cache[ck] = mv.pair_moves(ev, routes, i, k, eps, pair_kinds,
-                                                      pair_exact)
+                                                   pair_exact, splits)
                     pair_evals += 1
                 extra[(i, k)] = pair_cache[ck]
             if extra:
                 cands = sorted(cands + mv.pair_candidates(extra, m), key=lambda c: c[0])
+        if "pair_insert" in enabled and unassigned and not cands:
+            # nothing else improves: the pairs try to save one more fire (the costliest moves)
+            ins: list[ins_mod.Insertion] = []
+            for i in range(m):
+                for k in nbrs[i]:
+                    if i < k:
+                        near = sorted({i, k, *nbrs[i], *nbrs[k]})
+                        ik = (i, k, tuple(tuple(paths[w]) for w in near), tuple(unassigned))
+                        if ik not in insert_cache:
+                            insert_cache[ik] = ins_mod.insert_moves(
+                                ev, routes, adj, i, k, unassigned, pair_exact, splits)
+                            pair_evals += 1
+                        ins += insert_cache[ik]
+            cands = sorted(mv.insert_candidates(ins, m), key=lambda c: c[0])
         if not cands:
             converged = True
             pair_log.append([])

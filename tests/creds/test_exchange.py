@@ -62,7 +62,14 @@ def test_protocol_properties_per_round(k):
     _check_run(k, *_case(k))
 
 
-# the larger paper instances with the pair move off: the cross and chain moves run
+@pytest.mark.parametrize("k", CASES[::2])
+def test_protocol_properties_of_pair_insertions(k):
+    # pair insertions run only where no other move improves: alone with reorder, they run early
+    _check_run(k, *_case(k), moves="pair_insert,reorder")
+
+
+# the larger paper instances with the pair move off (the cross and chain moves run) or on
+# pairs of at most 6 fires (the tails move runs)
 PAPER_CASES = [(f"paper/paper-{t}-5x25-set0-run{r}", g, mask)
                for t, r, g, mask in (("homo", 1, "line", False), ("hetero", 2, "ring", True),
                                      ("homo", 5, "complete", False), ("hetero", 4, "geometric", True),
@@ -76,18 +83,22 @@ def test_protocol_properties_without_the_pair_move(name, kind, masked):
             if masked else None)
     _check_run(name, inst, _graph(kind, inst.n_uavs, 3), mask, None, pair_exact=0)
     _check_run(name, inst, _graph(kind, inst.n_uavs, 3), mask, None, moves="chain,cross,reorder")
+    _check_run(name, inst, _graph(kind, inst.n_uavs, 3), mask, None, pair_exact=6,
+               moves="tails,reorder")
 
 
 def test_the_suite_exercises_every_move():
     used: dict[str, int] = dict.fromkeys(MOVES, 0)
     for k in CASES:
         inst, graph, mask, state = _case(k)
-        for key, v in plan_exchange(inst, graph=graph, observed=mask,
-                                    state=state).info["exchange"]["moves"].items():
-            used[key] += v
+        for opts in ({}, {"moves": "pair_insert,reorder"}):
+            for key, v in plan_exchange(inst, graph=graph, observed=mask, state=state,
+                                        **opts).info["exchange"]["moves"].items():
+                used[key] += v
     for name, kind, _masked in PAPER_CASES:
         inst = library.load(name)
-        for opts in ({"pair_exact": 0}, {"moves": "chain,cross,reorder"}):
+        for opts in ({"pair_exact": 0}, {"moves": "chain,cross,reorder"},
+                     {"pair_exact": 6, "moves": "tails,reorder"}):
             for key, v in plan_exchange(inst, graph=_graph(kind, inst.n_uavs, 3),
                                         **opts).info["exchange"]["moves"].items():
                 used[key] += v

@@ -2,8 +2,8 @@
 
 ``chains.chain_scan`` (``eject_chain``) and ``chains.transfer_scan``
 (``relay``, ``cycle``) against the same moves scored path by path with
-``Scorer.figure`` (``creds.costs.schedule``'s cost); ``inserts.split_feasible``
-against every split and order; ``inserts.insert_moves`` (``pair_insert``):
+``Scorer.figure`` (``creds.costs.schedule``'s cost); ``pair_dp.tail_split``
+(``tails``) and ``pair_dp.split_feasible`` against every split and order; ``inserts.insert_moves`` (``pair_insert``):
 its moves are feasible, keep every fire and score what they claim, and one is
 found whenever a pair can take an unassigned fire outright. The planner-level
 guarantees of these moves run in ``test_exchange.py`` (every round).
@@ -19,7 +19,7 @@ import pytest
 
 from creds import comm
 from creds.costs import AreaCost, build_problem
-from creds.exchange import chains, inserts, plan_exchange
+from creds.exchange import chains, inserts, pair_dp, plan_exchange
 from creds.exchange.scoring import Scorer, tables
 from creds.planner import plan_creds
 from instances import generators
@@ -154,6 +154,39 @@ def test_relays_and_cycles_match_brute_force(k):
         assert math.isclose(a, b, rel_tol=1e-7, abs_tol=1e-5), (key, a, b)
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_tail_reoptimisation_is_exact_on_small_pairs(seed):
+    inst = generators.uniform(2, 9, 80 + seed, spread_rate=(0.02, 0.08), speed=(15.0, 25.0),
+                              quench_rate=(15.0, 25.0))
+    ev = Scorer(build_problem(inst, AreaCost(), None, None), "area")
+    rng = np.random.default_rng(seed)
+    fires = [int(j) for j in rng.permutation(9)]
+    Pi, Pk = fires[:5], fires[5:]
+    Pi = [j for x, j in enumerate(Pi) if ev.figure(0, Pi[:x + 1]) < math.inf]
+    Pk = [j for x, j in enumerate(Pk) if ev.figure(1, Pk[:x + 1]) < math.inf]
+    ri, rk = tables(ev, build_problem(inst, AreaCost()).agents, [Pi, Pk], 9, reorder=False)
+    p, q = max(0, len(Pi) - 3), max(0, len(Pk) - 3)
+    tail = Pi[p:] + Pk[q:]
+    cur = ev.figure(0, Pi) + ev.figure(1, Pk)
+    opt = math.inf
+    for split in itertools.product((0, 1), repeat=len(tail)):
+        a = [j for j, s in zip(tail, split, strict=True) if s == 0]
+        b = [j for j, s in zip(tail, split, strict=True) if s == 1]
+        fa = min(ev.figure(0, Pi[:p] + list(o)) for o in itertools.permutations(a))
+        fb = min(ev.figure(1, Pk[:q] + list(o)) for o in itertools.permutations(b))
+        opt = min(opt, fa + fb)
+    res = pair_dp.tail_split(ev, 0, 1, ri, rk, p, q, cur, 1e-9)
+    if opt < cur - 1e-6:
+        assert res is not None
+        gain, ni, nk = res
+        assert ni[:p] == Pi[:p] and nk[:q] == Pk[:q]  # the prefixes kept
+        assert sorted(ni + nk) == sorted(Pi + Pk)
+        got = ev.figure(0, ni) + ev.figure(1, nk)
+        assert math.isclose(got, opt, rel_tol=1e-9) and math.isclose(cur - gain, opt, rel_tol=1e-9)
+    else:
+        assert res is None or res[0] <= 1e-6
+
+
 def _brute_feasible(ev, i, k, fires):  # type: ignore[no-untyped-def]
     for split in itertools.product((0, 1), repeat=len(fires)):
         sides = ([j for j, s in zip(fires, split, strict=True) if s == 0],
@@ -175,7 +208,7 @@ def test_split_feasibility_is_exact():
         for _ in range(6):
             fires = [int(j) for j in rng.permutation(7)[: int(rng.integers(2, 7))]]
             want = _brute_feasible(ev, 0, 1, fires)
-            got = inserts.split_feasible(ev.K, ev.cand_mask, ev.t0_arr, 0, 1,
+            got = pair_dp.split_feasible(ev.K, ev.cand_mask, ev.t0_arr, 0, 1,
                                          np.array(fires, dtype=np.int64))
             assert got == want, (seed, fires)
             outcomes.append(want)
@@ -190,7 +223,7 @@ def test_pair_insertions_are_feasible_and_score_what_they_claim(k):
     for i, kk in itertools.combinations(range(m), 2):
         if not adj[i, kk]:
             continue
-        moves = inserts.insert_moves(ev, rts, adj, i, kk, unassigned, 12, {})
+        moves = inserts.insert_moves(ev, rts, adj, i, kk, unassigned, 12, pair_dp.Splits())
         assert len(moves) <= 1
         fits = [u for u in unassigned if len(paths[i]) + len(paths[kk]) < 12
                 and (ev.cand_mask[i, u] or ev.cand_mask[kk, u])
