@@ -138,8 +138,8 @@ GRAPHS = ("complete", "line", "ring")
 #: Path costs of creds.costs.COSTS.
 COSTS = ("dpmc", "baseline", "area", "sum_start", "slack")
 #: Move types of creds.exchange.MOVES.
-MOVES = ("insert", "eject", "eject_chain", "pair_insert", "pair", "move", "swap", "cross", "chain",
-         "relay", "cycle", "replace", "reorder")
+MOVES = ("insert", "eject", "eject_chain", "pair_insert", "pair", "tails", "move", "swap", "cross",
+         "chain", "relay", "cycle", "replace", "reorder")
 
 #: A range well beyond any instance's diagonal (instances.instance.RANGES: sides <= 1e7 m).
 _MAX_RANGE_M = 1e8
