@@ -13,6 +13,10 @@ Sizes are in bytes, with the field sizes of :mod:`creds.comm` (an index is
   on every directed link, the sender's best way to take each of the
   receiver's fires and pass one of its own on to another of its neighbours
   (:mod:`creds.exchange.chains`): ``8 + 16 L_r``;
+* ``vacancy``: in a round in which the pairs try pair insertions (nothing
+  else improves, an unassigned fire left; ``pair_insert`` enabled), every UAV
+  tells each neighbour, per fire of its own, the unassigned fire it would take
+  in its place and the cost (:mod:`creds.exchange.inserts`): ``8 + 12 L_s``;
 * ``proposal``: a UAV's best pair move, to the partner (``40``: header, type,
   two fires, partner, count gain, figure gain), once per matching step in
   which it is free and has one;
@@ -43,10 +47,13 @@ PROPOSAL_BYTES = HEADER_BYTES + 4 * IDX_BYTES + 2 * FLOAT_BYTES
 ACCEPT_BYTES = HEADER_BYTES + 2 * IDX_BYTES
 #: A relay entry, per fire of the receiver: the sender's fire passed on, its receiver, the cost.
 RELAY_ENTRY_BYTES = 2 * IDX_BYTES + FLOAT_BYTES
+#: A vacancy entry, per fire of the sender: the unassigned fire it would take in its place, the
+#: cost.
+VACANCY_ENTRY_BYTES = IDX_BYTES + FLOAT_BYTES
 #: A claim: header, fire, claimer.
 CLAIM_BYTES = HEADER_BYTES + 2 * IDX_BYTES
 #: The message kinds, in the order of ``info["exchange"]["messages_by_kind"]``.
-KINDS = ("route", "offer", "relay", "proposal", "accept", "claim")
+KINDS = ("route", "offer", "relay", "vacancy", "proposal", "accept", "claim")
 
 
 class Messages:
@@ -90,6 +97,14 @@ class Messages:
             for r in self.nbrs[s]:
                 self.count["relay"] += 1
                 self.bytes["relay"] += HEADER_BYTES + RELAY_ENTRY_BYTES * len(paths[r])
+
+    def vacancies(self, paths: list[list[int]]) -> None:
+        """A round's ``vacancy`` messages: every UAV tells each neighbour, for each of its own
+        fires, the unassigned fire it would take in its place and at what cost."""
+        for s in range(len(self.nbrs)):
+            self.count["vacancy"] += len(self.nbrs[s])
+            self.bytes["vacancy"] += len(self.nbrs[s]) * (HEADER_BYTES
+                                                          + VACANCY_ENTRY_BYTES * len(paths[s]))
 
     def proposals(self, n: int) -> None:
         """``n`` proposals of the round's matching."""

@@ -193,6 +193,7 @@ def exchange_rounds(ev: Scorer, prob: Problem, cost: PathCost, plan: Plan,
                 cands = sorted(cands + mv.pair_candidates(extra, m), key=lambda c: c[0])
         if "pair_insert" in enabled and unassigned and not cands:
             # nothing else improves: the pairs try to save one more fire (the costliest moves)
+            msgs.vacancies(paths)
             ins: list[ins_mod.Insertion] = []
             for i in range(m):
                 for k in nbrs[i]:

@@ -246,14 +246,16 @@ def test_pair_insertions_are_feasible_and_score_what_they_claim(k):
         pytest.skip("no pair insertion in this case")
 
 
-def test_relay_messages_only_with_eject_chains_and_unassigned_fires():
+def test_relay_and_vacancy_messages_only_with_their_moves_and_unassigned_fires():
     inst = generators.uniform(5, 30, 11, spread_rate=(0.15, 0.3))
     run = plan_exchange(inst)
     ex = run.info["exchange"]
     assert ex["unassigned_observable"] > 0
-    assert ex["messages_by_kind"]["relay"] > 0
+    assert ex["messages_by_kind"]["relay"] > 0 and ex["messages_by_kind"]["vacancy"] > 0
     off = plan_exchange(inst, moves="insert,eject,pair,move,swap,reorder")
     assert off.info["exchange"]["messages_by_kind"]["relay"] == 0
+    assert off.info["exchange"]["messages_by_kind"]["vacancy"] == 0
     full = plan_exchange(generators.uniform(3, 6, 2, spread_rate=0.01))
     assert full.info["exchange"]["unassigned_observable"] == 0
     assert full.info["exchange"]["messages_by_kind"]["relay"] == 0
+    assert full.info["exchange"]["messages_by_kind"]["vacancy"] == 0
