@@ -2,7 +2,7 @@
 
 Usage (from the repository root)::
 
-    .venv/bin/python benchmarks/bench_doc.py --db benchmarks/results/bench.db
+    .venv/bin/python benchmarks/bench_doc.py --db benchmarks/results/bench.db.gz
 
 The store holds the runs of ``benchmarks/build_library.py --sets bench`` (the six
 heuristics and ``routes``) and of the ``cpsat`` and ``milp`` campaign on the
@@ -19,8 +19,12 @@ from __future__ import annotations
 
 import argparse
 import csv
+import gzip
 import math
+import shutil
+import sqlite3
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -50,7 +54,7 @@ two ignition kinds (all at 0, 30 % popping up within 300 s) and three spread rat
 `easy` (proven optimal in at most 60 s), `hard` (proven, longer) or `open`.
 
 This page is written by `benchmarks/bench_doc.py` from one results store,
-`benchmarks/results/bench.db`, filled by two commands (2-core x86_64 VM, two runs at a
+`benchmarks/results/bench.db.gz` (gzip of the SQLite store), filled by two commands (2-core x86_64 VM, two runs at a
 time, one run per instance and method, default options):
 
 ```sh
@@ -58,7 +62,8 @@ time, one run per instance and method, default options):
     --hard-time-limit 180 --hard-max-fires 50 --jobs 2 --db benchmarks/results/bench.db
 .venv/bin/creds benchmark instances/library/bench/bench-5x10-*.json --methods cpsat,milp --time-limit 20 --jobs 2 \\
     --db benchmarks/results/bench.db --resume
-.venv/bin/python benchmarks/bench_doc.py --db benchmarks/results/bench.db
+gzip -k benchmarks/results/bench.db   # the shipped copy
+.venv/bin/python benchmarks/bench_doc.py --db benchmarks/results/bench.db.gz
 ```
 
 The first runs the six heuristics (`edf`, `greedy`, `creds`, `baseline`, `cbba`,
@@ -194,13 +199,38 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--db", required=True)
     ap.add_argument("--out", default=str(REPO / "docs" / "benchmark.md"))
     ap.add_argument("--report-dir", default=str(REPO / "docs" / "reports" / "bench"))
+    ap.add_argument("--ship", default=None,
+                    help="also write the store of the set's members, gzipped, here")
     args = ap.parse_args(argv)
     db = Path(args.db)
     if not db.exists():
         print(f"bench_doc: {db}: no such results store", file=sys.stderr)
         return 2
+    tmp = Path(tempfile.mkdtemp()) / "bench.db"
+    if db.suffix == ".gz":  # the shipped store is compressed: read a decompressed copy
+        with gzip.open(db, "rb") as src, open(tmp, "wb") as dst:
+            shutil.copyfileobj(src, dst)
+    else:
+        with sqlite3.connect(db) as src, sqlite3.connect(tmp) as dst:
+            src.backup(dst)
+    with open(LIBRARY / "bench" / "index.csv", newline="", encoding="utf-8") as fh:
+        members = sorted({r["hash"] for r in csv.DictReader(fh)})
+    with sqlite3.connect(tmp) as con:  # the set's members only (a member replaced since: left out)
+        con.execute("CREATE TEMP TABLE members (hash TEXT PRIMARY KEY)")
+        con.executemany("INSERT INTO members VALUES (?)", [(h,) for h in members])
+        gone = con.execute("DELETE FROM runs WHERE instance_hash NOT IN (SELECT hash FROM members)").rowcount
+        con.execute("DELETE FROM instances WHERE hash NOT IN (SELECT hash FROM members)")
+    con = sqlite3.connect(tmp)
+    con.execute("VACUUM")
+    con.close()
+    if gone:
+        print(f"bench_doc: left out {gone} runs of instances no longer in lib:bench", file=sys.stderr)
+    db = tmp
+    if args.ship:
+        with open(tmp, "rb") as src, gzip.open(args.ship, "wb", compresslevel=9) as dst:
+            shutil.copyfileobj(src, dst)
     df = load(db)
-    df = df[(df["kind"] == "solve") & (df["instance_group"] == "bench")]
+    df = df[df["kind"] == "solve"]
     with ResultsStore(db, readonly=True) as st:
         docs = {h: st.instance_doc(h) for h in df["instance_hash"].unique()}
     axes = instance_axes(df, docs)

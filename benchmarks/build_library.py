@@ -125,7 +125,10 @@ BENCH_TEAMS = ("homogeneous", "heterogeneous", "mixed")
 BENCH_LAYOUTS = ("uniform", "clustered")
 BENCH_IGNITIONS = ("zero", "popup")
 #: ``lib:bench`` sizes (UAVs, fires) crossed with every team, layout, ignition and spread.
-BENCH_FULL = ((5, 10), (5, 15), (5, 20), (5, 25), (5, 30), (5, 35), (5, 40), (5, 50),
+#: The first build had 5x50 in place of 10x40: `routes` proved 7 of its 36 in 60 s, so it was
+#: replaced (in place, so that every other member keeps its seed) by a size of which most
+#: are proven; 10 fires per UAV stays in the set with 3x30.
+BENCH_FULL = ((5, 10), (5, 15), (5, 20), (5, 25), (5, 30), (5, 35), (5, 40), (10, 40),
               (3, 15), (3, 30), (10, 20), (10, 30), (10, 50), (20, 40))
 #: Larger sizes, one instance per team and layout (fires igniting at 0, the paper's spread).
 BENCH_LARGE = ((20, 100), (50, 250), (50, 500))
@@ -195,7 +198,9 @@ SETS: dict[str, tuple[Callable[[], list[Instance]], tuple[str, ...], tuple[str, 
     "bench": (bench, ("edf", "greedy", "creds", "baseline", "creds-exchange", "cbba"), ("routes",),
               "The benchmark set: 5x10 to 20x100 (UAVs x fires) at the paper's density across teams, "
               "loads per UAV, layouts, ignition times and spread rates, plus 50x250 and 50x500; "
-              "each instance easy, hard or open"),
+              "each instance easy, hard or open. Its first build had 5x50 in place of 10x40; "
+              "`routes` proved 7 of those 36 in 60 s, so they were replaced by a size of which "
+              "most are proven (every other member kept its seed)"),
 }
 
 
