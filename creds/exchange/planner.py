@@ -1,8 +1,10 @@
-"""The exchange planner: CREDS' plan, then synchronous rounds of agreed pairwise moves.
+"""The exchange planner: CREDS' plans (the starts), the rounds from each, the best kept.
 
-:func:`plan_exchange` runs the rounds (the moves and the agreement:
-:mod:`creds.exchange.moves`; their scores: :mod:`creds.exchange.scoring`; the
-messages: :mod:`creds.exchange.messages`); :func:`solve` is the registry's
+:func:`plan_exchange` runs CREDS for each start (:data:`START_VARIANTS`), the
+rounds from its plan (:func:`creds.exchange.rounds.exchange_rounds`: the
+moves and the agreement, :mod:`creds.exchange.moves`; their scores,
+:mod:`creds.exchange.scoring`; the messages, :mod:`creds.exchange.messages`)
+and keeps the best result; :func:`solve` is the registry's
 ``creds-exchange``. Both load the kernels (:func:`creds.exchange.jit.load`,
 once per process) before their clocks start.
 """
@@ -103,6 +105,7 @@ def _enabled(max_rounds: int, pair_exact: int, pair_partners: int,
 
 
 def _check_starts(starts: int) -> None:
+    """``ValueError`` unless ``starts`` is an integer in ``1..len(START_VARIANTS)``."""
     if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) \
             or not 1 <= starts <= len(START_VARIANTS):
         raise ValueError(f"starts must be an integer in 1..{len(START_VARIANTS)}, got {starts!r}")
@@ -125,7 +128,7 @@ def plan_exchange(
     record: bool = False,
     **creds_options: Any,
 ) -> PlannerRun:
-    """CREDS, then synchronous rounds of pairwise exchange between linked UAVs.
+    """CREDS, then synchronous rounds of exchange between linked UAVs, from each start.
 
     Parameters
     ----------
@@ -135,7 +138,8 @@ def plan_exchange(
         As for :func:`creds.planner.plan_creds` (the exchange uses the same
         communication graph and observations).
     max_rounds
-        Round cap (default :data:`MAX_ROUNDS`); ``0`` returns CREDS' plan.
+        Round cap per start (default :data:`MAX_ROUNDS`); ``0`` returns the best
+        of the starts' CREDS plans.
     moves
         Move types allowed (default :data:`~creds.exchange.moves.DEFAULT_MOVES`:
         all of :data:`~creds.exchange.moves.MOVES` but ``chain``); a
@@ -155,8 +159,14 @@ def plan_exchange(
         ``pair_exact`` fires together (default :data:`PAIR_EXACT`; 0 turns it
         off), by two linked UAVs with no cheap move left that each rank the
         other among their ``pair_partners`` idle neighbours of best single-move
-        score (default :data:`PAIR_PARTNERS`; the same rule for ``cross`` and
-        ``chain`` on larger pairs, where enabled).
+        score (default :data:`PAIR_PARTNERS`; the same rule for ``tails``,
+        ``cross`` and ``chain`` on larger pairs, where enabled); ``pair_exact``
+        also bounds the ``tails`` and ``pair_insert`` programmes.
+    starts
+        On a connected graph, the rounds run from this many CREDS plans (the
+        first ones of :data:`START_VARIANTS`, default :data:`STARTS`) and the
+        lexicographically best result is kept (ties to the earlier start);
+        on a graph of several components, from the first only.
     **creds_options
         Options of :func:`creds.planner.plan_creds` (``cost``, ``rules``,
         ``w1``, ``w2``, ``max_iter``, ``bundle``, ``max_bundle``).
@@ -164,13 +174,19 @@ def plan_exchange(
     Returns
     -------
     PlannerRun
-        ``info`` holds CREDS' statistics under ``"creds"``, with the routes of
-        CREDS' plan the rounds started from (``info["creds"]["routes"]``, fire
-        indices per UAV), and the exchange's under ``"exchange"`` (``rounds``,
-        ``moves`` per type, ``messages`` and ``bytes`` per kind and in total,
-        ``converged``, ``trace`` = (count, figure) after each round, starting
-        with CREDS', and ``pairs`` = the UAV pairs that executed a move in each
-        round).
+        ``info`` holds, for the start kept, CREDS' statistics under ``"creds"``,
+        with the routes of CREDS' plan the rounds started from
+        (``info["creds"]["routes"]``, fire indices per UAV), and the exchange's
+        under ``"exchange"`` (``start``, ``rounds``, ``moves`` per type,
+        ``messages`` and ``bytes`` per kind and in total, ``converged``,
+        ``trace`` = (count, figure) after each round, starting with CREDS',
+        ``pairs`` = the UAV pairs that executed a move in each round and
+        ``chains`` = the links of each move of three UAVs executed in each
+        round); ``"starts"``, per start, its options, result, rounds,
+        iterations, messages and bytes (CREDS' and the exchange's), and
+        ``"selection"`` the messages that pick the best start. The top-level
+        ``iterations``, ``messages`` and ``bytes`` sum the starts and the
+        selection.
 
     Raises
     ------
@@ -243,15 +259,16 @@ def solve(
     observed: npt.ArrayLike | None = None,
     **options: Any,
 ) -> Result:
-    """creds-exchange: CREDS, then decentralized pairwise moves, swaps and re-orders.
+    """creds-exchange: CREDS, then decentralized moves between linked UAVs, from each start.
 
     ``options`` are :data:`OPTIONS` (those of :func:`creds.planner.plan_creds`
-    and ``max_rounds``, ``moves``, ``pair_exact``, ``pair_partners``); anything
-    else is a ``ValueError``, as is an objective the exchange does not support
-    (:func:`creds.exchange.scoring.scored_by`). Deterministic: ``seed`` is
-    accepted and unused. The plan is re-scored by the evaluator; if it were
-    lexicographically worse than CREDS' plan (it never should be), CREDS'
-    plan is returned and ``info["exchange"]["fallback"]`` is true.
+    and ``max_rounds``, ``moves``, ``pair_exact``, ``pair_partners``,
+    ``starts``); anything else is a ``ValueError``, as is an objective the
+    exchange does not support (:func:`creds.exchange.scoring.scored_by`).
+    Deterministic: ``seed`` is accepted and unused. The plan is re-scored by
+    the evaluator; if it were lexicographically worse than the CREDS plan its
+    rounds started from (it never should be), that plan is returned and
+    ``info["exchange"]["fallback"]`` is true.
     """
     scored_by(objective)
     check_options(options, OPTIONS)
