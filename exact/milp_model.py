@@ -154,7 +154,8 @@ class Model:
             fly = float(max(np.max(prep.travel[i], initial=0.0), np.max(prep.travel0[i], initial=0.0)))
             quench = [float(prep.quench(i, j, tmax[(i, j)] if math.isfinite(tmax[(i, j)]) else lo[(i, j)]))
                       for j in mine]
-            top = max([float(prep.origin_t[i]), *(float(prep.t0[j]) for j in mine)])
+            ignitions = np.asarray(prep.t0, dtype=float)[mine]
+            top = max(float(prep.origin_t[i]), float(np.max(ignitions)))  # not the timing rule: a horizon
             for j in free:
                 tmax[(i, j)] = max(lo[(i, j)], top + len(mine) * fly + sum(quench))
 

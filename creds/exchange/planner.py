@@ -63,6 +63,13 @@ START_VARIANTS: tuple[dict[str, str], ...] = (
     {"cost": "baseline"})
 #: Default number of starts (the first ones of :data:`START_VARIANTS`).
 STARTS = 3
+#: Above this many fires :func:`solve` defaults to the lighter exchange of before the
+#: multi-UAV moves (:data:`LARGE_DEFAULTS`: one start, pairs of at most 10 fires, 2
+#: partners, the two-UAV moves): the full default took over 10 minutes on a 50x500
+#: instance, the lighter one about 2 s. Options given explicitly are kept.
+LARGE_FIRES = 100
+LARGE_DEFAULTS: dict[str, Any] = {"starts": 1, "pair_exact": 10, "pair_partners": 2,
+                                  "moves": "insert,eject,pair,move,swap,cross,replace,reorder"}
 
 
 def _adjacency(instance: Instance, graph: nx.Graph | None, comm_range: float | None,
@@ -276,6 +283,8 @@ def solve(
     creds_kernels.prepare(instance.n_uavs * instance.n_fires)  # before the clock, as above
     load()
     started = time.perf_counter()
+    if instance.n_fires > LARGE_FIRES:
+        options = {**LARGE_DEFAULTS, **options}
     run = plan_exchange(instance, state=state, observed=observed, objective=objective,
                         time_limit=time_limit, **options)
     if graph_name is not None:
@@ -292,5 +301,5 @@ def solve(
                        objective=objective, info=run.info, state=state)
 
 
-__all__ = ["EXCHANGE_OPTIONS", "MAX_ROUNDS", "OPTIONS", "PAIR_EXACT", "PAIR_PARTNERS",
-           "STARTS", "START_VARIANTS", "plan_exchange", "solve"]
+__all__ = ["EXCHANGE_OPTIONS", "LARGE_DEFAULTS", "LARGE_FIRES", "MAX_ROUNDS", "OPTIONS",
+           "PAIR_EXACT", "PAIR_PARTNERS", "STARTS", "START_VARIANTS", "plan_exchange", "solve"]

@@ -159,14 +159,19 @@ def test_benchmark_summary_shows_best_known_gaps_like_the_report(tmp_path: Path,
     # the set's best.csv holds creds-exchange's plan (unproven) for this instance
     best = pd.read_csv(library.path(name).parent / "best.csv").set_index("name")
     assert best.loc[name.split("/")[1], "best_method"] == "creds-exchange"
+    # the stored plan is that of the exchange before its multi-UAV moves: those options
+    # reproduce it (the default exchange now finds a better plan, a new best-known value)
+    from creds.exchange import planner
+
+    old = [f"--option=creds-exchange.{k}={v}" for k, v in planner.LARGE_DEFAULTS.items()]
     code, out, _ = run_cli(["benchmark", f"lib:{name}", "--methods", "edf,creds-exchange",
-                            "--jobs", "1", "--db", str(db)], capsys)
+                            "--jobs", "1", "--db", str(db), *old], capsys)
     assert code == 0
     assert "to best-known (>=)" in out  # was "-" under "gap to optimum" only
     ex = next(ln for ln in out.splitlines() if ln.strip().startswith("creds-exchange"))
     assert "0.00% (1 runs)" in ex, out
     edf = next(ln for ln in out.splitlines() if ln.strip().startswith("edf"))
-    assert "runs miss fires" in edf
+    assert "runs miss" in edf  # "runs miss fires", cut to the column when a setting column shows
     s = summary(load(db)).set_index("method")
     assert s.loc["creds-exchange", "gap_best_runs"] == 1 and s.loc["edf", "gap_best_runs"] == 1
 

@@ -217,7 +217,8 @@ def test_root_bounds_are_reported_as_they_improve_and_are_valid():
 
 
 def test_a_start_one_fire_short_does_not_stall_the_count_phase():
-    """The heuristics save 24 of 25 fires here; the count phase must find the 25-fire optimum
+    """The heuristics but the exchange save 24 of 25 fires here; the count phase must find the
+    25-fire optimum
     (with a beam pricing by default it once stalled at 24)."""
     from analysis.runner import start_plans
     from instances.library import load
@@ -225,7 +226,8 @@ def test_a_start_one_fire_short_does_not_stall_the_count_phase():
     inst = load("paper/paper-homo-5x25-set0-run8")
     got, _ = start_plans(inst, objective="area", seed=0, state=None, observed=None,
                          time_limit=None)
-    plans = [p for _, p in got]
+    # the exchange (since its multi-UAV moves) saves all 25 here: the starts are the others
+    plans = [p for _, p in got if evaluate(inst, p).mitigated < 25]
     assert max(evaluate(inst, p).mitigated for p in plans) == 24
     res = routes.solve(inst, time_limit=120, start_plans=plans)
     assert res.figures["mitigated"] == 25
