@@ -48,29 +48,34 @@ PREAMBLE = """# Every method on `lib:bench`
 `lib:bench` (`instances/library/bench/`, its README gives the counts per status and axis) is
 the toolkit's benchmark set: 5x10 to 20x100 (UAVs x fires) at the paper's density, crossed
 with three teams (homogeneous, heterogeneous as in the paper, mixed: speeds and quench rates
-drawn independently), nine loads per UAV (2 to 10 fires), two layouts (uniform, clustered),
+drawn independently), eight loads per UAV (2 to 8 and 10 fires), two layouts (uniform, clustered),
 two ignition kinds (all at 0, 30 % popping up within 300 s) and three spread rates (0.05,
 0.075, 0.10 m/s), plus six 20x100, six 50x250 and six 50x500 instances. Each member is
 `easy` (proven optimal in at most 60 s), `hard` (proven, longer) or `open`.
 
 This page is written by `benchmarks/bench_doc.py` from one results store,
-`benchmarks/results/bench.db.gz` (gzip of the SQLite store), filled by two commands (2-core x86_64 VM, two runs at a
+`benchmarks/results/bench.db.gz` (gzip of the SQLite store), filled by the first two commands (2-core x86_64 VM, two runs at a
 time, one run per instance and method, default options):
 
 ```sh
 .venv/bin/python benchmarks/build_library.py --sets bench --exact-time-limit 60 \\
-    --hard-time-limit 180 --hard-max-fires 50 --jobs 2 --db benchmarks/results/bench.db
-.venv/bin/creds benchmark instances/library/bench/bench-5x10-*.json --methods cpsat,milp --time-limit 20 --jobs 2 \\
-    --db benchmarks/results/bench.db --resume
-gzip -k benchmarks/results/bench.db   # the shipped copy
-.venv/bin/python benchmarks/bench_doc.py --db benchmarks/results/bench.db.gz
+    --hard-time-limit 120 --hard-max-fires 50 --hard-max-gap 0.05 --jobs 2 \\
+    --db benchmarks/results/bench.db
+.venv/bin/creds benchmark instances/library/bench/bench-5x10-*.json \\
+    instances/library/bench/bench-5x15-*.json instances/library/bench/bench-3x15-*.json \\
+    --methods cpsat,milp --time-limit 20 --jobs 1 --db benchmarks/results/bench.db --resume
+.venv/bin/python benchmarks/bench_doc.py --db benchmarks/results/bench.db \\
+    --ship benchmarks/results/bench.db.gz
 ```
 
 The first runs the six heuristics (`edf`, `greedy`, `creds`, `baseline`, `cbba`,
-`creds-exchange`) and `routes` (60 s) on every member, then `routes` again (180 s) on the
-members of at most 50 fires still open; the second runs `cpsat` and `milp` on the 36 members
-of 5 UAVs x 10 fires (at 15 fires and more the MILP proves nothing in that time). The
-gaps are to the proven optima of the store and of the shipped `best.csv` files.
+`creds-exchange`) and `routes` (60 s) on every member, then `routes` again (120 s) on the
+open members of at most 50 fires whose count was proven and whose area was within 5 % of
+its bound; the second runs `cpsat` and `milp` (20 s) on the 108 members of 5x10, 5x15 and
+3x15; `enumerate` (at most 8 fires) applies to no member. The third writes this page, the
+`creds report` of the store and the shipped copy of the store (`bench_doc.py --db
+benchmarks/results/bench.db.gz` rewrites the page from it). The gaps are to the proven
+optima of the store and of the shipped `best.csv` files.
 """
 
 
@@ -235,6 +240,15 @@ def main(argv: list[str] | None = None) -> int:
         docs = {h: st.instance_doc(h) for h in df["instance_hash"].unique()}
     axes = instance_axes(df, docs)
     files = write_report(db, args.report_dir)
+    big = [n for n in ("runs.csv", "profile_runs.csv") if (Path(args.report_dir) / n).exists()]
+    for n in big:  # megabytes of per-run rows: the shipped store holds them
+        (Path(args.report_dir) / n).unlink()
+    if big:
+        with open(Path(args.report_dir) / "report.md", "a", encoding="utf-8") as fh:
+            fh.write(f"\n{' and '.join(big)} are left out of this copy (the per-run rows, "
+                     "megabytes): `creds report` on the shipped store "
+                     "`benchmarks/results/bench.db.gz` (gunzipped) writes them.\n")
+    files = {k: v for k, v in files.items() if v.exists()}
     rep = Path(args.report_dir)
     rel = Path("reports") / rep.name
     status, n = set_status()
@@ -249,7 +263,9 @@ def main(argv: list[str] | None = None) -> int:
             "Success: every fire mitigated (Wilson 95 % interval). *At the optimum's count*: the "
             "share of the runs on instances with a proven optimum that mitigate as many fires as "
             "it; *area gap*: (area - optimum) / optimum over those runs. Runtimes are wall seconds "
-            "per run, two runs at a time on the machine.", "",
+            "per run, two runs at a time on the machine. `routes` counts the runs of both passes (the "
+            "second pass's too), so its gaps are those of first-pass runs stopped at 60 s on "
+            "members a longer run proved; `cpsat` and `milp` ran on 5x10, 5x15 and 3x15 only.", "",
             _md(overall(df)), ""]
     text += ["## By axis", "",
              "Each cell: the share (%) of the runs at the optimum's count / the mean area gap (%) "
