@@ -54,7 +54,7 @@ two ignition kinds (all at 0, 30 % popping up within 300 s) and three spread rat
 `easy` (proven optimal in at most 60 s), `hard` (proven, longer) or `open`.
 
 This page is written by `benchmarks/bench_doc.py` from one results store,
-`benchmarks/results/bench.db.gz` (gzip of the SQLite store), filled by the first two commands (2-core x86_64 VM, two runs at a
+`benchmarks/results/bench.db.gz` (gzip of the SQLite store). One command, `sh benchmarks/bench_all.sh`, runs these three steps in order (each resumes what the store holds); the first two filled the store (2-core x86_64 VM, two runs at a
 time, one run per instance and method, default options):
 
 ```sh
