@@ -39,7 +39,6 @@ from instances.library import ROOT as LIBRARY
 REPO = Path(__file__).resolve().parents[1]
 #: The methods in the order of the tables: the heuristics, then the exact methods.
 ORDER = ("edf", "greedy", "creds", "baseline", "cbba", "creds-exchange", "routes", "cpsat", "milp")
-DECENTRALIZED = ("creds", "baseline", "cbba", "creds-exchange")
 AXES = ("fires_per_uav", "n_uavs", "team", "layout", "ignition", "spread")
 
 
